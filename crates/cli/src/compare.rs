@@ -1,0 +1,136 @@
+//! `segshade compare`: the one place that times and scores methods.
+//!
+//! Each method runs `--repeat` times on each requested backend that has it;
+//! the median frame time is reported beside the error against `exact`
+//! (scalar, rendered once on the same scene and coverage).
+
+use std::time::Instant;
+
+use clap::Args;
+use segshade::metrics::{Errors, compare};
+use segshade::{Backend, Method};
+use serde::Serialize;
+
+use crate::{SceneArgs, parse_backend, parse_method};
+
+#[derive(Args)]
+pub struct CompareArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Methods, comma-separated.
+    #[arg(long, value_delimiter = ',', value_parser = parse_method,
+          default_value = "exact,phong,gouraud,hybrid:2,hybrid:4,hybrid:8,hybrid:16")]
+    methods: Vec<Method>,
+    /// Backends, comma-separated; each method runs on each backend that has it.
+    #[arg(long, value_delimiter = ',', value_parser = parse_backend, default_value = "scalar")]
+    backend: Vec<Backend>,
+    /// Renders per method; the median time is reported.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    repeat: u32,
+    /// Threads (1 = the calling thread).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=256))]
+    threads: u32,
+    /// Print one JSON array of rows instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// One row of the comparison; the keys are a published format.
+#[derive(Serialize)]
+struct Row {
+    figure: String,
+    n: Option<u64>,
+    triangles: usize,
+    size: u32,
+    shininess: f32,
+    method: String,
+    segment: Option<u32>,
+    backend: String,
+    threads: u32,
+    median_ms: f64,
+    pixels: u64,
+    max_err: u32,
+    mean_err: f64,
+    rmse: f64,
+    psnr_db: f64,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 { v[m] } else { (v[m - 1] + v[m]) / 2.0 }
+}
+
+pub fn run(a: &CompareArgs) -> Result<(), String> {
+    let (scene, figure, n) = a.scene.build()?;
+    let threads = a.threads as usize;
+    let truth = segshade::render(&scene, Method::Exact, Backend::Scalar, threads).map_err(|e| e.to_string())?;
+    let mut rows = Vec::new();
+    for &backend in &a.backend {
+        for &method in &a.methods {
+            if !backend.supports(method) {
+                continue;
+            }
+            let mut times = Vec::with_capacity(a.repeat as usize);
+            let mut frame = None;
+            for _ in 0..a.repeat {
+                let t = Instant::now();
+                let f = segshade::render(&scene, method, backend, threads).map_err(|e| e.to_string())?;
+                times.push(t.elapsed().as_secs_f64() * 1e3);
+                frame = Some(f);
+            }
+            let frame = frame.expect("repeat ≥ 1");
+            let e: Errors = compare(&frame, &truth);
+            if e.coverage_mismatch != 0 {
+                return Err(format!("{method} on {backend}: coverage differs from exact in {} pixels", e.coverage_mismatch));
+            }
+            rows.push(Row {
+                figure: figure.clone(),
+                n,
+                triangles: scene.mesh.triangles.len(),
+                size: scene.width,
+                shininess: scene.lighting.material.shininess,
+                method: method.family().to_string(),
+                segment: method.segment(),
+                backend: backend.to_string(),
+                threads: a.threads,
+                median_ms: median(times),
+                pixels: e.pixels,
+                max_err: e.max_err,
+                mean_err: e.mean_err,
+                rmse: e.rmse,
+                psnr_db: e.psnr_db,
+            });
+        }
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?);
+    } else {
+        let s = truth.stats;
+        println!(
+            "{figure}: {} triangles ({} drawn, {} culled, {} skipped), {}×{} px, shininess {}, {} covered pixels, {} thread(s), median of {}",
+            s.triangles,
+            s.drawn,
+            s.culled,
+            s.triangles - s.drawn - s.culled,
+            scene.width,
+            scene.height,
+            scene.lighting.material.shininess,
+            rows.first().map_or(0, |r| r.pixels),
+            a.threads,
+            a.repeat
+        );
+        println!("{:<10} {:<7} {:>10} {:>8} {:>9} {:>8} {:>9}", "method", "backend", "median ms", "max err", "mean err", "rmse", "psnr dB");
+        for r in &rows {
+            let m = match r.segment {
+                Some(l) => format!("{}:{l}", r.method),
+                None => r.method.clone(),
+            };
+            println!(
+                "{:<10} {:<7} {:>10.2} {:>8} {:>9.4} {:>8.4} {:>9.2}",
+                m, r.backend, r.median_ms, r.max_err, r.mean_err, r.rmse, r.psnr_db
+            );
+        }
+    }
+    Ok(())
+}

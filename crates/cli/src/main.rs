@@ -1,0 +1,141 @@
+//! `segshade`: render a figure or an OBJ file with any method, or compare
+//! methods' frame time and error against `exact`.
+//!
+//! A thin shell over the `segshade` library: parsing, validation with clear
+//! messages and a non-zero exit, PNG output, timing and scoring.
+#![forbid(unsafe_code)]
+
+mod compare;
+mod image;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+use segshade::{Backend, Figure, MAX_SIZE, Method, Scene};
+
+#[derive(Parser)]
+#[command(name = "segshade", version, about = "Hybrid Phong/Gouraud shading by digital segments, measured against exact Phong")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render one frame to a PNG file.
+    Render(RenderArgs),
+    /// Time methods and score them against `exact`.
+    Compare(compare::CompareArgs),
+}
+
+/// What to draw: a figure at a triangle count, or an OBJ file.
+#[derive(Args, Clone, Debug)]
+pub struct SceneArgs {
+    /// The figure to draw.
+    #[arg(long, default_value = "teapot", value_parser = parse_figure, conflicts_with = "obj")]
+    figure: Figure,
+    /// Target triangle count of the figure (the real count is reported).
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=10_000_000))]
+    n: u64,
+    /// Draw this OBJ file instead of a figure.
+    #[arg(long)]
+    obj: Option<PathBuf>,
+    /// Image width and height in pixels.
+    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..=MAX_SIZE as i64))]
+    size: u32,
+    /// Phong exponent n_s (finite, 0 < S ≤ 65536).
+    #[arg(long, default_value_t = 32.0, value_parser = parse_shininess)]
+    shininess: f32,
+}
+
+impl SceneArgs {
+    /// The scene, and the figure's name and target count for reports.
+    fn build(&self) -> Result<(Scene, String, Option<u64>), String> {
+        let (mesh, name, n) = match &self.obj {
+            Some(path) => {
+                let mesh = segshade::obj::load(path).map_err(|e| e.to_string())?;
+                (mesh, path.display().to_string(), None)
+            }
+            None => (self.figure.mesh(self.n as usize), self.figure.to_string(), Some(self.n)),
+        };
+        let scene = Scene::new(&mesh, self.size, self.shininess).map_err(|e| format!("{name}: {e}"))?;
+        Ok((scene, name, n))
+    }
+}
+
+#[derive(Args)]
+struct RenderArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    /// Shading method: exact, phong, gouraud, flat or hybrid:L.
+    #[arg(long, default_value = "hybrid:8", value_parser = parse_method)]
+    method: Method,
+    /// Backend.
+    #[arg(long, default_value = "scalar", value_parser = parse_backend)]
+    backend: Backend,
+    /// Threads (1 = the calling thread).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=256))]
+    threads: u32,
+    /// Output PNG file.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+fn parse_figure(s: &str) -> Result<Figure, String> {
+    s.parse().map_err(|e: segshade::ParseFigureError| e.to_string())
+}
+
+fn parse_method(s: &str) -> Result<Method, String> {
+    s.parse().map_err(|e: segshade::ParseMethodError| e.to_string())
+}
+
+fn parse_backend(s: &str) -> Result<Backend, String> {
+    s.parse().map_err(|e: segshade::ParseMethodError| e.to_string())
+}
+
+fn parse_shininess(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= 65536.0 => Ok(v),
+        Ok(v) => Err(format!("shininess {v} is outside (0, 65536]")),
+        Err(_) => Err(format!("'{s}' is not a number")),
+    }
+}
+
+fn run_render(a: &RenderArgs) -> Result<(), String> {
+    let (scene, name, _) = a.scene.build()?;
+    let frame = segshade::render(&scene, a.method, a.backend, a.threads as usize)
+        .map_err(|e| e.to_string())?;
+    image::write_png(&a.out, &frame)?;
+    let s = frame.stats;
+    eprintln!(
+        "{name}: {} triangles: {} drawn, {} culled, {} skipped (invalid {}, degenerate {}, offscreen {}, near {}, guard {}); {} pixels shaded; wrote {}",
+        s.triangles,
+        s.drawn,
+        s.culled,
+        s.invalid + s.degenerate + s.offscreen + s.near + s.guard,
+        s.invalid,
+        s.degenerate,
+        s.offscreen,
+        s.near,
+        s.guard,
+        s.pixels,
+        a.out.display()
+    );
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Render(a) => run_render(a),
+        Command::Compare(a) => compare::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("segshade: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,207 @@
+//! Colour and depth buffers, the band view that threads own, and statistics.
+
+use crate::{Span, SpanTarget};
+
+/// The colour of uncovered pixels: opaque black.
+pub const BACKGROUND: u32 = 0xff00_0000;
+
+/// Packs 8-bit channels into the frame's `u32` layout (bytes R, G, B, A in memory order).
+#[inline]
+pub fn pack_rgba(r: u8, g: u8, b: u8) -> u32 {
+    u32::from_le_bytes([r, g, b, 255])
+}
+
+/// What happened to the triangles of one frame. The counts add up:
+/// `triangles = drawn + culled + invalid + degenerate + offscreen + near + guard`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RenderStats {
+    /// Triangles submitted.
+    pub triangles: u64,
+    /// Set up and scan-converted (possibly covering no pixel centre).
+    pub drawn: u64,
+    /// Back-facing, culled.
+    pub culled: u64,
+    /// Skipped: a vertex with a NaN or infinite coordinate.
+    pub invalid: u64,
+    /// Skipped: zero area after snapping to the sub-pixel grid.
+    pub degenerate: u64,
+    /// Skipped: entirely outside the image.
+    pub offscreen: u64,
+    /// Skipped: crossing or behind the near plane (not clipped).
+    pub near: u64,
+    /// Skipped: a vertex beyond the guard band (±2^19 pixels).
+    pub guard: u64,
+    /// Spans handed to the shader.
+    pub spans: u64,
+    /// Pixels covered (sum of span lengths; counts overdraw).
+    pub pixels: u64,
+}
+
+impl RenderStats {
+    /// Adds another band's span and pixel counts.
+    pub(crate) fn add_spans(&mut self, other: &RenderStats) {
+        self.spans += other.spans;
+        self.pixels += other.pixels;
+    }
+}
+
+/// A rendered image: packed RGBA8 colour and depth, row 0 at the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `width × height` packed colours ([`pack_rgba`]).
+    pub color: Vec<u32>,
+    /// `width × height` depths; `f32::INFINITY` where nothing was drawn.
+    pub depth: Vec<f32>,
+    /// What the rasterizer did.
+    pub stats: RenderStats,
+}
+
+impl Frame {
+    /// A cleared frame: [`BACKGROUND`] colour, infinite depth.
+    pub fn new(width: u32, height: u32) -> Frame {
+        let n = width as usize * height as usize;
+        Frame {
+            width,
+            height,
+            color: vec![BACKGROUND; n],
+            depth: vec![f32::INFINITY; n],
+            stats: RenderStats::default(),
+        }
+    }
+
+    /// Whether pixel `i` (row-major) was drawn.
+    #[inline]
+    pub fn covered(&self, i: usize) -> bool {
+        self.depth[i] != f32::INFINITY
+    }
+
+    /// The colour as bytes, RGBA, row-major (for PNG encoders).
+    pub fn rgba8(&self) -> Vec<u8> {
+        self.color.iter().flat_map(|c| c.to_le_bytes()).collect()
+    }
+
+    /// A 64-bit FNV-1a checksum of the colour buffer, for benches that must
+    /// check what they compute.
+    pub fn checksum(&self) -> u64 {
+        self.color.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &c| {
+            (h ^ c as u64).wrapping_mul(0x0000_0100_0000_01b3)
+        })
+    }
+
+    /// Splits the frame into bands of `rows` rows, each owning its pixels.
+    pub(crate) fn bands(&mut self, rows: u32) -> Vec<Band<'_>> {
+        let w = self.width as usize;
+        let chunk = w * rows.max(1) as usize;
+        self.color
+            .chunks_mut(chunk.max(1))
+            .zip(self.depth.chunks_mut(chunk.max(1)))
+            .enumerate()
+            .map(|(i, (color, depth))| Band { width: w, y0: i as u32 * rows.max(1), color, depth })
+            .collect()
+    }
+}
+
+/// The rows `y0 .. y0 + color.len() / width` of a frame, owned by one thread.
+pub struct Band<'a> {
+    width: usize,
+    y0: u32,
+    color: &'a mut [u32],
+    depth: &'a mut [f32],
+}
+
+impl<'a> Band<'a> {
+    /// A band over whole rows of the given buffers, starting at row `y0`.
+    ///
+    /// Panics if the buffers differ in length or are not whole rows.
+    pub fn new(width: usize, y0: u32, color: &'a mut [u32], depth: &'a mut [f32]) -> Band<'a> {
+        assert_eq!(color.len(), depth.len(), "colour and depth differ in length");
+        assert!(width > 0 && color.len() % width == 0, "a band holds whole rows");
+        Band { width, y0, color, depth }
+    }
+
+    /// First row.
+    pub fn y0(&self) -> u32 {
+        self.y0
+    }
+
+    /// One past the last row.
+    pub fn y1(&self) -> u32 {
+        self.y0 + (self.color.len() / self.width.max(1)) as u32
+    }
+
+    /// Width in pixels.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// The pixels `x0..x1` of the span's row.
+    ///
+    /// Panics if the span is not inside the band: spans come from the
+    /// rasterizer, which clips them to it, so that would be a bug.
+    #[inline]
+    pub fn span_target(&mut self, s: &Span) -> SpanTarget<'_> {
+        let row = (s.y - self.y0) as usize * self.width;
+        let (a, b) = (row + s.x0 as usize, row + (s.x1.max(s.x0) as usize));
+        assert!(s.x1 as usize <= self.width && s.y < self.y1(), "span outside its band");
+        SpanTarget { color: &mut self.color[a..b], depth: &mut self.depth[a..b] }
+    }
+}
+
+/// An intensity in `[0, 1]` to an 8-bit level, rounding to nearest; NaN and
+/// values below 0 give 0, values above 1 give 255. Shared by every `f32`
+/// method so that quantisation never differs between them.
+///
+/// Adding 1.5·2^23 puts the rounded integer in the low mantissa bits, which
+/// avoids `f32 as u8`'s saturating conversion, a per-pixel branch that
+/// compilers do not vectorise (DESIGN §8).
+#[inline]
+pub fn quantize(v: f32) -> u8 {
+    let x = v.max(0.0).min(1.0) * 255.0;
+    ((x + 12_582_912.0).to_bits() & 0xff) as u8
+}
+
+/// [`quantize`] of each channel, packed ([`pack_rgba`]).
+#[inline]
+pub fn quantize_rgb(c: glam::Vec3) -> u32 {
+    pack_rgba(quantize(c.x), quantize(c.y), quantize(c.z))
+}
+
+/// The `f64` twin of [`quantize_rgb`], for the ground truth.
+#[inline]
+pub fn quantize_rgb_f64(c: glam::DVec3) -> u32 {
+    let q = |v: f64| (v.max(0.0).min(1.0) * 255.0).round() as u8;
+    pack_rgba(q(c.x), q(c.y), q(c.z))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantize_rounds_to_nearest_and_saturates() {
+        assert_eq!(quantize(0.0), 0);
+        assert_eq!(quantize(1.0), 255);
+        assert_eq!(quantize(2.0), 255);
+        assert_eq!(quantize(-1.0), 0);
+        assert_eq!(quantize(f32::NAN), 0);
+        assert_eq!(quantize(f32::INFINITY), 255);
+        for k in 0..=255u32 {
+            let v = k as f32 / 255.0;
+            assert_eq!(quantize(v) as u32, k);
+            assert_eq!(quantize(v + 0.49 / 255.0) as u32, k);
+            if k < 255 {
+                assert_eq!(quantize(v + 0.51 / 255.0) as u32, k + 1);
+            }
+        }
+    }
+
+    #[test]
+    fn packing_is_rgba_in_memory_order() {
+        let f = Frame { color: vec![pack_rgba(1, 2, 3)], ..Frame::new(1, 1) };
+        assert_eq!(f.rgba8(), vec![1, 2, 3, 255]);
+    }
+}

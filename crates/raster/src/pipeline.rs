@@ -1,0 +1,203 @@
+//! From a scene to a frame: transform and project the vertices, classify the
+//! triangles, and scan-convert them band by band, one band per task.
+//!
+//! Threads: the image is cut into bands of whole rows; each task owns its
+//! band's pixels and walks, in mesh order, the triangles that touch it. Every
+//! span is computed from its triangle's planes alone, never from a previous
+//! row, so a pixel's value does not depend on how the image was cut: frames
+//! are bit-identical for every thread count.
+
+use std::sync::{Arc, Mutex};
+
+use glam::Vec3;
+use rayon::prelude::*;
+use segshade_scene::{Scene, normalize_or_zero};
+
+use crate::setup::{Skip, setup};
+use crate::{Band, Frame, RenderStats, Span, SpanShader};
+
+/// A vertex in screen space: pixel coordinates (row 0 at the top), depth in
+/// `[0, 1]`, its normal and (for Gouraud) its intensity.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ScreenVertex {
+    /// Horizontal pixel coordinate.
+    pub x: f32,
+    /// Vertical pixel coordinate, down.
+    pub y: f32,
+    /// Depth, smaller is nearer.
+    pub z: f32,
+    /// Vertex normal (world space).
+    pub n: Vec3,
+    /// Vertex intensity (RGB), used by Gouraud.
+    pub c: Vec3,
+}
+
+/// Which triangles to drop by facing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Cull {
+    /// Drop back faces (clockwise in NDC), the default for closed meshes.
+    Back,
+    /// Draw both faces.
+    None,
+}
+
+/// Renders `scene` with `shader` on `threads` threads (0 or 1: the calling thread).
+pub fn render<S: SpanShader>(scene: &Scene, shader: &S, threads: usize) -> Frame {
+    let (w, h) = (scene.width, scene.height);
+    let vp = scene.camera.view_projection(w as f32 / h.max(1) as f32);
+    let lighting = &scene.lighting;
+    let intensity = shader.needs_vertex_intensity();
+    // Vertices behind or on the near plane get a NaN x, so that their
+    // triangles are skipped as `near` below.
+    let mut behind = vec![false; scene.mesh.positions.len()];
+    let verts: Vec<ScreenVertex> = scene
+        .mesh
+        .positions
+        .iter()
+        .zip(&scene.mesh.normals)
+        .zip(behind.iter_mut())
+        .map(|((&p, &n), behind)| {
+            let clip = vp * (scene.model * p).extend(1.0);
+            *behind = !(clip.z >= -clip.w) && clip.is_finite();
+            let ndc = clip / clip.w;
+            let n = scene.model * n;
+            ScreenVertex {
+                x: (ndc.x * 0.5 + 0.5) * w as f32,
+                y: (0.5 - ndc.y * 0.5) * h as f32,
+                z: ndc.z * 0.5 + 0.5,
+                n,
+                c: if intensity { lighting.shade(normalize_or_zero(n)) } else { Vec3::ZERO },
+            }
+        })
+        .collect();
+    let tris = &scene.mesh.triangles;
+    let is_near = |t: &[u32; 3]| t.iter().any(|&i| behind[i as usize]);
+    draw_inner(w, h, &verts, tris, Cull::Back, shader, threads, &is_near)
+}
+
+/// Draws screen-space triangles (indices into `verts`) into a new frame.
+pub fn draw<S: SpanShader>(
+    width: u32,
+    height: u32,
+    verts: &[ScreenVertex],
+    tris: &[[u32; 3]],
+    cull: Cull,
+    shader: &S,
+    threads: usize,
+) -> Frame {
+    draw_inner(width, height, verts, tris, cull, shader, threads, &|_| false)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn draw_inner<S: SpanShader>(
+    width: u32,
+    height: u32,
+    verts: &[ScreenVertex],
+    tris: &[[u32; 3]],
+    cull: Cull,
+    shader: &S,
+    threads: usize,
+    is_near: &(dyn Fn(&[u32; 3]) -> bool + Sync),
+) -> Frame {
+    let mut frame = Frame::new(width, height);
+    let mut stats = RenderStats { triangles: tris.len() as u64, ..Default::default() };
+    if width == 0 || height == 0 {
+        return frame;
+    }
+    let intensity = shader.needs_vertex_intensity();
+    let cull = cull == Cull::Back;
+    let fetch = |t: &[u32; 3]| t.map(|i| verts.get(i as usize).copied().unwrap_or(NAN_VERTEX));
+
+    // Classify every triangle once, so the counts do not depend on the bands,
+    // and keep the drawable ones with their rows.
+    let mut drawable: Vec<(u32, u32, u32)> = Vec::with_capacity(tris.len());
+    for (i, t) in tris.iter().enumerate() {
+        if is_near(t) {
+            stats.near += 1;
+            continue;
+        }
+        match setup(&fetch(t), width, height, cull, false) {
+            Ok(s) => {
+                stats.drawn += 1;
+                drawable.push((i as u32, s.rows().start, s.rows().end));
+            }
+            Err(Skip::Culled) => stats.culled += 1,
+            Err(Skip::Invalid) => stats.invalid += 1,
+            Err(Skip::Degenerate) => stats.degenerate += 1,
+            Err(Skip::Offscreen) => stats.offscreen += 1,
+            Err(Skip::Guard) => stats.guard += 1,
+        }
+    }
+
+    // One band per task: the calling thread draws the whole image; with more
+    // threads, 8 bands per thread let work stealing even out the load.
+    let threads = threads.max(1);
+    let bands_wanted = if threads == 1 { 1 } else { threads as u32 * 8 };
+    let rows = height.div_ceil(bands_wanted).max(1);
+    let draw_band = |band: &mut Band<'_>, list: &mut dyn Iterator<Item = u32>| -> RenderStats {
+        let mut st = RenderStats::default();
+        let mut spans: Vec<Span> = Vec::new();
+        let mut scratch = S::Scratch::default();
+        for i in list {
+            let Ok(s) = setup(&fetch(&tris[i as usize]), width, height, cull, intensity) else {
+                continue;
+            };
+            spans.clear();
+            let r = s.rows();
+            spans.extend((r.start.max(band.y0())..r.end.min(band.y1())).filter_map(|y| s.span(y)));
+            st.spans += spans.len() as u64;
+            st.pixels += spans.iter().map(|s| s.len() as u64).sum::<u64>();
+            shader.shade_spans(&spans, band, &mut scratch);
+        }
+        st
+    };
+
+    let mut bands = frame.bands(rows);
+    if bands.len() == 1 {
+        let s = draw_band(&mut bands[0], &mut drawable.iter().map(|d| d.0));
+        stats.add_spans(&s);
+    } else {
+        // Bin the drawable triangles by band, keeping mesh order within each.
+        let mut bins: Vec<Vec<u32>> = vec![Vec::new(); bands.len()];
+        for &(i, r0, r1) in &drawable {
+            for b in (r0 / rows)..=((r1 - 1) / rows) {
+                bins[b as usize].push(i);
+            }
+        }
+        let mut work = || {
+            bands
+                .par_iter_mut()
+                .zip(bins.par_iter())
+                .map(|(band, bin)| draw_band(band, &mut bin.iter().copied()))
+                .collect::<Vec<_>>()
+        };
+        let per_band = match pool(threads) {
+            Some(pool) => pool.install(work),
+            None => work(),
+        };
+        for s in &per_band {
+            stats.add_spans(s);
+        }
+    }
+    drop(bands);
+    frame.stats = stats;
+    frame
+}
+
+/// A thread pool of `threads` threads, made once per count and kept, so that
+/// timing a frame does not time the spawning of threads.
+fn pool(threads: usize) -> Option<Arc<rayon::ThreadPool>> {
+    static POOLS: Mutex<Vec<(usize, Arc<rayon::ThreadPool>)>> = Mutex::new(Vec::new());
+    let mut pools = POOLS.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, p)) = pools.iter().find(|(n, _)| *n == threads) {
+        return Some(p.clone());
+    }
+    let p = Arc::new(rayon::ThreadPoolBuilder::new().num_threads(threads).build().ok()?);
+    pools.push((threads, p.clone()));
+    Some(p)
+}
+
+/// Stands in for a vertex index out of range: such triangles are invalid.
+const NAN_VERTEX: ScreenVertex =
+    ScreenVertex { x: f32::NAN, y: f32::NAN, z: f32::NAN, n: Vec3::ZERO, c: Vec3::ZERO };
+

@@ -1,0 +1,280 @@
+//! Triangle setup: snapping, the top-left fill rule, attribute planes, spans.
+//!
+//! Coverage is decided in exact integer arithmetic on vertices snapped to a
+//! 1/256-pixel grid, so the fill rule holds without rounding doubt: a pixel
+//! centre on an edge shared by two triangles belongs to exactly one of them.
+//! Attributes are planes in screen space (DESIGN §3: affine, no perspective
+//! correction), so a span's per-pixel increments are the same for every row of
+//! a triangle, as the paper's incremental formulas assume.
+
+use glam::{DVec3, Vec3};
+
+use crate::Span;
+use crate::pipeline::ScreenVertex;
+
+/// Sub-pixel bits: vertices snap to 1/256 of a pixel.
+pub const SUBPIXEL_BITS: u32 = 8;
+const ONE: i64 = 1 << SUBPIXEL_BITS;
+const HALF: i64 = ONE / 2;
+/// Vertices farther than this many pixels from the origin are not drawn (the
+/// fixed-point edge functions must not overflow); with a normalised mesh in
+/// front of the near plane this is never reached.
+pub const GUARD_BAND: f32 = (1u32 << 19) as f32;
+
+/// Why a triangle was not set up.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Skip {
+    /// Back-facing (clockwise on screen).
+    Culled,
+    /// A NaN or infinite coordinate.
+    Invalid,
+    /// Zero area after snapping.
+    Degenerate,
+    /// No pixel row or column of the image can be covered.
+    Offscreen,
+    /// A vertex beyond [`GUARD_BAND`].
+    Guard,
+}
+
+/// One edge `a → b` as an integer edge function
+/// `E(p) = (p.x − a.x)·dy − (p.y − a.y)·dx`, positive inside.
+#[derive(Clone, Copy, Debug)]
+struct Edge {
+    ax: i64,
+    ay: i64,
+    dx: i64,
+    dy: i64,
+    /// 0 if the edge is top or left (pixels on it are inside), else 1.
+    bias: i64,
+}
+
+impl Edge {
+    fn new(a: [i64; 2], b: [i64; 2]) -> Edge {
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        // With E > 0 inside and y down, a left edge runs downward (dy > 0) and
+        // a top edge is horizontal and runs toward −x. Reversing an edge flips
+        // exactly one of these, so two triangles sharing an edge never both
+        // claim, nor both drop, a pixel centre lying on it.
+        let top_left = dy > 0 || (dy == 0 && dx < 0);
+        Edge { ax: a[0], ay: a[1], dx, dy, bias: if top_left { 0 } else { 1 } }
+    }
+
+    /// The pixels `x` of the row with centre `py` (fixed point) that are
+    /// inside this edge, as an inclusive range (possibly empty or unbounded).
+    fn row_range(&self, py: i64) -> (i64, i64) {
+        // E(256x + 128) = dy·(256x + 128) + k ≥ bias  ⟺  256·dy·x ≥ r.
+        let k = -self.ax * self.dy - (py - self.ay) * self.dx;
+        let r = self.bias - k - HALF * self.dy;
+        let d = ONE * self.dy;
+        match self.dy {
+            0 if r <= 0 => (i64::MIN, i64::MAX),
+            0 => (1, 0),
+            dy if dy > 0 => (-(-r).div_euclid(d), i64::MAX),
+            _ => (i64::MIN, (-r).div_euclid(-d)),
+        }
+    }
+}
+
+/// An attribute plane `v(x, y) = v0 + vx·(x − x_ref) + vy·(y − y_ref)`.
+#[derive(Clone, Copy, Debug)]
+struct Plane {
+    v0: f64,
+    vx: f64,
+    vy: f64,
+}
+
+/// A triangle ready to be scan-converted: edges, the rows it may cover, and
+/// attribute planes.
+#[derive(Clone, Debug)]
+pub struct TriangleSetup {
+    edges: [Edge; 3],
+    rows: (u32, u32),
+    width: u32,
+    x_ref: f64,
+    y_ref: f64,
+    z: Plane,
+    n: [Plane; 3],
+    c: Option<[Plane; 3]>,
+}
+
+fn snap(v: f32) -> i64 {
+    (v as f64 * ONE as f64).round() as i64
+}
+
+/// The rows `y` whose pixel centre `y + ½` lies in `[lo, hi]` (fixed point).
+fn centre_rows(lo: i64, hi: i64) -> (i64, i64) {
+    (-(-(lo - HALF)).div_euclid(ONE), (hi - HALF).div_euclid(ONE) + 1)
+}
+
+/// Sets up a triangle for an image of `width × height`. With `cull`, clockwise
+/// (back-facing) triangles are culled; without, they are turned around. With
+/// `intensity`, the vertices' `c` is interpolated too.
+pub fn setup(
+    v: &[ScreenVertex; 3],
+    width: u32,
+    height: u32,
+    cull: bool,
+    intensity: bool,
+) -> Result<TriangleSetup, Skip> {
+    // Reject what cannot be drawn: non-finite positions, then the guard band.
+    if v.iter().any(|p| !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite())) {
+        return Err(Skip::Invalid);
+    }
+    if v.iter().any(|p| p.x.abs() > GUARD_BAND || p.y.abs() > GUARD_BAND) {
+        return Err(Skip::Guard);
+    }
+
+    // Snap to the sub-pixel grid and find the winding from the integer area.
+    let mut order = [0usize, 1, 2];
+    let mut p = v.map(|q| [snap(q.x), snap(q.y)]);
+    let e = |a: [i64; 2], b: [i64; 2], c: [i64; 2]| (c[0] - a[0]) * (b[1] - a[1]) - (c[1] - a[1]) * (b[0] - a[0]);
+    let area = e(p[0], p[1], p[2]);
+    if area == 0 {
+        return Err(Skip::Degenerate);
+    }
+    if area < 0 {
+        if cull {
+            return Err(Skip::Culled);
+        }
+        p.swap(1, 2);
+        order.swap(1, 2);
+    }
+
+    // Rows with a pixel centre between the lowest and highest vertex, in the image.
+    let (ylo, yhi) = (p.iter().map(|q| q[1]).min().unwrap(), p.iter().map(|q| q[1]).max().unwrap());
+    let (xlo, xhi) = (p.iter().map(|q| q[0]).min().unwrap(), p.iter().map(|q| q[0]).max().unwrap());
+    if xhi < 0 || yhi < 0 || xlo > width as i64 * ONE || ylo > height as i64 * ONE {
+        return Err(Skip::Offscreen);
+    }
+    // A triangle between two rows (or columns) of pixel centres is drawn and
+    // covers nothing.
+    let (r0, r1) = centre_rows(ylo, yhi);
+    let (r0, r1) = (r0.clamp(0, height as i64), r1.clamp(0, height as i64).max(r0.clamp(0, height as i64)));
+
+    let edges = [Edge::new(p[0], p[1]), Edge::new(p[1], p[2]), Edge::new(p[2], p[0])];
+
+    // Attribute planes through the snapped vertices, in f64.
+    let q = p.map(|q| [q[0] as f64 / ONE as f64, q[1] as f64 / ONE as f64]);
+    let vv = order.map(|i| &v[i]);
+    let (x1, y1) = (q[1][0] - q[0][0], q[1][1] - q[0][1]);
+    let (x2, y2) = (q[2][0] - q[0][0], q[2][1] - q[0][1]);
+    let det = x1 * y2 - x2 * y1;
+    let plane = |a: [f64; 3]| {
+        let (a1, a2) = (a[1] - a[0], a[2] - a[0]);
+        Plane { v0: a[0], vx: (a1 * y2 - a2 * y1) / det, vy: (x1 * a2 - x2 * a1) / det }
+    };
+    let comp = |f: &dyn Fn(&ScreenVertex) -> f32| plane(vv.map(|s| f(s) as f64));
+    Ok(TriangleSetup {
+        edges,
+        rows: (r0 as u32, r1 as u32),
+        width,
+        x_ref: q[0][0],
+        y_ref: q[0][1],
+        z: comp(&|s| s.z),
+        n: [comp(&|s| s.n.x), comp(&|s| s.n.y), comp(&|s| s.n.z)],
+        c: intensity.then(|| [comp(&|s| s.c.x), comp(&|s| s.c.y), comp(&|s| s.c.z)]),
+    })
+}
+
+impl TriangleSetup {
+    /// The rows that may hold pixels of the triangle (some may be empty).
+    pub fn rows(&self) -> std::ops::Range<u32> {
+        self.rows.0..self.rows.1
+    }
+
+    /// The pixels `x0..x1` of row `y` covered under the top-left rule, clipped to the image.
+    pub fn coverage(&self, y: u32) -> Option<(u32, u32)> {
+        let py = y as i64 * ONE + HALF;
+        let (mut lo, mut hi) = (0i64, self.width as i64 - 1);
+        for e in &self.edges {
+            let (a, b) = e.row_range(py);
+            lo = lo.max(a);
+            hi = hi.min(b);
+        }
+        (lo <= hi).then_some((lo as u32, hi as u32 + 1))
+    }
+
+    /// The span of row `y`, or `None` if the row covers no pixel.
+    pub fn span(&self, y: u32) -> Option<Span> {
+        let (x0, x1) = self.coverage(y)?;
+        let (x, yc) = (x0 as f64 + 0.5 - self.x_ref, y as f64 + 0.5 - self.y_ref);
+        let at = |p: &Plane| (p.v0 + p.vx * x + p.vy * yc) as f32;
+        let v3 = |p: &[Plane; 3]| Vec3::new(at(&p[0]), at(&p[1]), at(&p[2]));
+        let d3 = |p: &[Plane; 3]| DVec3::new(p[0].vx, p[1].vx, p[2].vx).as_vec3();
+        let (c, dc) = match &self.c {
+            Some(c) => (v3(c), d3(c)),
+            None => (Vec3::ZERO, Vec3::ZERO),
+        };
+        Some(Span { y, x0, x1, z: at(&self.z), dz: self.z.vx as f32, n: v3(&self.n), dn: d3(&self.n), c, dc })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn vert(x: f32, y: f32) -> ScreenVertex {
+        ScreenVertex { x, y, z: 0.5, n: Vec3::Z, c: Vec3::ZERO }
+    }
+
+    fn covered(t: &[ScreenVertex; 3], w: u32, h: u32) -> Vec<(u32, u32)> {
+        let s = match setup(t, w, h, false, false) {
+            Ok(s) => s,
+            Err(_) => return vec![],
+        };
+        s.rows().filter_map(|y| s.coverage(y).map(|(a, b)| (a..b).map(move |x| (x, y)))).flatten().collect()
+    }
+
+    #[test]
+    fn pixel_centres_on_top_and_left_edges_are_in_on_bottom_and_right_out() {
+        // The square [1, 3] × [1, 3] as two triangles: centres at 1.5 and 2.5
+        // are strictly inside; a square [0.5, 2.5]² puts centres on every edge.
+        let tri = [vert(0.5, 0.5), vert(0.5, 2.5), vert(2.5, 2.5)];
+        let tri2 = [vert(0.5, 0.5), vert(2.5, 2.5), vert(2.5, 0.5)];
+        let mut all = covered(&tri, 8, 8);
+        all.extend(covered(&tri2, 8, 8));
+        all.sort();
+        // Left column x = 0 (centre 0.5) and top row y = 0 are in; x = 2 and y = 2 are out.
+        assert_eq!(all, vec![(0, 0), (0, 1), (1, 0), (1, 1)]);
+    }
+
+    #[test]
+    fn winding_decides_culling() {
+        let ccw_on_screen = [vert(0.0, 0.0), vert(4.0, 0.0), vert(0.0, 4.0)];
+        let cw_on_screen = [vert(0.0, 0.0), vert(0.0, 4.0), vert(4.0, 0.0)];
+        // y points down, so a counter-clockwise triangle in NDC is clockwise
+        // on screen in this arithmetic; the front face is `cw_on_screen`.
+        assert!(setup(&cw_on_screen, 8, 8, true, false).is_ok());
+        assert_eq!(setup(&ccw_on_screen, 8, 8, true, false).err(), Some(Skip::Culled));
+        assert!(setup(&ccw_on_screen, 8, 8, false, false).is_ok());
+    }
+
+    #[test]
+    fn skips_are_classified() {
+        let nan = [vert(f32::NAN, 0.0), vert(1.0, 0.0), vert(0.0, 1.0)];
+        assert_eq!(setup(&nan, 8, 8, false, false).err(), Some(Skip::Invalid));
+        let line = [vert(0.0, 0.0), vert(1.0, 1.0), vert(2.0, 2.0)];
+        assert_eq!(setup(&line, 8, 8, false, false).err(), Some(Skip::Degenerate));
+        let off = [vert(-9.0, 0.0), vert(-5.0, 0.0), vert(-7.0, 3.0)];
+        assert_eq!(setup(&off, 8, 8, false, false).err(), Some(Skip::Offscreen));
+        // Inside the image but between pixel centres: drawn, covering nothing.
+        let thin = [vert(1.6, 1.6), vert(1.6, 1.9), vert(1.9, 1.6)];
+        let s = setup(&thin, 8, 8, false, false).unwrap();
+        assert!(s.rows().all(|y| s.coverage(y).is_none()));
+        let far = [vert(-1e7, 0.0), vert(5.0, 0.0), vert(0.0, 3.0)];
+        assert_eq!(setup(&far, 8, 8, false, false).err(), Some(Skip::Guard));
+    }
+
+    #[test]
+    fn attributes_are_planes_evaluated_at_pixel_centres() {
+        let mut t = [vert(0.0, 0.0), vert(0.0, 10.0), vert(10.0, 0.0)];
+        t[1].z = 1.0; // z = y / 10
+        t[2].n = Vec3::new(1.0, 0.0, 1.0); // n.x = x / 10
+        let s = setup(&t, 16, 16, true, false).unwrap();
+        let span = s.span(3).unwrap();
+        assert_eq!((span.x0, span.x1), (0, 6));
+        assert!((span.z - 0.35).abs() < 1e-6);
+        assert!((span.n.x - 0.05).abs() < 1e-6 && (span.dn.x - 0.1).abs() < 1e-6);
+        assert!(span.dz.abs() < 1e-7);
+    }
+}

@@ -1,0 +1,42 @@
+//! `exact`: the ground truth of every error figure. The interpolated normal
+//! `n + dn·i`, its normalisation and the lighting are all evaluated in `f64`,
+//! with `powf` for the specular term, from the same span as every method.
+
+use glam::DVec3;
+use segshade_raster::{Span, SpanShader, SpanTarget};
+use segshade_scene::Lighting;
+
+use crate::depth_at;
+use crate::pixels::{DepthTested, Pixels};
+
+/// Per-pixel Phong in `f64` (scalar only).
+#[derive(Clone, Copy, Debug)]
+pub struct Exact {
+    /// Light and material.
+    pub lighting: Lighting,
+}
+
+impl Exact {
+    /// The exact method for `lighting`.
+    pub fn new(lighting: Lighting) -> Exact {
+        Exact { lighting }
+    }
+
+    /// Shades the pixels of `span` into `px`.
+    pub fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
+        let (n, dn) = (span.n.as_dvec3(), span.dn.as_dvec3());
+        for i in 0..span.len() {
+            if px.test(i, depth_at(span, i)) {
+                let normal: DVec3 = n + dn * i as f64;
+                px.put_f64(i, self.lighting.shade_f64(normal));
+            }
+        }
+    }
+}
+
+impl SpanShader for Exact {
+    type Scratch = ();
+    fn shade_span(&self, span: &Span, target: SpanTarget<'_>, _: &mut ()) {
+        self.shade(span, &mut DepthTested(target));
+    }
+}

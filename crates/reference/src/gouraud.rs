@@ -1,0 +1,40 @@
+//! `gouraud`: lighting at the vertices only (paper, Gouraud's step 3), the
+//! intensities interpolated linearly along the edges and the span (step 4).
+//! The rasterizer interpolates the vertex intensities into each span's `c`
+//! and `dc`; the vertex intensities are [`Lighting::shade`] of the vertex normals.
+
+use segshade_raster::{Span, SpanShader, SpanTarget};
+use segshade_scene::Lighting;
+
+use crate::depth_at;
+use crate::pixels::{DepthTested, Pixels};
+
+/// Gouraud shading.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Gouraud;
+
+impl Gouraud {
+    /// Gouraud shading (the lighting is applied at the vertices, by the rasterizer).
+    pub fn new(_lighting: Lighting) -> Gouraud {
+        Gouraud
+    }
+
+    /// Shades the pixels of `span` into `px`: `c + dc·i`.
+    pub fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
+        for i in 0..span.len() {
+            if px.test(i, depth_at(span, i)) {
+                px.put(i, span.c + span.dc * i as f32);
+            }
+        }
+    }
+}
+
+impl SpanShader for Gouraud {
+    type Scratch = ();
+    fn needs_vertex_intensity(&self) -> bool {
+        true
+    }
+    fn shade_span(&self, span: &Span, target: SpanTarget<'_>, _: &mut ()) {
+        self.shade(span, &mut DepthTested(target));
+    }
+}

@@ -1,0 +1,85 @@
+//! `hybrid(L)`: the paper's method. Phong at the ends of digital segments of
+//! `L` pixels along the span, Gouraud (linear) interpolation between them.
+//!
+//! Step 4 — segments start at the span's first pixel `x0` and step by `L`;
+//! the last one ends at the span's last pixel `x1 − 1` and may be shorter
+//! (`(x1 − 1 − x0) mod L`). Neighbouring segments share their common
+//! endpoint, so a span of `w` pixels is lit at `⌈(w − 1)/L⌉ + 1` points.
+//!
+//! Step 5 — the normal at endpoint `x0 + k·L` is `N1 + ΔN·(k·L)` (the paper's
+//! accumulated `ΔN·2^k`, see the crate docs), the last endpoint's is the
+//! span's end normal `N1 + ΔN·(w − 1)`; each is normalised and lit.
+//!
+//! Step 6 — inside a segment from `a` to `b`, pixel `a + t` gets
+//! `I_a + (I_b − I_a)/(b − a) · t` (the paper's `I_v = I1 + (I2 − I1)/2^k · (v − x1)`,
+//! with `x1` the segment's start).
+//!
+//! `L = 1` lights every pixel with the same normals as [`crate::Phong`], so
+//! `hybrid(1)` equals `phong` pixel for pixel.
+
+use glam::Vec3;
+use segshade_raster::{Span, SpanShader, SpanTarget};
+use segshade_scene::{Lighting, normalize_or_zero};
+
+use crate::pixels::{DepthTested, Pixels};
+use crate::{depth_at, normal_at};
+
+/// The hybrid method with segments of `segment` pixels.
+#[derive(Clone, Copy, Debug)]
+pub struct Hybrid {
+    /// Light and material.
+    pub lighting: Lighting,
+    /// Segment length `L ≥ 1` (the paper uses powers of two, 2 to 16).
+    pub segment: usize,
+}
+
+impl Hybrid {
+    /// The hybrid method for `lighting` with segments of `segment` pixels
+    /// (`segment` is raised to at least 1).
+    pub fn new(lighting: Lighting, segment: usize) -> Hybrid {
+        Hybrid { lighting, segment: segment.max(1) }
+    }
+
+    /// Phong at pixel `i` of the span (step 5).
+    #[inline]
+    fn light(&self, span: &Span, i: usize) -> Vec3 {
+        self.lighting.shade(normalize_or_zero(normal_at(span, i)))
+    }
+
+    /// Shades the pixels of `span` into `px`.
+    pub fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
+        let w = span.len();
+        if w == 0 {
+            return;
+        }
+        let last = w - 1;
+        // Step 4: walk the segments [a, b], b = a + L or the span's last pixel.
+        let mut a = 0;
+        let mut ia = self.light(span, 0);
+        while a < last {
+            let b = (a + self.segment).min(last);
+            // Step 5: light the segment's far end (its near end is shared).
+            let ib = self.light(span, b);
+            // Step 6: linear interpolation for the pixels a .. b − 1.
+            let slope = (ib - ia) / (b - a) as f32;
+            for t in 0..b - a {
+                if px.test(a + t, depth_at(span, a + t)) {
+                    px.put(a + t, ia + slope * t as f32);
+                }
+            }
+            a = b;
+            ia = ib;
+        }
+        // The span's last pixel is an endpoint: its own Phong value.
+        if px.test(last, depth_at(span, last)) {
+            px.put(last, ia);
+        }
+    }
+}
+
+impl SpanShader for Hybrid {
+    type Scratch = ();
+    fn shade_span(&self, span: &Span, target: SpanTarget<'_>, _: &mut ()) {
+        self.shade(span, &mut DepthTested(target));
+    }
+}

@@ -1,0 +1,55 @@
+//! The scalar reference: every shading method of segshade, written to be read.
+//!
+//! This crate is the executable spec (in the manner of BLAKE3's
+//! `reference_impl`): plain `f32`/`f64` code, no `unsafe`, no tuning beyond
+//! what keeps it honest as a baseline. The SIMD backend is tested against it.
+//! Each method is a [`SpanShader`](segshade_raster::SpanShader); the comments
+//! follow the paper's numbered steps (Romanyuk & Kozhukhovskyi):
+//!
+//! 1–2. face normals, vertex normals as their mean — `segshade_scene::Mesh`;
+//! 3.   normals along the edges, per scanline — the rasterizer's attribute
+//!      planes give each span its start normal `N1` and increment `ΔN`;
+//! 4–6. per span: [`hybrid`] splits it into segments of `L = 2^k` pixels,
+//!      lights their ends by Phong and fills between by Gouraud interpolation.
+//!
+//! The baselines are [`exact`] (the ground truth, `f64` throughout), [`phong`]
+//! (classic per-pixel Phong in `f32`), [`gouraud`] (intensities at the
+//! vertices only) and [`flat`] (a constant colour with the same coverage and
+//! depth test: the cost of touching the pixels at all).
+//!
+//! One convention is shared by every method and backend, so that coverage
+//! and visibility never differ between them: pixel `i` of a span has depth
+//! `z + dz·i` and normal `n + dn·i`, each evaluated as one `f32` multiply and
+//! one add (unfused). The paper accumulates `ΔN·L` by repeated addition,
+//! which equals `n + dn·(k·L)` in exact arithmetic; the product form avoids
+//! the addition's rounding drift along long spans at the same cost.
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod exact;
+pub mod flat;
+pub mod gouraud;
+pub mod hybrid;
+pub mod phong;
+pub mod pixels;
+
+pub use exact::Exact;
+pub use flat::Flat;
+pub use gouraud::Gouraud;
+pub use hybrid::Hybrid;
+pub use phong::Phong;
+
+use glam::Vec3;
+use segshade_raster::Span;
+
+/// Depth of pixel `i` of a span: `z + dz·i` (the shared convention).
+#[inline]
+pub fn depth_at(span: &Span, i: usize) -> f32 {
+    span.z + span.dz * i as f32
+}
+
+/// Interpolated (unnormalised) normal of pixel `i` of a span: `n + dn·i`.
+#[inline]
+pub fn normal_at(span: &Span, i: usize) -> Vec3 {
+    span.n + span.dn * i as f32
+}

@@ -1,0 +1,223 @@
+//! The lighting model (DESIGN §2): one directional light, a viewer at infinity
+//! along +z, so the halfway vector `H = normalize(L + V)` is constant.
+//!
+//! `I = ka·C + kd·C·max(0, N·L) + ks·max(0, N·H)^n_s`, clamped to `[0, 1]` per
+//! channel, with base colour `C` for ambient and diffuse and a white specular.
+//!
+//! Two evaluations live here, because every backend must agree on them:
+//! [`Lighting::shade`] in `f32` (the "classic Phong" of the paper, also used at
+//! the vertices by Gouraud) and [`Lighting::shade_f64`] (the ground truth of
+//! every error figure).
+
+use glam::{DVec3, Vec3};
+
+/// Below this squared length a normal is treated as the zero vector and the
+/// pixel receives ambient light only. This is the rule for every backend: an
+/// interpolated normal can pass through zero length (opposite vertex normals,
+/// the paper's closed-form denominator reaching 0), and the result must stay
+/// finite (DESIGN §4).
+pub const MIN_NORMAL_LEN2: f32 = 1e-24;
+
+/// `n / |n|`, or the zero vector when `|n|²` is below [`MIN_NORMAL_LEN2`] or not
+/// finite (which also maps NaN to zero). Uses `1 / sqrt`, as classic Phong does.
+#[inline]
+pub fn normalize_or_zero(n: Vec3) -> Vec3 {
+    let len2 = n.dot(n);
+    if len2 > MIN_NORMAL_LEN2 && len2.is_finite() {
+        n * (1.0 / len2.sqrt())
+    } else {
+        Vec3::ZERO
+    }
+}
+
+/// The `f64` twin of [`normalize_or_zero`], with the same threshold.
+#[inline]
+pub fn normalize_or_zero_f64(n: DVec3) -> DVec3 {
+    let len2 = n.dot(n);
+    if len2 > MIN_NORMAL_LEN2 as f64 && len2.is_finite() {
+        n / len2.sqrt()
+    } else {
+        DVec3::ZERO
+    }
+}
+
+/// Surface reflectance (DESIGN §2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    /// Ambient coefficient `ka`.
+    pub ka: f32,
+    /// Diffuse coefficient `kd`.
+    pub kd: f32,
+    /// Specular coefficient `ks`.
+    pub ks: f32,
+    /// Phong exponent `n_s`.
+    pub shininess: f32,
+    /// Base colour `C` of the ambient and diffuse terms (specular is white).
+    pub color: Vec3,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Material::with_shininess(32.0)
+    }
+}
+
+impl Material {
+    /// DESIGN §2's material (`ka = 0.1, kd = 0.7, ks = 0.5`, `C = (0.8, 0.3, 0.2)`)
+    /// with the given shininess.
+    pub fn with_shininess(shininess: f32) -> Material {
+        Material { ka: 0.1, kd: 0.7, ks: 0.5, shininess, color: Vec3::new(0.8, 0.3, 0.2) }
+    }
+}
+
+/// A light and a material, with the constants every shader needs precomputed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Lighting {
+    /// Unit direction toward the light, `L`.
+    pub l: Vec3,
+    /// Unit halfway vector `H = normalize(L + V)`, `V = +z`.
+    pub h: Vec3,
+    /// The material.
+    pub material: Material,
+    /// `ka·C`: the colour of a pixel whose normal faces away from everything.
+    pub ambient: Vec3,
+    /// `kd·C`.
+    pub diffuse: Vec3,
+    /// The integer exponent when the shininess is a whole number in `1..=65536`,
+    /// so that shaders can use exponentiation by squaring; `None` means `powf`.
+    pub int_shininess: Option<u32>,
+    /// Bases of `(N·H)` below this give `(N·H)^n_s < 1e-7`, far below half an
+    /// 8-bit level: the `f32` shaders set such terms to 0, which keeps the
+    /// squarings out of the (slow) denormal range. [`Lighting::shade_f64`] does not.
+    pub spec_cutoff: f32,
+}
+
+impl Default for Lighting {
+    fn default() -> Self {
+        Lighting::new(Vec3::ONE, Material::default())
+    }
+}
+
+impl Lighting {
+    /// The lighting for a light *toward* `light_dir` (normalised here) and a viewer along +z.
+    pub fn new(light_dir: Vec3, material: Material) -> Lighting {
+        let l = light_dir.normalize();
+        let h = (l + Vec3::Z).normalize();
+        let s = material.shininess;
+        let int_shininess =
+            (s.fract() == 0.0 && (1.0..=65536.0).contains(&s)).then_some(s as u32);
+        let spec_cutoff = if s > 0.0 { (1e-7f64).powf(1.0 / s as f64) as f32 } else { 0.0 };
+        Lighting {
+            l,
+            h,
+            material,
+            ambient: material.color * material.ka,
+            diffuse: material.color * material.kd,
+            int_shininess,
+            spec_cutoff,
+        }
+    }
+
+    /// `max(0, b)^n_s` in `f32`: exponentiation by squaring for integer shininess,
+    /// `powf` otherwise; bases below [`Lighting::spec_cutoff`] give 0.
+    #[inline]
+    pub fn specular_power(&self, b: f32) -> f32 {
+        if !(b > self.spec_cutoff) {
+            return 0.0;
+        }
+        match self.int_shininess {
+            Some(e) => powi_by_squaring(b, e),
+            None => b.powf(self.material.shininess),
+        }
+    }
+
+    /// Classic `f32` lighting of a *unit* normal `n` (or the zero vector):
+    /// the RGB intensity clamped to `[0, 1]`.
+    #[inline]
+    pub fn shade(&self, n: Vec3) -> Vec3 {
+        let diff = n.dot(self.l).max(0.0);
+        let spec = self.material.ks * self.specular_power(n.dot(self.h));
+        (self.ambient + self.diffuse * diff + Vec3::splat(spec)).clamp(Vec3::ZERO, Vec3::ONE)
+    }
+
+    /// Ground-truth `f64` lighting of an arbitrary normal: normalised here in
+    /// `f64` ([`normalize_or_zero_f64`]), `powf` for the specular term, clamped
+    /// to `[0, 1]`.
+    pub fn shade_f64(&self, n: DVec3) -> DVec3 {
+        let n = normalize_or_zero_f64(n);
+        let m = &self.material;
+        let l = self.l.as_dvec3().normalize();
+        let h = (l + DVec3::Z).normalize();
+        let c = m.color.as_dvec3();
+        let diff = n.dot(l).max(0.0);
+        let nh = n.dot(h).max(0.0);
+        let spec = m.ks as f64 * nh.powf(m.shininess as f64);
+        (c * m.ka as f64 + c * (m.kd as f64 * diff) + DVec3::splat(spec))
+            .clamp(DVec3::ZERO, DVec3::ONE)
+    }
+}
+
+/// `b^e` by repeated squaring (`e ≥ 1`).
+#[inline]
+pub fn powi_by_squaring(b: f32, mut e: u32) -> f32 {
+    let mut base = b;
+    let mut acc = 1.0f32;
+    while e > 0 {
+        if e & 1 == 1 {
+            acc *= base;
+        }
+        e >>= 1;
+        if e > 0 {
+            base *= base;
+        }
+    }
+    acc
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn powi_matches_powf() {
+        for e in 1..=1024u32 {
+            for &b in &[0.3f32, 0.9, 0.99, 0.999, 1.0] {
+                let want = (b as f64).powi(e as i32);
+                let got = powi_by_squaring(b, e) as f64;
+                // Squaring doubles a relative error, so the k-th square of b
+                // carries (2^k − 1)·u (u = 2^-24) and the product about
+                // (e + log2 e)·u: powers amplify rounding by their exponent.
+                let tol = want * (e as f64 + 12.0) * (f32::EPSILON as f64 / 2.0) * 1.01 + 1e-30;
+                assert!((got - want).abs() <= tol, "{b}^{e}: {got} vs {want}");
+            }
+        }
+    }
+
+    #[test]
+    fn f32_and_f64_lighting_agree_on_unit_normals() {
+        let lit = Lighting::default();
+        for i in 0..1000 {
+            let t = i as f32 * 0.01;
+            let n = Vec3::new(t.sin() * 0.8, t.cos() * 0.5, 0.6).normalize();
+            let a = lit.shade(n).as_dvec3();
+            let b = lit.shade_f64(n.as_dvec3());
+            assert!((a - b).abs().max_element() < 2e-5, "{n}: {a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn zero_and_nan_normals_give_ambient() {
+        let lit = Lighting::default();
+        assert_eq!(lit.shade(normalize_or_zero(Vec3::ZERO)), lit.ambient);
+        assert_eq!(lit.shade(normalize_or_zero(Vec3::NAN)), lit.ambient);
+        let e = lit.shade_f64(DVec3::NAN);
+        assert!((e - lit.ambient.as_dvec3()).abs().max_element() < 1e-7);
+    }
+
+    #[test]
+    fn non_integer_shininess_uses_powf() {
+        let lit = Lighting::new(Vec3::ONE, Material::with_shininess(7.5));
+        assert_eq!(lit.int_shininess, None);
+        assert!((lit.specular_power(0.9) - 0.9f32.powf(7.5)).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,211 @@
+//! segshade: the one API that users, the CLI and the benches call.
+//!
+//! It names the methods ([`Method`]) and backends ([`Backend`]), renders a
+//! [`Scene`] with any of them ([`render`]) and scores a frame against the
+//! ground truth ([`metrics::compare`]). Nothing below this crate knows more
+//! than one backend exists.
+//!
+//! ```
+//! use segshade::{Backend, Figure, Method, Scene, render, metrics};
+//! let scene = Scene::new(&Figure::Sphere.mesh(200), 64, 32.0).unwrap();
+//! let exact = render(&scene, Method::Exact, Backend::Scalar, 1).unwrap();
+//! let hybrid = render(&scene, Method::Hybrid(8), Backend::Scalar, 1).unwrap();
+//! let err = metrics::compare(&hybrid, &exact);
+//! assert!(err.max_err <= 3);
+//! ```
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod metrics;
+
+use std::fmt;
+use std::str::FromStr;
+
+pub use segshade_raster::{Frame, RenderStats};
+pub use segshade_scene::{
+    Camera, Figure, Lighting, Material, Mesh, MeshError, ParseFigureError, Scene, obj,
+};
+
+use segshade_raster::{SpanShader, render as raster};
+use segshade_reference as reference;
+
+/// A shading method (DESIGN §4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Method {
+    /// Per-pixel Phong in `f64`: the ground truth (scalar only).
+    Exact,
+    /// Classic per-pixel Phong in `f32`.
+    Phong,
+    /// Lighting at the vertices, linear interpolation.
+    Gouraud,
+    /// The paper's method: Phong at the ends of segments of `L ≥ 1` pixels, Gouraud between.
+    Hybrid(u32),
+    /// Constant colour with the same coverage and depth test: the floor.
+    Flat,
+}
+
+impl Method {
+    /// The segment length of a hybrid method.
+    pub fn segment(self) -> Option<u32> {
+        match self {
+            Method::Hybrid(l) => Some(l),
+            _ => None,
+        }
+    }
+
+    /// The method's name without its parameter (`hybrid` for `hybrid:8`).
+    pub fn family(self) -> &'static str {
+        match self {
+            Method::Exact => "exact",
+            Method::Phong => "phong",
+            Method::Gouraud => "gouraud",
+            Method::Hybrid(_) => "hybrid",
+            Method::Flat => "flat",
+        }
+    }
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Method::Hybrid(l) => write!(f, "hybrid:{l}"),
+            m => f.write_str(m.family()),
+        }
+    }
+}
+
+/// Why a method name was not understood.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ParseMethodError(pub String);
+
+impl fmt::Display for ParseMethodError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for ParseMethodError {}
+
+/// The longest segment accepted: longer ones are allowed by the method but
+/// make no sense on images of at most 2^16 pixels a row.
+pub const MAX_SEGMENT: u32 = 1 << 16;
+
+impl FromStr for Method {
+    type Err = ParseMethodError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let err = |m: String| Err(ParseMethodError(m));
+        match s {
+            "exact" => Ok(Method::Exact),
+            "phong" => Ok(Method::Phong),
+            "gouraud" => Ok(Method::Gouraud),
+            "flat" => Ok(Method::Flat),
+            _ => match s.strip_prefix("hybrid:") {
+                Some(l) => match l.parse::<u32>() {
+                    Ok(l) if (1..=MAX_SEGMENT).contains(&l) => Ok(Method::Hybrid(l)),
+                    Ok(l) => err(format!("segment length {l} in '{s}' is outside 1..={MAX_SEGMENT}")),
+                    Err(_) => err(format!("bad segment length in '{s}' (expected e.g. hybrid:8)")),
+                },
+                None => err(format!(
+                    "unknown method '{s}' (expected exact, phong, gouraud, flat or hybrid:L)"
+                )),
+            },
+        }
+    }
+}
+
+/// Which implementation of a method runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Backend {
+    /// The scalar reference (`segshade-reference`), the executable spec.
+    Scalar,
+}
+
+impl Backend {
+    /// All backends.
+    pub const ALL: [Backend; 1] = [Backend::Scalar];
+
+    /// The backend's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Backend::Scalar => "scalar",
+        }
+    }
+
+    /// Whether this backend implements `method`.
+    pub fn supports(self, _method: Method) -> bool {
+        match self {
+            Backend::Scalar => true,
+        }
+    }
+}
+
+impl fmt::Display for Backend {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Backend {
+    type Err = ParseMethodError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "scalar" => Ok(Backend::Scalar),
+            _ => Err(ParseMethodError(format!("unknown backend '{s}' (expected scalar)"))),
+        }
+    }
+}
+
+/// Why a frame could not be rendered.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum RenderError {
+    /// The backend does not implement the method.
+    Unsupported(Method, Backend),
+    /// The image size is zero or too large.
+    Size(u32, u32),
+}
+
+impl fmt::Display for RenderError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RenderError::Unsupported(m, b) => write!(f, "the {b} backend has no method {m}"),
+            RenderError::Size(w, h) => {
+                write!(f, "image size {w}×{h} is outside 1..={MAX_SIZE} pixels a side")
+            }
+        }
+    }
+}
+
+impl std::error::Error for RenderError {}
+
+/// The largest image side accepted (the rasterizer's guard band is 2^19).
+pub const MAX_SIZE: u32 = 16384;
+
+/// Renders `scene` with `method` on `backend`, with `threads` threads
+/// (0 or 1: the calling thread). Frames are bit-identical for every thread count.
+pub fn render(
+    scene: &Scene,
+    method: Method,
+    backend: Backend,
+    threads: usize,
+) -> Result<Frame, RenderError> {
+    let (w, h) = (scene.width, scene.height);
+    if !(1..=MAX_SIZE).contains(&w) || !(1..=MAX_SIZE).contains(&h) {
+        return Err(RenderError::Size(w, h));
+    }
+    if !backend.supports(method) {
+        return Err(RenderError::Unsupported(method, backend));
+    }
+    let lit = scene.lighting;
+    fn go<S: SpanShader>(scene: &Scene, s: S, threads: usize) -> Frame {
+        raster(scene, &s, threads)
+    }
+    Ok(match (backend, method) {
+        (Backend::Scalar, Method::Exact) => go(scene, reference::Exact::new(lit), threads),
+        (Backend::Scalar, Method::Phong) => go(scene, reference::Phong::new(lit), threads),
+        (Backend::Scalar, Method::Gouraud) => go(scene, reference::Gouraud::new(lit), threads),
+        (Backend::Scalar, Method::Hybrid(l)) => {
+            go(scene, reference::Hybrid::new(lit, l as usize), threads)
+        }
+        (Backend::Scalar, Method::Flat) => go(scene, reference::Flat::new(lit), threads),
+    })
+}
