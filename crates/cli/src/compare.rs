@@ -58,13 +58,23 @@ struct Row {
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     let m = v.len() / 2;
-    if v.len() % 2 == 1 { v[m] } else { (v[m - 1] + v[m]) / 2.0 }
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        (v[m - 1] + v[m]) / 2.0
+    }
 }
 
 pub fn run(a: &CompareArgs) -> Result<(), String> {
     let (scene, figure, n) = a.scene.build()?;
     let threads = a.threads as usize;
-    let truth = segshade::render(&scene, Method::Exact, Backend::Scalar, threads).map_err(|e| e.to_string())?;
+    let capture = segshade::RenderOptions {
+        threads,
+        intensity: true,
+    };
+    let truth = segshade::render_with(&scene, Method::Exact, Backend::Scalar, &capture)
+        .map_err(|e| e.to_string())?;
+    let mut floats = Vec::new();
     let mut rows = Vec::new();
     for &backend in &a.backend {
         for &method in &a.methods {
@@ -75,14 +85,27 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
             let mut frame = None;
             for _ in 0..a.repeat {
                 let t = Instant::now();
-                let f = segshade::render(&scene, method, backend, threads).map_err(|e| e.to_string())?;
+                let f = segshade::render(&scene, method, backend, threads)
+                    .map_err(|e| e.to_string())?;
                 times.push(t.elapsed().as_secs_f64() * 1e3);
                 frame = Some(f);
             }
             let frame = frame.expect("repeat ≥ 1");
             let e: Errors = compare(&frame, &truth);
+            // The float figures come from one more, untimed render that keeps intensities.
+            let captured = segshade::render_with(&scene, method, backend, &capture)
+                .map_err(|e| e.to_string())?;
+            if captured.color != frame.color {
+                return Err(format!(
+                    "{method} on {backend}: capturing intensities changed the frame"
+                ));
+            }
+            floats.push(compare(&captured, &truth).float.unwrap_or_default());
             if e.coverage_mismatch != 0 {
-                return Err(format!("{method} on {backend}: coverage differs from exact in {} pixels", e.coverage_mismatch));
+                return Err(format!(
+                    "{method} on {backend}: coverage differs from exact in {} pixels",
+                    e.coverage_mismatch
+                ));
             }
             rows.push(Row {
                 figure: figure.clone(),
@@ -104,7 +127,10 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
         }
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?
+        );
     } else {
         let s = truth.stats;
         println!(
@@ -120,17 +146,41 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
             a.threads,
             a.repeat
         );
-        println!("{:<10} {:<7} {:>10} {:>8} {:>9} {:>8} {:>9}", "method", "backend", "median ms", "max err", "mean err", "rmse", "psnr dB");
-        for r in &rows {
+        println!(
+            "{:<10} {:<7} {:>10} {:>8} {:>9} {:>8} {:>9}   {:>9} {:>8} {:>9}",
+            "method",
+            "backend",
+            "median ms",
+            "max err",
+            "mean err",
+            "rmse",
+            "psnr dB",
+            "float max",
+            "rmse",
+            "psnr dB"
+        );
+        for (r, f) in rows.iter().zip(&floats) {
             let m = match r.segment {
                 Some(l) => format!("{}:{l}", r.method),
                 None => r.method.clone(),
             };
             println!(
-                "{:<10} {:<7} {:>10.2} {:>8} {:>9.4} {:>8.4} {:>9.2}",
-                m, r.backend, r.median_ms, r.max_err, r.mean_err, r.rmse, r.psnr_db
+                "{:<10} {:<7} {:>10.2} {:>8} {:>9.4} {:>8.4} {:>9.2}   {:>9.3} {:>8.4} {:>9.2}",
+                m,
+                r.backend,
+                r.median_ms,
+                r.max_err,
+                r.mean_err,
+                r.rmse,
+                r.psnr_db,
+                f.max_err,
+                f.rmse,
+                f.psnr_db
             );
         }
+        println!(
+            "(error in 8-bit levels against exact; float: the intensity before quantisation, ×255)"
+        );
     }
     Ok(())
 }

@@ -9,7 +9,9 @@ use segshade::Frame;
 /// `path`, then renamed into place, so a failure leaves no partial PNG.
 pub fn write_png(path: &Path, frame: &Frame) -> Result<(), String> {
     let fail = |what: &str, e: &dyn std::fmt::Display| format!("{}: {what}: {e}", path.display());
-    let name = path.file_name().ok_or_else(|| format!("{}: not a file name", path.display()))?;
+    let name = path
+        .file_name()
+        .ok_or_else(|| format!("{}: not a file name", path.display()))?;
     let tmp = path.with_file_name(format!(".{}.tmp", name.to_string_lossy()));
     let result = (|| {
         let file = std::fs::File::create(&tmp).map_err(|e| fail("cannot create", &e))?;
@@ -17,7 +19,8 @@ pub fn write_png(path: &Path, frame: &Frame) -> Result<(), String> {
         enc.set_color(png::ColorType::Rgba);
         enc.set_depth(png::BitDepth::Eight);
         let mut w = enc.write_header().map_err(|e| fail("cannot write", &e))?;
-        w.write_image_data(&frame.rgba8()).map_err(|e| fail("cannot write", &e))?;
+        w.write_image_data(&frame.rgba8())
+            .map_err(|e| fail("cannot write", &e))?;
         w.finish().map_err(|e| fail("cannot write", &e))?;
         std::fs::rename(&tmp, path).map_err(|e| fail("cannot rename into place", &e))
     })();

@@ -15,7 +15,11 @@ use clap::{Args, Parser, Subcommand};
 use segshade::{Backend, Figure, MAX_SIZE, Method, Scene};
 
 #[derive(Parser)]
-#[command(name = "segshade", version, about = "Hybrid Phong/Gouraud shading by digital segments, measured against exact Phong")]
+#[command(
+    name = "segshade",
+    version,
+    about = "Hybrid Phong/Gouraud shading by digital segments, measured against exact Phong"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -57,9 +61,14 @@ impl SceneArgs {
                 let mesh = segshade::obj::load(path).map_err(|e| e.to_string())?;
                 (mesh, path.display().to_string(), None)
             }
-            None => (self.figure.mesh(self.n as usize), self.figure.to_string(), Some(self.n)),
+            None => (
+                self.figure.mesh(self.n as usize),
+                self.figure.to_string(),
+                Some(self.n),
+            ),
         };
-        let scene = Scene::new(&mesh, self.size, self.shininess).map_err(|e| format!("{name}: {e}"))?;
+        let scene =
+            Scene::new(&mesh, self.size, self.shininess).map_err(|e| format!("{name}: {e}"))?;
         Ok((scene, name, n))
     }
 }
@@ -83,15 +92,18 @@ struct RenderArgs {
 }
 
 fn parse_figure(s: &str) -> Result<Figure, String> {
-    s.parse().map_err(|e: segshade::ParseFigureError| e.to_string())
+    s.parse()
+        .map_err(|e: segshade::ParseFigureError| e.to_string())
 }
 
 fn parse_method(s: &str) -> Result<Method, String> {
-    s.parse().map_err(|e: segshade::ParseMethodError| e.to_string())
+    s.parse()
+        .map_err(|e: segshade::ParseMethodError| e.to_string())
 }
 
 fn parse_backend(s: &str) -> Result<Backend, String> {
-    s.parse().map_err(|e: segshade::ParseMethodError| e.to_string())
+    s.parse()
+        .map_err(|e: segshade::ParseMethodError| e.to_string())
 }
 
 fn parse_shininess(s: &str) -> Result<f32, String> {

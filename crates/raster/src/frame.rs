@@ -56,6 +56,9 @@ pub struct Frame {
     pub color: Vec<u32>,
     /// `width × height` depths; `f32::INFINITY` where nothing was drawn.
     pub depth: Vec<f32>,
+    /// With [`crate::RenderOptions::intensity`]: each pixel's RGB intensity
+    /// before quantisation (zero where nothing was drawn).
+    pub intensity: Option<Vec<glam::Vec3>>,
     /// What the rasterizer did.
     pub stats: RenderStats,
 }
@@ -69,7 +72,17 @@ impl Frame {
             height,
             color: vec![BACKGROUND; n],
             depth: vec![f32::INFINITY; n],
+            intensity: None,
             stats: RenderStats::default(),
+        }
+    }
+
+    /// A cleared frame that also captures float intensities.
+    pub fn with_intensity(width: u32, height: u32) -> Frame {
+        let n = width as usize * height as usize;
+        Frame {
+            intensity: Some(vec![glam::Vec3::ZERO; n]),
+            ..Frame::new(width, height)
         }
     }
 
@@ -95,12 +108,19 @@ impl Frame {
     /// Splits the frame into bands of `rows` rows, each owning its pixels.
     pub(crate) fn bands(&mut self, rows: u32) -> Vec<Band<'_>> {
         let w = self.width as usize;
-        let chunk = w * rows.max(1) as usize;
+        let chunk = (w * rows.max(1) as usize).max(1);
+        let mut intensity = self.intensity.as_mut().map(|v| v.chunks_mut(chunk));
         self.color
-            .chunks_mut(chunk.max(1))
-            .zip(self.depth.chunks_mut(chunk.max(1)))
+            .chunks_mut(chunk)
+            .zip(self.depth.chunks_mut(chunk))
             .enumerate()
-            .map(|(i, (color, depth))| Band { width: w, y0: i as u32 * rows.max(1), color, depth })
+            .map(|(i, (color, depth))| Band {
+                width: w,
+                y0: i as u32 * rows.max(1),
+                color,
+                depth,
+                intensity: intensity.as_mut().and_then(|it| it.next()),
+            })
             .collect()
     }
 }
@@ -111,6 +131,7 @@ pub struct Band<'a> {
     y0: u32,
     color: &'a mut [u32],
     depth: &'a mut [f32],
+    intensity: Option<&'a mut [glam::Vec3]>,
 }
 
 impl<'a> Band<'a> {
@@ -118,9 +139,22 @@ impl<'a> Band<'a> {
     ///
     /// Panics if the buffers differ in length or are not whole rows.
     pub fn new(width: usize, y0: u32, color: &'a mut [u32], depth: &'a mut [f32]) -> Band<'a> {
-        assert_eq!(color.len(), depth.len(), "colour and depth differ in length");
-        assert!(width > 0 && color.len() % width == 0, "a band holds whole rows");
-        Band { width, y0, color, depth }
+        assert_eq!(
+            color.len(),
+            depth.len(),
+            "colour and depth differ in length"
+        );
+        assert!(
+            width > 0 && color.len().is_multiple_of(width),
+            "a band holds whole rows"
+        );
+        Band {
+            width,
+            y0,
+            color,
+            depth,
+            intensity: None,
+        }
     }
 
     /// First row.
@@ -146,8 +180,15 @@ impl<'a> Band<'a> {
     pub fn span_target(&mut self, s: &Span) -> SpanTarget<'_> {
         let row = (s.y - self.y0) as usize * self.width;
         let (a, b) = (row + s.x0 as usize, row + (s.x1.max(s.x0) as usize));
-        assert!(s.x1 as usize <= self.width && s.y < self.y1(), "span outside its band");
-        SpanTarget { color: &mut self.color[a..b], depth: &mut self.depth[a..b] }
+        assert!(
+            s.x1 as usize <= self.width && s.y < self.y1(),
+            "span outside its band"
+        );
+        SpanTarget {
+            color: &mut self.color[a..b],
+            depth: &mut self.depth[a..b],
+            intensity: self.intensity.as_mut().map(|v| &mut v[a..b]),
+        }
     }
 }
 
@@ -159,9 +200,20 @@ impl<'a> Band<'a> {
 /// avoids `f32 as u8`'s saturating conversion, a per-pixel branch that
 /// compilers do not vectorise (DESIGN §8).
 #[inline]
+#[allow(clippy::manual_clamp)] // `clamp` keeps NaN; `max` then `min` maps it to 0.
 pub fn quantize(v: f32) -> u8 {
     let x = v.max(0.0).min(1.0) * 255.0;
     ((x + 12_582_912.0).to_bits() & 0xff) as u8
+}
+
+/// An 8-bit level for a value already in `[0, 255]` (up to rounding error far
+/// below half a level): no clamp, just the rounding of [`quantize`]. For
+/// linear interpolation between clamped endpoints, whose values cannot leave
+/// the range.
+#[inline]
+pub fn quantize_levels(l: glam::Vec3) -> u32 {
+    let q = |x: f32| (x + 12_582_912.0).to_bits() & 0xff;
+    q(l.x) | q(l.y) << 8 | q(l.z) << 16 | 0xff00_0000
 }
 
 /// [`quantize`] of each channel, packed ([`pack_rgba`]).
@@ -172,6 +224,7 @@ pub fn quantize_rgb(c: glam::Vec3) -> u32 {
 
 /// The `f64` twin of [`quantize_rgb`], for the ground truth.
 #[inline]
+#[allow(clippy::manual_clamp)] // as in `quantize`: NaN gives 0.
 pub fn quantize_rgb_f64(c: glam::DVec3) -> u32 {
     let q = |v: f64| (v.max(0.0).min(1.0) * 255.0).round() as u8;
     pack_rgba(q(c.x), q(c.y), q(c.z))
@@ -200,8 +253,25 @@ mod tests {
     }
 
     #[test]
+    fn quantize_levels_agrees_with_quantize_in_range() {
+        for k in 0..=2550 {
+            let v = k as f32 / 2550.0;
+            let l = glam::Vec3::new(v, 1.0 - v, v * 0.5) * 255.0;
+            assert_eq!(quantize_levels(l), quantize_rgb(l / 255.0), "{v}");
+        }
+        // Rounding error just outside the range stays at the ends.
+        assert_eq!(
+            quantize_levels(glam::Vec3::new(-1e-3, 255.001, 0.0)),
+            pack_rgba(0, 255, 0)
+        );
+    }
+
+    #[test]
     fn packing_is_rgba_in_memory_order() {
-        let f = Frame { color: vec![pack_rgba(1, 2, 3)], ..Frame::new(1, 1) };
+        let f = Frame {
+            color: vec![pack_rgba(1, 2, 3)],
+            ..Frame::new(1, 1)
+        };
         assert_eq!(f.rgba8(), vec![1, 2, 3, 255]);
     }
 }

@@ -24,8 +24,11 @@ mod frame;
 pub mod pipeline;
 pub mod setup;
 
-pub use frame::{BACKGROUND, Band, Frame, RenderStats, pack_rgba, quantize, quantize_rgb, quantize_rgb_f64};
-pub use pipeline::{Cull, ScreenVertex, draw, render};
+pub use frame::{
+    BACKGROUND, Band, Frame, RenderStats, pack_rgba, quantize, quantize_levels, quantize_rgb,
+    quantize_rgb_f64,
+};
+pub use pipeline::{Cull, RenderOptions, ScreenVertex, draw, render};
 
 use glam::Vec3;
 
@@ -73,6 +76,9 @@ pub struct SpanTarget<'a> {
     pub color: &'a mut [u32],
     /// Depth buffer; a fragment is kept where its depth is `<` the stored one.
     pub depth: &'a mut [f32],
+    /// When the frame captures intensities: the RGB intensity of each kept
+    /// pixel before quantisation (clamped to `[0, 1]`).
+    pub intensity: Option<&'a mut [Vec3]>,
 }
 
 /// A shading method, applied span by span: the seam between the shared

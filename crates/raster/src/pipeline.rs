@@ -41,8 +41,17 @@ pub enum Cull {
     None,
 }
 
-/// Renders `scene` with `shader` on `threads` threads (0 or 1: the calling thread).
-pub fn render<S: SpanShader>(scene: &Scene, shader: &S, threads: usize) -> Frame {
+/// How to render a frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RenderOptions {
+    /// Threads (0 or 1: the calling thread).
+    pub threads: usize,
+    /// Also keep each pixel's float intensity before quantisation ([`Frame::intensity`]).
+    pub intensity: bool,
+}
+
+/// Renders `scene` with `shader`.
+pub fn render<S: SpanShader>(scene: &Scene, shader: &S, options: &RenderOptions) -> Frame {
     let (w, h) = (scene.width, scene.height);
     let vp = scene.camera.view_projection(w as f32 / h.max(1) as f32);
     let lighting = &scene.lighting;
@@ -58,7 +67,7 @@ pub fn render<S: SpanShader>(scene: &Scene, shader: &S, threads: usize) -> Frame
         .zip(behind.iter_mut())
         .map(|((&p, &n), behind)| {
             let clip = vp * (scene.model * p).extend(1.0);
-            *behind = !(clip.z >= -clip.w) && clip.is_finite();
+            *behind = clip.z < -clip.w && clip.is_finite();
             let ndc = clip / clip.w;
             let n = scene.model * n;
             ScreenVertex {
@@ -66,13 +75,17 @@ pub fn render<S: SpanShader>(scene: &Scene, shader: &S, threads: usize) -> Frame
                 y: (0.5 - ndc.y * 0.5) * h as f32,
                 z: ndc.z * 0.5 + 0.5,
                 n,
-                c: if intensity { lighting.shade(normalize_or_zero(n)) } else { Vec3::ZERO },
+                c: if intensity {
+                    lighting.shade(normalize_or_zero(n))
+                } else {
+                    Vec3::ZERO
+                },
             }
         })
         .collect();
     let tris = &scene.mesh.triangles;
     let is_near = |t: &[u32; 3]| t.iter().any(|&i| behind[i as usize]);
-    draw_inner(w, h, &verts, tris, Cull::Back, shader, threads, &is_near)
+    draw_inner(w, h, &verts, tris, Cull::Back, shader, options, &is_near)
 }
 
 /// Draws screen-space triangles (indices into `verts`) into a new frame.
@@ -83,9 +96,11 @@ pub fn draw<S: SpanShader>(
     tris: &[[u32; 3]],
     cull: Cull,
     shader: &S,
-    threads: usize,
+    options: &RenderOptions,
 ) -> Frame {
-    draw_inner(width, height, verts, tris, cull, shader, threads, &|_| false)
+    draw_inner(width, height, verts, tris, cull, shader, options, &|_| {
+        false
+    })
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -96,11 +111,18 @@ fn draw_inner<S: SpanShader>(
     tris: &[[u32; 3]],
     cull: Cull,
     shader: &S,
-    threads: usize,
+    options: &RenderOptions,
     is_near: &(dyn Fn(&[u32; 3]) -> bool + Sync),
 ) -> Frame {
-    let mut frame = Frame::new(width, height);
-    let mut stats = RenderStats { triangles: tris.len() as u64, ..Default::default() };
+    let mut frame = if options.intensity {
+        Frame::with_intensity(width, height)
+    } else {
+        Frame::new(width, height)
+    };
+    let mut stats = RenderStats {
+        triangles: tris.len() as u64,
+        ..Default::default()
+    };
     if width == 0 || height == 0 {
         return frame;
     }
@@ -131,7 +153,7 @@ fn draw_inner<S: SpanShader>(
 
     // One band per task: the calling thread draws the whole image; with more
     // threads, 8 bands per thread let work stealing even out the load.
-    let threads = threads.max(1);
+    let threads = options.threads.max(1);
     let bands_wanted = if threads == 1 { 1 } else { threads as u32 * 8 };
     let rows = height.div_ceil(bands_wanted).max(1);
     let draw_band = |band: &mut Band<'_>, list: &mut dyn Iterator<Item = u32>| -> RenderStats {
@@ -192,12 +214,21 @@ fn pool(threads: usize) -> Option<Arc<rayon::ThreadPool>> {
     if let Some((_, p)) = pools.iter().find(|(n, _)| *n == threads) {
         return Some(p.clone());
     }
-    let p = Arc::new(rayon::ThreadPoolBuilder::new().num_threads(threads).build().ok()?);
+    let p = Arc::new(
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .ok()?,
+    );
     pools.push((threads, p.clone()));
     Some(p)
 }
 
 /// Stands in for a vertex index out of range: such triangles are invalid.
-const NAN_VERTEX: ScreenVertex =
-    ScreenVertex { x: f32::NAN, y: f32::NAN, z: f32::NAN, n: Vec3::ZERO, c: Vec3::ZERO };
-
+const NAN_VERTEX: ScreenVertex = ScreenVertex {
+    x: f32::NAN,
+    y: f32::NAN,
+    z: f32::NAN,
+    n: Vec3::ZERO,
+    c: Vec3::ZERO,
+};

@@ -56,7 +56,13 @@ impl Edge {
         // exactly one of these, so two triangles sharing an edge never both
         // claim, nor both drop, a pixel centre lying on it.
         let top_left = dy > 0 || (dy == 0 && dx < 0);
-        Edge { ax: a[0], ay: a[1], dx, dy, bias: if top_left { 0 } else { 1 } }
+        Edge {
+            ax: a[0],
+            ay: a[1],
+            dx,
+            dy,
+            bias: if top_left { 0 } else { 1 },
+        }
     }
 
     /// The pixels `x` of the row with centre `py` (fixed point) that are
@@ -69,10 +75,28 @@ impl Edge {
         match self.dy {
             0 if r <= 0 => (i64::MIN, i64::MAX),
             0 => (1, 0),
-            dy if dy > 0 => (-(-r).div_euclid(d), i64::MAX),
-            _ => (i64::MIN, (-r).div_euclid(-d)),
+            dy if dy > 0 => (-floor_div(-r, d), i64::MAX),
+            _ => (i64::MIN, floor_div(-r, -d)),
         }
     }
+}
+
+/// `⌊a / d⌋` for `d ≥ 256` and `|a| < 2^59` (the edge functions' ranges: `d`
+/// is 256 times a non-zero integer): a floating-point estimate, made exact by
+/// integer checks. Integer division costs tens of cycles and every row of
+/// every triangle needs three; this needs a `divsd` and two multiplications.
+/// Converting `a` to `f64` is off by at most 2^6, so the quotient is off by
+/// less than 1 and one step each way corrects it.
+#[inline]
+fn floor_div(a: i64, d: i64) -> i64 {
+    let mut q = (a as f64 / d as f64).floor() as i64;
+    if q * d > a {
+        q -= 1;
+    }
+    if (q + 1) * d <= a {
+        q += 1;
+    }
+    q
 }
 
 /// An attribute plane `v(x, y) = v0 + vx·(x − x_ref) + vy·(y − y_ref)`.
@@ -103,7 +127,10 @@ fn snap(v: f32) -> i64 {
 
 /// The rows `y` whose pixel centre `y + ½` lies in `[lo, hi]` (fixed point).
 fn centre_rows(lo: i64, hi: i64) -> (i64, i64) {
-    (-(-(lo - HALF)).div_euclid(ONE), (hi - HALF).div_euclid(ONE) + 1)
+    (
+        -(-(lo - HALF)).div_euclid(ONE),
+        (hi - HALF).div_euclid(ONE) + 1,
+    )
 }
 
 /// Sets up a triangle for an image of `width × height`. With `cull`, clockwise
@@ -117,17 +144,23 @@ pub fn setup(
     intensity: bool,
 ) -> Result<TriangleSetup, Skip> {
     // Reject what cannot be drawn: non-finite positions, then the guard band.
-    if v.iter().any(|p| !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite())) {
+    if v.iter()
+        .any(|p| !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()))
+    {
         return Err(Skip::Invalid);
     }
-    if v.iter().any(|p| p.x.abs() > GUARD_BAND || p.y.abs() > GUARD_BAND) {
+    if v.iter()
+        .any(|p| p.x.abs() > GUARD_BAND || p.y.abs() > GUARD_BAND)
+    {
         return Err(Skip::Guard);
     }
 
     // Snap to the sub-pixel grid and find the winding from the integer area.
     let mut order = [0usize, 1, 2];
     let mut p = v.map(|q| [snap(q.x), snap(q.y)]);
-    let e = |a: [i64; 2], b: [i64; 2], c: [i64; 2]| (c[0] - a[0]) * (b[1] - a[1]) - (c[1] - a[1]) * (b[0] - a[0]);
+    let e = |a: [i64; 2], b: [i64; 2], c: [i64; 2]| {
+        (c[0] - a[0]) * (b[1] - a[1]) - (c[1] - a[1]) * (b[0] - a[0])
+    };
     let area = e(p[0], p[1], p[2]);
     if area == 0 {
         return Err(Skip::Degenerate);
@@ -141,17 +174,30 @@ pub fn setup(
     }
 
     // Rows with a pixel centre between the lowest and highest vertex, in the image.
-    let (ylo, yhi) = (p.iter().map(|q| q[1]).min().unwrap(), p.iter().map(|q| q[1]).max().unwrap());
-    let (xlo, xhi) = (p.iter().map(|q| q[0]).min().unwrap(), p.iter().map(|q| q[0]).max().unwrap());
+    let (ylo, yhi) = (
+        p.iter().map(|q| q[1]).min().unwrap(),
+        p.iter().map(|q| q[1]).max().unwrap(),
+    );
+    let (xlo, xhi) = (
+        p.iter().map(|q| q[0]).min().unwrap(),
+        p.iter().map(|q| q[0]).max().unwrap(),
+    );
     if xhi < 0 || yhi < 0 || xlo > width as i64 * ONE || ylo > height as i64 * ONE {
         return Err(Skip::Offscreen);
     }
     // A triangle between two rows (or columns) of pixel centres is drawn and
     // covers nothing.
     let (r0, r1) = centre_rows(ylo, yhi);
-    let (r0, r1) = (r0.clamp(0, height as i64), r1.clamp(0, height as i64).max(r0.clamp(0, height as i64)));
+    let (r0, r1) = (
+        r0.clamp(0, height as i64),
+        r1.clamp(0, height as i64).max(r0.clamp(0, height as i64)),
+    );
 
-    let edges = [Edge::new(p[0], p[1]), Edge::new(p[1], p[2]), Edge::new(p[2], p[0])];
+    let edges = [
+        Edge::new(p[0], p[1]),
+        Edge::new(p[1], p[2]),
+        Edge::new(p[2], p[0]),
+    ];
 
     // Attribute planes through the snapped vertices, in f64.
     let q = p.map(|q| [q[0] as f64 / ONE as f64, q[1] as f64 / ONE as f64]);
@@ -161,7 +207,11 @@ pub fn setup(
     let det = x1 * y2 - x2 * y1;
     let plane = |a: [f64; 3]| {
         let (a1, a2) = (a[1] - a[0], a[2] - a[0]);
-        Plane { v0: a[0], vx: (a1 * y2 - a2 * y1) / det, vy: (x1 * a2 - x2 * a1) / det }
+        Plane {
+            v0: a[0],
+            vx: (a1 * y2 - a2 * y1) / det,
+            vy: (x1 * a2 - x2 * a1) / det,
+        }
     };
     let comp = |f: &dyn Fn(&ScreenVertex) -> f32| plane(vv.map(|s| f(s) as f64));
     Ok(TriangleSetup {
@@ -191,7 +241,7 @@ impl TriangleSetup {
             lo = lo.max(a);
             hi = hi.min(b);
         }
-        (lo <= hi).then_some((lo as u32, hi as u32 + 1))
+        (lo <= hi).then(|| (lo as u32, hi as u32 + 1))
     }
 
     /// The span of row `y`, or `None` if the row covers no pixel.
@@ -205,7 +255,17 @@ impl TriangleSetup {
             Some(c) => (v3(c), d3(c)),
             None => (Vec3::ZERO, Vec3::ZERO),
         };
-        Some(Span { y, x0, x1, z: at(&self.z), dz: self.z.vx as f32, n: v3(&self.n), dn: d3(&self.n), c, dc })
+        Some(Span {
+            y,
+            x0,
+            x1,
+            z: at(&self.z),
+            dz: self.z.vx as f32,
+            n: v3(&self.n),
+            dn: d3(&self.n),
+            c,
+            dc,
+        })
     }
 }
 
@@ -214,7 +274,13 @@ mod tests {
     use super::*;
 
     fn vert(x: f32, y: f32) -> ScreenVertex {
-        ScreenVertex { x, y, z: 0.5, n: Vec3::Z, c: Vec3::ZERO }
+        ScreenVertex {
+            x,
+            y,
+            z: 0.5,
+            n: Vec3::Z,
+            c: Vec3::ZERO,
+        }
     }
 
     fn covered(t: &[ScreenVertex; 3], w: u32, h: u32) -> Vec<(u32, u32)> {
@@ -222,7 +288,10 @@ mod tests {
             Ok(s) => s,
             Err(_) => return vec![],
         };
-        s.rows().filter_map(|y| s.coverage(y).map(|(a, b)| (a..b).map(move |x| (x, y)))).flatten().collect()
+        s.rows()
+            .filter_map(|y| s.coverage(y).map(|(a, b)| (a..b).map(move |x| (x, y))))
+            .flatten()
+            .collect()
     }
 
     #[test]
@@ -245,7 +314,10 @@ mod tests {
         // y points down, so a counter-clockwise triangle in NDC is clockwise
         // on screen in this arithmetic; the front face is `cw_on_screen`.
         assert!(setup(&cw_on_screen, 8, 8, true, false).is_ok());
-        assert_eq!(setup(&ccw_on_screen, 8, 8, true, false).err(), Some(Skip::Culled));
+        assert_eq!(
+            setup(&ccw_on_screen, 8, 8, true, false).err(),
+            Some(Skip::Culled)
+        );
         assert!(setup(&ccw_on_screen, 8, 8, false, false).is_ok());
     }
 
@@ -254,7 +326,10 @@ mod tests {
         let nan = [vert(f32::NAN, 0.0), vert(1.0, 0.0), vert(0.0, 1.0)];
         assert_eq!(setup(&nan, 8, 8, false, false).err(), Some(Skip::Invalid));
         let line = [vert(0.0, 0.0), vert(1.0, 1.0), vert(2.0, 2.0)];
-        assert_eq!(setup(&line, 8, 8, false, false).err(), Some(Skip::Degenerate));
+        assert_eq!(
+            setup(&line, 8, 8, false, false).err(),
+            Some(Skip::Degenerate)
+        );
         let off = [vert(-9.0, 0.0), vert(-5.0, 0.0), vert(-7.0, 3.0)];
         assert_eq!(setup(&off, 8, 8, false, false).err(), Some(Skip::Offscreen));
         // Inside the image but between pixel centres: drawn, covering nothing.
@@ -266,9 +341,32 @@ mod tests {
     }
 
     #[test]
+    fn floor_div_is_exact() {
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        for _ in 0..200_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let a = (x as i64) >> 5; // |a| < 2^58
+            let d = (((x >> 40) as i64 & ((1 << 36) - 1)) >> ((x >> 20) % 28)).max(1) * 256;
+            assert_eq!(floor_div(a, d), a.div_euclid(d), "{a} / {d}");
+        }
+        for (a, d) in [
+            (0, 1),
+            (-1, 256),
+            (255, 256),
+            (256, 256),
+            (-256, 256),
+            (-257, 256),
+        ] {
+            assert_eq!(floor_div(a, d), a.div_euclid(d));
+        }
+    }
+
+    #[test]
     fn attributes_are_planes_evaluated_at_pixel_centres() {
         let mut t = [vert(0.0, 0.0), vert(0.0, 10.0), vert(10.0, 0.0)];
-        t[1].z = 1.0; // z = y / 10
+        (t[0].z, t[1].z, t[2].z) = (0.0, 1.0, 0.0); // z = y / 10
         t[2].n = Vec3::new(1.0, 0.0, 1.0); // n.x = x / 10
         let s = setup(&t, 16, 16, true, false).unwrap();
         let span = s.span(3).unwrap();

@@ -3,11 +3,11 @@
 //! with `powf` for the specular term, from the same span as every method.
 
 use glam::DVec3;
-use segshade_raster::{Span, SpanShader, SpanTarget};
+use segshade_raster::Span;
 use segshade_scene::Lighting;
 
 use crate::depth_at;
-use crate::pixels::{DepthTested, Pixels};
+use crate::pixels::{Pixels, Shade, span_shader};
 
 /// Per-pixel Phong in `f64` (scalar only).
 #[derive(Clone, Copy, Debug)]
@@ -21,9 +21,10 @@ impl Exact {
     pub fn new(lighting: Lighting) -> Exact {
         Exact { lighting }
     }
+}
 
-    /// Shades the pixels of `span` into `px`.
-    pub fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
+impl Shade for Exact {
+    fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
         let (n, dn) = (span.n.as_dvec3(), span.dn.as_dvec3());
         for i in 0..span.len() {
             if px.test(i, depth_at(span, i)) {
@@ -34,9 +35,4 @@ impl Exact {
     }
 }
 
-impl SpanShader for Exact {
-    type Scratch = ();
-    fn shade_span(&self, span: &Span, target: SpanTarget<'_>, _: &mut ()) {
-        self.shade(span, &mut DepthTested(target));
-    }
-}
+span_shader!(Exact, vertex_intensity = false);

@@ -7,25 +7,51 @@ use segshade_raster::{Span, SpanShader, SpanTarget, quantize_rgb};
 use segshade_scene::Lighting;
 
 use crate::depth_at;
+use crate::pixels::{Pixels, Shade, shade_target};
 
 /// Constant-colour fill with depth test.
 #[derive(Clone, Copy, Debug)]
 pub struct Flat {
-    /// The packed colour written to every visible pixel.
+    /// The colour written to every visible pixel.
+    pub rgb: Vec3,
+    /// The same, packed.
     pub color: u32,
 }
 
 impl Flat {
     /// Fills with the material's ambient + diffuse colour under full light.
     pub fn new(lighting: Lighting) -> Flat {
-        Flat { color: quantize_rgb(lighting.ambient + lighting.diffuse + Vec3::ZERO) }
+        let rgb = (lighting.ambient + lighting.diffuse).min(Vec3::ONE);
+        Flat {
+            rgb,
+            color: quantize_rgb(rgb),
+        }
+    }
+}
+
+impl Shade for Flat {
+    fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
+        for i in 0..span.len() {
+            if px.test(i, depth_at(span, i)) {
+                px.put(i, self.rgb);
+            }
+        }
     }
 }
 
 impl SpanShader for Flat {
     type Scratch = ();
     fn shade_span(&self, span: &Span, target: SpanTarget<'_>, _: &mut ()) {
-        for (i, (c, d)) in target.color.iter_mut().zip(target.depth.iter_mut()).enumerate() {
+        if target.intensity.is_some() {
+            return shade_target(self, span, target);
+        }
+        // The floor's own loop: the packed colour is stored as it is.
+        for (i, (c, d)) in target
+            .color
+            .iter_mut()
+            .zip(target.depth.iter_mut())
+            .enumerate()
+        {
             let z = depth_at(span, i);
             if z < *d {
                 *d = z;

@@ -3,11 +3,11 @@
 //! The rasterizer interpolates the vertex intensities into each span's `c`
 //! and `dc`; the vertex intensities are [`Lighting::shade`] of the vertex normals.
 
-use segshade_raster::{Span, SpanShader, SpanTarget};
+use segshade_raster::Span;
 use segshade_scene::Lighting;
 
 use crate::depth_at;
-use crate::pixels::{DepthTested, Pixels};
+use crate::pixels::{Pixels, Shade, span_shader};
 
 /// Gouraud shading.
 #[derive(Clone, Copy, Debug, Default)]
@@ -18,9 +18,10 @@ impl Gouraud {
     pub fn new(_lighting: Lighting) -> Gouraud {
         Gouraud
     }
+}
 
-    /// Shades the pixels of `span` into `px`: `c + dc·i`.
-    pub fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
+impl Shade for Gouraud {
+    fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
         for i in 0..span.len() {
             if px.test(i, depth_at(span, i)) {
                 px.put(i, span.c + span.dc * i as f32);
@@ -29,12 +30,4 @@ impl Gouraud {
     }
 }
 
-impl SpanShader for Gouraud {
-    type Scratch = ();
-    fn needs_vertex_intensity(&self) -> bool {
-        true
-    }
-    fn shade_span(&self, span: &Span, target: SpanTarget<'_>, _: &mut ()) {
-        self.shade(span, &mut DepthTested(target));
-    }
-}
+span_shader!(Gouraud, vertex_intensity = true);

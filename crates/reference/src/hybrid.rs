@@ -18,10 +18,10 @@
 //! `hybrid(1)` equals `phong` pixel for pixel.
 
 use glam::Vec3;
-use segshade_raster::{Span, SpanShader, SpanTarget};
+use segshade_raster::Span;
 use segshade_scene::{Lighting, normalize_or_zero};
 
-use crate::pixels::{DepthTested, Pixels};
+use crate::pixels::{Pixels, Shade, span_shader};
 use crate::{depth_at, normal_at};
 
 /// The hybrid method with segments of `segment` pixels.
@@ -37,49 +37,47 @@ impl Hybrid {
     /// The hybrid method for `lighting` with segments of `segment` pixels
     /// (`segment` is raised to at least 1).
     pub fn new(lighting: Lighting, segment: usize) -> Hybrid {
-        Hybrid { lighting, segment: segment.max(1) }
+        Hybrid {
+            lighting,
+            segment: segment.max(1),
+        }
     }
 
     /// Phong at pixel `i` of the span (step 5).
-    #[inline]
+    #[inline(always)]
     fn light(&self, span: &Span, i: usize) -> Vec3 {
         self.lighting.shade(normalize_or_zero(normal_at(span, i)))
     }
+}
 
-    /// Shades the pixels of `span` into `px`.
-    pub fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
+impl Shade for Hybrid {
+    fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
         let w = span.len();
         if w == 0 {
             return;
         }
         let last = w - 1;
         // Step 4: walk the segments [a, b], b = a + L or the span's last pixel.
+        // Intensities are kept in 8-bit levels (× 255) so that the fill
+        // rounds without a clamp: between clamped endpoints it cannot leave
+        // [0, 255].
         let mut a = 0;
-        let mut ia = self.light(span, 0);
+        let mut la = self.light(span, 0) * 255.0;
         while a < last {
             let b = (a + self.segment).min(last);
             // Step 5: light the segment's far end (its near end is shared).
-            let ib = self.light(span, b);
+            let lb = self.light(span, b) * 255.0;
             // Step 6: linear interpolation for the pixels a .. b − 1.
-            let slope = (ib - ia) / (b - a) as f32;
-            for t in 0..b - a {
-                if px.test(a + t, depth_at(span, a + t)) {
-                    px.put(a + t, ia + slope * t as f32);
-                }
-            }
+            let slope = (lb - la) * (1.0 / (b - a) as f32);
+            px.fill_levels(span, a, b, la, slope);
             a = b;
-            ia = ib;
+            la = lb;
         }
         // The span's last pixel is an endpoint: its own Phong value.
         if px.test(last, depth_at(span, last)) {
-            px.put(last, ia);
+            px.put_levels(last, la);
         }
     }
 }
 
-impl SpanShader for Hybrid {
-    type Scratch = ();
-    fn shade_span(&self, span: &Span, target: SpanTarget<'_>, _: &mut ()) {
-        self.shade(span, &mut DepthTested(target));
-    }
-}
+span_shader!(Hybrid, vertex_intensity = false);

@@ -1,12 +1,13 @@
 //! Where a method's pixels go: the depth-tested frame, or plain intensities.
 //!
-//! Each method is written once, generic over [`Pixels`], and monomorphised
-//! for both sinks: [`DepthTested`] (the frame: depth test with `<`, then
-//! 8-bit quantisation) and [`Intensities`] (every pixel, the float intensity
-//! before quantisation — what the error-bound tests and float metrics read).
+//! Each method is written once ([`Shade::shade`]), generic over [`Pixels`],
+//! and monomorphised for each sink: [`DepthTested`] (the frame: depth test
+//! with `<`, then 8-bit quantisation), [`Captured`] (the same, also keeping
+//! the float intensity) and [`Intensities`] (every pixel, no depth test, the
+//! float intensity before quantisation — what the error-bound tests read).
 
 use glam::{DVec3, Vec3};
-use segshade_raster::{SpanTarget, quantize_rgb, quantize_rgb_f64};
+use segshade_raster::{Span, SpanTarget, quantize_levels, quantize_rgb, quantize_rgb_f64};
 
 /// A sink for the pixels of one span, indexed from the span's start.
 pub trait Pixels {
@@ -17,27 +18,129 @@ pub trait Pixels {
     fn put(&mut self, i: usize, rgb: Vec3);
     /// Stores the `f64` intensity of pixel `i`.
     fn put_f64(&mut self, i: usize, rgb: DVec3);
+    /// Stores pixel `i` given in 8-bit levels (intensity × 255), already in
+    /// `[0, 255]` up to rounding: the fill between clamped endpoints.
+    fn put_levels(&mut self, i: usize, levels: Vec3) {
+        self.put(i, levels * (1.0 / 255.0));
+    }
+    /// The depth-tested linear fill of pixels `a..b` of `span`: pixel `a + t`
+    /// gets `la + slope·t` levels ([`Pixels::put_levels`]). A sink may
+    /// override it with a tighter loop that computes the same values.
+    fn fill_levels(&mut self, span: &Span, a: usize, b: usize, la: Vec3, slope: Vec3) {
+        for (t, i) in (a..b).enumerate() {
+            if self.test(i, crate::depth_at(span, i)) {
+                self.put_levels(i, la + slope * t as f32);
+            }
+        }
+    }
+}
+
+/// A method written once over any [`Pixels`] sink.
+pub trait Shade {
+    /// Shades the pixels of `span` into `px`.
+    fn shade<P: Pixels>(&self, span: &Span, px: &mut P);
+}
+
+/// Shades a span into the frame, capturing intensities if the frame asks.
+pub fn shade_target<M: Shade>(method: &M, span: &Span, target: SpanTarget<'_>) {
+    match target.intensity {
+        None => method.shade(
+            span,
+            &mut DepthTested {
+                color: target.color,
+                depth: target.depth,
+            },
+        ),
+        Some(f) => method.shade(
+            span,
+            &mut Captured {
+                color: target.color,
+                depth: target.depth,
+                intensity: f,
+            },
+        ),
+    }
+}
+
+/// The float intensities of every pixel of `span` (no depth test).
+pub fn intensities<M: Shade>(method: &M, span: &Span) -> Vec<DVec3> {
+    let mut out = vec![DVec3::ZERO; span.len()];
+    method.shade(span, &mut Intensities(&mut out));
+    out
 }
 
 /// The frame's pixels of a span: depth-tested, quantised to RGBA8.
-pub struct DepthTested<'a>(pub SpanTarget<'a>);
+pub struct DepthTested<'a> {
+    /// Colours of the span's pixels.
+    pub color: &'a mut [u32],
+    /// Depths of the span's pixels.
+    pub depth: &'a mut [f32],
+}
+
+#[inline]
+fn depth_test(depth: &mut [f32], i: usize, z: f32) -> bool {
+    let keep = z < depth[i];
+    if keep {
+        depth[i] = z;
+    }
+    keep
+}
 
 impl Pixels for DepthTested<'_> {
     #[inline]
     fn test(&mut self, i: usize, z: f32) -> bool {
-        let keep = z < self.0.depth[i];
-        if keep {
-            self.0.depth[i] = z;
-        }
-        keep
+        depth_test(self.depth, i, z)
     }
     #[inline]
     fn put(&mut self, i: usize, rgb: Vec3) {
-        self.0.color[i] = quantize_rgb(rgb);
+        self.color[i] = quantize_rgb(rgb);
     }
     #[inline]
     fn put_f64(&mut self, i: usize, rgb: DVec3) {
-        self.0.color[i] = quantize_rgb_f64(rgb);
+        self.color[i] = quantize_rgb_f64(rgb);
+    }
+    #[inline]
+    fn put_levels(&mut self, i: usize, levels: Vec3) {
+        self.color[i] = quantize_levels(levels);
+    }
+    #[inline]
+    fn fill_levels(&mut self, span: &Span, a: usize, b: usize, la: Vec3, slope: Vec3) {
+        // The same values as the default, over slices instead of indices.
+        let pixels = self.color[a..b].iter_mut().zip(&mut self.depth[a..b]);
+        for (t, (c, d)) in pixels.enumerate() {
+            let z = crate::depth_at(span, a + t);
+            if z < *d {
+                *d = z;
+                *c = quantize_levels(la + slope * t as f32);
+            }
+        }
+    }
+}
+
+/// Like [`DepthTested`], also keeping each kept pixel's intensity (clamped to `[0, 1]`).
+pub struct Captured<'a> {
+    /// Colours of the span's pixels.
+    pub color: &'a mut [u32],
+    /// Depths of the span's pixels.
+    pub depth: &'a mut [f32],
+    /// Intensities of the span's pixels.
+    pub intensity: &'a mut [Vec3],
+}
+
+impl Pixels for Captured<'_> {
+    #[inline]
+    fn test(&mut self, i: usize, z: f32) -> bool {
+        depth_test(self.depth, i, z)
+    }
+    #[inline]
+    fn put(&mut self, i: usize, rgb: Vec3) {
+        self.color[i] = quantize_rgb(rgb);
+        self.intensity[i] = rgb.max(Vec3::ZERO).min(Vec3::ONE);
+    }
+    #[inline]
+    fn put_f64(&mut self, i: usize, rgb: DVec3) {
+        self.color[i] = quantize_rgb_f64(rgb);
+        self.intensity[i] = rgb.max(DVec3::ZERO).min(DVec3::ONE).as_vec3();
     }
 }
 
@@ -58,3 +161,19 @@ impl Pixels for Intensities<'_> {
         self.0[i] = rgb;
     }
 }
+
+/// Implements [`segshade_raster::SpanShader`] for a [`Shade`] method.
+macro_rules! span_shader {
+    ($t:ty, vertex_intensity = $vi:expr) => {
+        impl segshade_raster::SpanShader for $t {
+            type Scratch = ();
+            fn needs_vertex_intensity(&self) -> bool {
+                $vi
+            }
+            fn shade_span(&self, span: &Span, target: segshade_raster::SpanTarget<'_>, _: &mut ()) {
+                $crate::pixels::shade_target(self, span, target);
+            }
+        }
+    };
+}
+pub(crate) use span_shader;

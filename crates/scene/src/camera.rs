@@ -69,7 +69,10 @@ mod tests {
         let m = Camera::default().view_projection(1.0);
         let o = m * Vec4::new(0.0, 0.0, 0.0, 1.0);
         assert!((o.x / o.w).abs() < 1e-6 && (o.y / o.w).abs() < 1e-6);
-        assert!((o.w - 3.0).abs() < 1e-6, "w is the distance along the view axis");
+        assert!(
+            (o.w - 3.0).abs() < 1e-6,
+            "w is the distance along the view axis"
+        );
         let up = m * Vec4::new(0.0, 0.5, 0.0, 1.0);
         assert!(up.y / up.w > 0.0);
         // A point on the near plane maps to depth −1, on the far plane to +1.

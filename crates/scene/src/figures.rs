@@ -30,7 +30,11 @@ pub struct ParseFigureError(pub String);
 
 impl std::fmt::Display for ParseFigureError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "unknown figure '{}' (expected sphere, teapot or robot)", self.0)
+        write!(
+            f,
+            "unknown figure '{}' (expected sphere, teapot or robot)",
+            self.0
+        )
     }
 }
 
@@ -120,7 +124,11 @@ impl Builder {
             let theta = PI * i as f32 / stacks as f32;
             for j in 0..slices {
                 let phi = TAU * j as f32 / slices as f32;
-                let p = Vec3::new(theta.sin() * phi.sin(), theta.cos(), theta.sin() * phi.cos());
+                let p = Vec3::new(
+                    theta.sin() * phi.sin(),
+                    theta.cos(),
+                    theta.sin() * phi.cos(),
+                );
                 self.vertex(at(p));
             }
         }
@@ -128,11 +136,17 @@ impl Builder {
         let ring = |i: u32, j: u32| first + (i - 1) * slices + j % slices;
         for j in 0..slices {
             self.triangles.push([top, ring(1, j), ring(1, j + 1)]);
-            self.triangles.push([bottom, ring(stacks - 1, j + 1), ring(stacks - 1, j)]);
+            self.triangles
+                .push([bottom, ring(stacks - 1, j + 1), ring(stacks - 1, j)]);
         }
         for i in 1..stacks - 1 {
             for j in 0..slices {
-                self.quad(ring(i, j), ring(i + 1, j), ring(i + 1, j + 1), ring(i, j + 1));
+                self.quad(
+                    ring(i, j),
+                    ring(i + 1, j),
+                    ring(i + 1, j + 1),
+                    ring(i, j + 1),
+                );
             }
         }
     }
@@ -156,12 +170,18 @@ impl Builder {
         let ring = |i: u32, j: u32| first + i * segments + j % segments;
         for i in 0..stacks {
             for j in 0..segments {
-                self.quad(ring(i, j), ring(i, j + 1), ring(i + 1, j + 1), ring(i + 1, j));
+                self.quad(
+                    ring(i, j),
+                    ring(i, j + 1),
+                    ring(i + 1, j + 1),
+                    ring(i + 1, j),
+                );
             }
         }
         let cb = self.vertex(b);
         for j in 0..segments {
-            self.triangles.push([cb, ring(stacks, j), ring(stacks, j + 1)]);
+            self.triangles
+                .push([cb, ring(stacks, j), ring(stacks, j + 1)]);
         }
         if cap_a {
             let ca = self.vertex(a);
@@ -213,14 +233,20 @@ mod teapot {
 
     /// The 32 patches' 16 control points each, turned from z-up to y-up.
     fn patches() -> Vec<[Vec3; 16]> {
-        let mut nums = BPT.split_ascii_whitespace().map(|w| w.parse::<f32>().expect("teapot.bpt is numeric"));
+        let mut nums = BPT
+            .split_ascii_whitespace()
+            .map(|w| w.parse::<f32>().expect("teapot.bpt is numeric"));
         let count = nums.next().expect("patch count") as usize;
         (0..count)
             .map(|_| {
                 let (du, dv) = (nums.next().unwrap(), nums.next().unwrap());
                 assert_eq!((du, dv), (3.0, 3.0), "teapot.bpt patches are bicubic");
                 std::array::from_fn(|_| {
-                    let (x, y, z) = (nums.next().unwrap(), nums.next().unwrap(), nums.next().unwrap());
+                    let (x, y, z) = (
+                        nums.next().unwrap(),
+                        nums.next().unwrap(),
+                        nums.next().unwrap(),
+                    );
                     // z-up → y-up, a proper rotation about x: (x, y, z) ↦ (x, z, −y).
                     Vec3::new(x, z, -y)
                 })
@@ -275,10 +301,21 @@ mod robot {
     use super::*;
 
     enum Part {
-        Cuboid { centre: Vec3, half: Vec3, rot: Mat3 },
+        Cuboid {
+            centre: Vec3,
+            half: Vec3,
+            rot: Mat3,
+        },
         /// A limb: its cap at `a` is buried in the body, so it has none.
-        Cylinder { a: Vec3, b: Vec3, r: f32 },
-        Sphere { centre: Vec3, r: f32 },
+        Cylinder {
+            a: Vec3,
+            b: Vec3,
+            r: f32,
+        },
+        Sphere {
+            centre: Vec3,
+            r: f32,
+        },
     }
 
     impl Part {
@@ -313,7 +350,9 @@ mod robot {
             match *self {
                 Part::Cuboid { centre, half, rot } => b.cuboid(rot, centre, half, res[0]),
                 Part::Cylinder { a, b: end, r } => b.cylinder(a, end, r, res[0], false),
-                Part::Sphere { centre, r } => b.uv_sphere(Mat3::IDENTITY, centre, r, res[0], res[1]),
+                Part::Sphere { centre, r } => {
+                    b.uv_sphere(Mat3::IDENTITY, centre, r, res[0], res[1])
+                }
             }
         }
     }
@@ -324,16 +363,32 @@ mod robot {
         let arm = |side: f32| {
             // The shoulder joint sits inside the torso's top corner.
             let shoulder = Vec3::new(side * 0.45, 1.05, 0.0);
-            let dir = Vec3::new(side * 25f32.to_radians().sin(), -25f32.to_radians().cos(), 0.12).normalize();
+            let dir = Vec3::new(
+                side * 25f32.to_radians().sin(),
+                -25f32.to_radians().cos(),
+                0.12,
+            )
+            .normalize();
             (shoulder, shoulder + dir * 0.55, shoulder + dir * 1.05)
         };
         let mut v = vec![
-            Part::Cuboid { centre: Vec3::new(0.0, 0.75, 0.0), half: Vec3::new(0.5, 0.45, 0.28), rot: y },
-            Part::Sphere { centre: Vec3::new(0.0, 1.62, 0.0), r: 0.3 },
+            Part::Cuboid {
+                centre: Vec3::new(0.0, 0.75, 0.0),
+                half: Vec3::new(0.5, 0.45, 0.28),
+                rot: y,
+            },
+            Part::Sphere {
+                centre: Vec3::new(0.0, 1.62, 0.0),
+                r: 0.3,
+            },
         ];
         for side in [-1.0f32, 1.0] {
             let (s, elbow, hand) = arm(side);
-            v.push(Part::Cylinder { a: s, b: elbow, r: 0.11 });
+            v.push(Part::Cylinder {
+                a: s,
+                b: elbow,
+                r: 0.11,
+            });
             v.push(Part::Cylinder {
                 a: Vec3::new(side * 0.25, 0.45, 0.0),
                 b: Vec3::new(side * 0.27, -0.75, 0.05),
@@ -342,9 +397,19 @@ mod robot {
             if n >= 150 {
                 // Below ~150 triangles the figure keeps only head, torso, arms
                 // and legs, so that n = 50 stays close to 50.
-                v.push(Part::Cylinder { a: elbow, b: hand, r: 0.09 });
-                v.push(Part::Sphere { centre: hand + (hand - elbow).normalize() * 0.08, r: 0.12 });
-                v.push(Part::Sphere { centre: s + Vec3::new(side * 0.1, 0.0, 0.0), r: 0.16 });
+                v.push(Part::Cylinder {
+                    a: elbow,
+                    b: hand,
+                    r: 0.09,
+                });
+                v.push(Part::Sphere {
+                    centre: hand + (hand - elbow).normalize() * 0.08,
+                    r: 0.12,
+                });
+                v.push(Part::Sphere {
+                    centre: s + Vec3::new(side * 0.1, 0.0, 0.0),
+                    r: 0.16,
+                });
                 v.push(Part::Cuboid {
                     centre: Vec3::new(side * 0.27, -0.84, 0.12),
                     half: Vec3::new(0.15, 0.08, 0.25),
@@ -353,8 +418,16 @@ mod robot {
             }
         }
         if n >= 150 {
-            v.push(Part::Cuboid { centre: Vec3::new(0.0, 0.2, 0.0), half: Vec3::new(0.4, 0.14, 0.25), rot: y });
-            v.push(Part::Cylinder { a: Vec3::new(0.0, 1.1, 0.0), b: Vec3::new(0.0, 1.4, 0.0), r: 0.1 });
+            v.push(Part::Cuboid {
+                centre: Vec3::new(0.0, 0.2, 0.0),
+                half: Vec3::new(0.4, 0.14, 0.25),
+                rot: y,
+            });
+            v.push(Part::Cylinder {
+                a: Vec3::new(0.0, 1.1, 0.0),
+                b: Vec3::new(0.0, 1.4, 0.0),
+                r: 0.1,
+            });
         }
         v
     }
@@ -365,7 +438,12 @@ mod robot {
     pub fn mesh(n: usize) -> Mesh {
         let parts = parts(n);
         let area: f32 = parts.iter().map(Part::area).sum();
-        let total = |rho: f32| parts.iter().map(|p| p.resolution(rho * p.area()).1).sum::<usize>();
+        let total = |rho: f32| {
+            parts
+                .iter()
+                .map(|p| p.resolution(rho * p.area()).1)
+                .sum::<usize>()
+        };
         let mut best = (usize::MAX, 0.0f32);
         let mut rho = 1.0 / area;
         while rho * area < 4.0 * n as f32 + 64.0 {
@@ -435,9 +513,23 @@ mod tests {
     #[test]
     fn teapot_lid_is_up_and_spout_is_toward_plus_x() {
         let m = Figure::Teapot.mesh(1000);
-        let top = m.positions.iter().max_by(|a, b| a.y.total_cmp(&b.y)).unwrap();
-        assert!(top.x.abs() < 1e-3 && top.z.abs() < 1e-3, "lid knob on the axis: {top}");
-        let right = m.positions.iter().max_by(|a, b| a.x.total_cmp(&b.x)).unwrap();
-        assert!(right.x > 2.9 && right.y > 2.0, "spout tip at +x, up high: {right}");
+        let top = m
+            .positions
+            .iter()
+            .max_by(|a, b| a.y.total_cmp(&b.y))
+            .unwrap();
+        assert!(
+            top.x.abs() < 1e-3 && top.z.abs() < 1e-3,
+            "lid knob on the axis: {top}"
+        );
+        let right = m
+            .positions
+            .iter()
+            .max_by(|a, b| a.x.total_cmp(&b.x))
+            .unwrap();
+        assert!(
+            right.x > 2.9 && right.y > 2.0,
+            "spout tip at +x, up high: {right}"
+        );
     }
 }

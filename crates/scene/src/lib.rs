@@ -21,7 +21,7 @@ pub mod obj;
 
 pub use camera::Camera;
 pub use figures::{Figure, ParseFigureError};
-pub use lighting::{Lighting, Material, MIN_NORMAL_LEN2, normalize_or_zero, normalize_or_zero_f64};
+pub use lighting::{Lighting, MIN_NORMAL_LEN2, Material, normalize_or_zero, normalize_or_zero_f64};
 pub use mesh::{Mesh, MeshError};
 
 use glam::{Mat3, Vec3};

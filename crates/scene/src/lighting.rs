@@ -66,7 +66,13 @@ impl Material {
     /// DESIGN §2's material (`ka = 0.1, kd = 0.7, ks = 0.5`, `C = (0.8, 0.3, 0.2)`)
     /// with the given shininess.
     pub fn with_shininess(shininess: f32) -> Material {
-        Material { ka: 0.1, kd: 0.7, ks: 0.5, shininess, color: Vec3::new(0.8, 0.3, 0.2) }
+        Material {
+            ka: 0.1,
+            kd: 0.7,
+            ks: 0.5,
+            shininess,
+            color: Vec3::new(0.8, 0.3, 0.2),
+        }
     }
 }
 
@@ -104,9 +110,12 @@ impl Lighting {
         let l = light_dir.normalize();
         let h = (l + Vec3::Z).normalize();
         let s = material.shininess;
-        let int_shininess =
-            (s.fract() == 0.0 && (1.0..=65536.0).contains(&s)).then_some(s as u32);
-        let spec_cutoff = if s > 0.0 { (1e-7f64).powf(1.0 / s as f64) as f32 } else { 0.0 };
+        let int_shininess = (s.fract() == 0.0 && (1.0..=65536.0).contains(&s)).then_some(s as u32);
+        let spec_cutoff = if s > 0.0 {
+            (1e-7f64).powf(1.0 / s as f64) as f32
+        } else {
+            0.0
+        };
         Lighting {
             l,
             h,
@@ -122,7 +131,8 @@ impl Lighting {
     /// `powf` otherwise; bases below [`Lighting::spec_cutoff`] give 0.
     #[inline]
     pub fn specular_power(&self, b: f32) -> f32 {
-        if !(b > self.spec_cutoff) {
+        // `b <= cutoff` written so that NaN also gives 0.
+        if b.partial_cmp(&self.spec_cutoff) != Some(std::cmp::Ordering::Greater) {
             return 0.0;
         }
         match self.int_shininess {

@@ -47,7 +47,11 @@ impl std::fmt::Display for MeshError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             MeshError::Empty => write!(f, "the mesh has no triangles"),
-            MeshError::IndexOutOfRange { triangle, index, vertices } => write!(
+            MeshError::IndexOutOfRange {
+                triangle,
+                index,
+                vertices,
+            } => write!(
                 f,
                 "triangle {triangle} uses vertex index {index}, but there are only {vertices} vertices"
             ),
@@ -55,7 +59,10 @@ impl std::fmt::Display for MeshError {
                 write!(f, "{normals} normals for {positions} positions")
             }
             MeshError::NoExtent => {
-                write!(f, "the mesh has no extent (fewer than two distinct finite vertices)")
+                write!(
+                    f,
+                    "the mesh has no extent (fewer than two distinct finite vertices)"
+                )
             }
             MeshError::TooManyVertices(n) => write!(f, "{n} vertices do not fit 32-bit indices"),
         }
@@ -67,10 +74,17 @@ impl std::error::Error for MeshError {}
 impl Mesh {
     /// A mesh whose vertex normals are computed by the paper's step 2
     /// ([`vertex_normals`]).
-    pub fn from_triangles(positions: Vec<Vec3>, triangles: Vec<[u32; 3]>) -> Result<Mesh, MeshError> {
+    pub fn from_triangles(
+        positions: Vec<Vec3>,
+        triangles: Vec<[u32; 3]>,
+    ) -> Result<Mesh, MeshError> {
         check_indices(positions.len(), &triangles)?;
         let normals = vertex_normals(&positions, &triangles);
-        Ok(Mesh { positions, normals, triangles })
+        Ok(Mesh {
+            positions,
+            normals,
+            triangles,
+        })
     }
 
     /// A mesh with the given vertex normals, used as they are.
@@ -81,9 +95,16 @@ impl Mesh {
     ) -> Result<Mesh, MeshError> {
         check_indices(positions.len(), &triangles)?;
         if normals.len() != positions.len() {
-            return Err(MeshError::NormalCount { positions: positions.len(), normals: normals.len() });
+            return Err(MeshError::NormalCount {
+                positions: positions.len(),
+                normals: normals.len(),
+            });
         }
-        Ok(Mesh { positions, normals, triangles })
+        Ok(Mesh {
+            positions,
+            normals,
+            triangles,
+        })
     }
 
     /// Checks the invariants the renderer relies on: triangles present, indices
@@ -107,13 +128,20 @@ impl Mesh {
     /// left out of the bounds (their triangles are skipped when drawn).
     pub fn normalized(&self) -> Result<Mesh, MeshError> {
         self.validate()?;
-        let finite = || self.positions.iter().filter(|p| p.is_finite()).map(|p| p.as_dvec3());
+        let finite = || {
+            self.positions
+                .iter()
+                .filter(|p| p.is_finite())
+                .map(|p| p.as_dvec3())
+        };
         let (lo, hi) = finite().fold(
             (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
             |(lo, hi), p| (lo.min(p), hi.max(p)),
         );
         let centre = (lo + hi) * 0.5;
-        let radius = finite().map(|p| (p - centre).length()).fold(0.0f64, f64::max);
+        let radius = finite()
+            .map(|p| (p - centre).length())
+            .fold(0.0f64, f64::max);
         if !(radius > 0.0 && radius.is_finite() && centre.is_finite()) {
             return Err(MeshError::NoExtent);
         }
@@ -122,7 +150,11 @@ impl Mesh {
             .iter()
             .map(|p| ((p.as_dvec3() - centre) / radius).as_vec3())
             .collect();
-        Ok(Mesh { positions, normals: self.normals.clone(), triangles: self.triangles.clone() })
+        Ok(Mesh {
+            positions,
+            normals: self.normals.clone(),
+            triangles: self.triangles.clone(),
+        })
     }
 }
 
@@ -132,7 +164,11 @@ fn check_indices(vertices: usize, triangles: &[[u32; 3]]) -> Result<(), MeshErro
     }
     for (triangle, t) in triangles.iter().enumerate() {
         if let Some(&index) = t.iter().find(|&&i| i as usize >= vertices) {
-            return Err(MeshError::IndexOutOfRange { triangle, index, vertices });
+            return Err(MeshError::IndexOutOfRange {
+                triangle,
+                index,
+                vertices,
+            });
         }
     }
     Ok(())
@@ -168,7 +204,9 @@ pub fn vertex_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec3> {
     let mut first: Vec<Option<Vec3>> = vec![None; ids.len()];
     for t in triangles {
         let [a, b, c] = t.map(|i| positions[i as usize]);
-        let Some(n) = face_normal(a, b, c) else { continue };
+        let Some(n) = face_normal(a, b, c) else {
+            continue;
+        };
         for &i in t {
             let w = weld[i as usize] as usize;
             sum[w] += n.as_dvec3();
@@ -206,8 +244,12 @@ mod tests {
     fn welding_joins_coincident_vertices() {
         // Two triangles folded at a shared edge, but with duplicated vertices.
         let p = vec![
-            Vec3::ZERO, Vec3::X, Vec3::Y, // face in z = 0, normal +z
-            Vec3::ZERO, Vec3::Z, Vec3::X, // face in y = 0, normal +y
+            Vec3::ZERO,
+            Vec3::X,
+            Vec3::Y, // face in z = 0, normal +z
+            Vec3::ZERO,
+            Vec3::Z,
+            Vec3::X, // face in y = 0, normal +y
         ];
         let m = Mesh::from_triangles(p, vec![[0, 1, 2], [3, 4, 5]]).unwrap();
         let want = Vec3::new(0.0, 1.0, 1.0).normalize();
@@ -236,9 +278,20 @@ mod tests {
 
     #[test]
     fn normalized_fits_the_unit_ball_and_ignores_non_finite_vertices() {
-        let p = vec![Vec3::new(10.0, 0.0, 0.0), Vec3::new(14.0, 0.0, 0.0), Vec3::new(12.0, 2.0, 0.0), Vec3::NAN];
-        let m = Mesh::from_triangles(p, vec![[0, 1, 2], [0, 1, 3]]).unwrap().normalized().unwrap();
-        let r = m.positions[..3].iter().map(|p| p.length()).fold(0.0f32, f32::max);
+        let p = vec![
+            Vec3::new(10.0, 0.0, 0.0),
+            Vec3::new(14.0, 0.0, 0.0),
+            Vec3::new(12.0, 2.0, 0.0),
+            Vec3::NAN,
+        ];
+        let m = Mesh::from_triangles(p, vec![[0, 1, 2], [0, 1, 3]])
+            .unwrap()
+            .normalized()
+            .unwrap();
+        let r = m.positions[..3]
+            .iter()
+            .map(|p| p.length())
+            .fold(0.0f32, f32::max);
         assert!((r - 1.0).abs() < 1e-6);
         assert!(m.positions[3].is_nan());
     }

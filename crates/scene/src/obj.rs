@@ -49,9 +49,17 @@ pub fn load(path: &Path) -> Result<Mesh, ObjError> {
 
 /// Loads OBJ text from memory; `name` is used in error messages.
 pub fn load_bytes(bytes: &[u8], name: &Path) -> Result<Mesh, ObjError> {
-    let err = |line: Option<usize>, message: String| ObjError { file: name.to_path_buf(), line, message };
+    let err = |line: Option<usize>, message: String| ObjError {
+        file: name.to_path_buf(),
+        line,
+        message,
+    };
     let text = std::str::from_utf8(bytes).map_err(|e| {
-        let line = bytes[..e.valid_up_to()].iter().filter(|&&b| b == b'\n').count() + 1;
+        let line = bytes[..e.valid_up_to()]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
+            + 1;
         err(Some(line), "not valid UTF-8".into())
     })?;
     validate(text).map_err(|(line, message)| err(Some(line), message))?;
@@ -61,11 +69,12 @@ pub fn load_bytes(bytes: &[u8], name: &Path) -> Result<Mesh, ObjError> {
         triangulate: true,
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
     let loaded = std::panic::catch_unwind(|| {
         let mut reader = std::io::BufReader::new(text.as_bytes());
-        tobj::load_obj_buf(&mut reader, &options, |_| Err(tobj::LoadError::OpenFileFailed))
+        tobj::load_obj_buf(&mut reader, &options, |_| {
+            Err(tobj::LoadError::OpenFileFailed)
+        })
     });
     let models = match loaded {
         Ok(Ok((models, _materials))) => models,
@@ -82,15 +91,29 @@ pub fn load_bytes(bytes: &[u8], name: &Path) -> Result<Mesh, ObjError> {
         let mesh = &m.mesh;
         let base = positions.len();
         let count = mesh.positions.len() / 3;
-        positions.extend(mesh.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])));
+        positions.extend(
+            mesh.positions
+                .chunks_exact(3)
+                .map(|p| Vec3::new(p[0], p[1], p[2])),
+        );
         if mesh.normals.len() == mesh.positions.len() {
-            normals.extend(mesh.normals.chunks_exact(3).map(|n| Vec3::new(n[0], n[1], n[2])));
+            normals.extend(
+                mesh.normals
+                    .chunks_exact(3)
+                    .map(|n| Vec3::new(n[0], n[1], n[2])),
+            );
         } else {
             all_have_normals = false;
         }
         for t in mesh.indices.chunks_exact(3) {
             if let Some(&bad) = t.iter().find(|&&i| i as usize >= count) {
-                return Err(err(None, format!("model '{}': index {bad} out of range ({count} vertices)", m.name)));
+                return Err(err(
+                    None,
+                    format!(
+                        "model '{}': index {bad} out of range ({count} vertices)",
+                        m.name
+                    ),
+                ));
             }
             let tri = [t[0], t[1], t[2]].map(|i| (base + i as usize) as u32);
             triangles.push(tri);
@@ -119,7 +142,13 @@ fn validate(text: &str) -> Result<(), (usize, String)> {
         let args: Vec<&str> = words.collect();
         let numbers = |min: usize, max: usize, what: &str| -> Result<(), (usize, String)> {
             if args.len() < min || args.len() > max {
-                return Err((line, format!("'{tag}' needs {min} to {max} numbers for {what}, found {}", args.len())));
+                return Err((
+                    line,
+                    format!(
+                        "'{tag}' needs {min} to {max} numbers for {what}, found {}",
+                        args.len()
+                    ),
+                ));
             }
             for a in &args {
                 match a.parse::<f32>() {
@@ -148,28 +177,51 @@ fn validate(text: &str) -> Result<(), (usize, String)> {
             }
             "f" => {
                 if args.len() < 3 {
-                    return Err((line, format!("a face needs at least 3 vertices, found {}", args.len())));
+                    return Err((
+                        line,
+                        format!("a face needs at least 3 vertices, found {}", args.len()),
+                    ));
                 }
                 for a in &args {
                     let parts: Vec<&str> = a.split('/').collect();
                     if parts.len() > 3 || parts[0].is_empty() {
                         return Err((line, format!("bad face vertex '{a}'")));
                     }
-                    let counts = [(v, "vertices"), (vt, "texture coordinates"), (vn, "normals")];
+                    let counts = [
+                        (v, "vertices"),
+                        (vt, "texture coordinates"),
+                        (vn, "normals"),
+                    ];
                     for (k, p) in parts.iter().enumerate() {
                         if k > 0 && p.is_empty() {
                             continue;
                         }
-                        let idx: i64 = p.parse().map_err(|_| (line, format!("bad index '{p}' in '{a}'")))?;
+                        let idx: i64 = p
+                            .parse()
+                            .map_err(|_| (line, format!("bad index '{p}' in '{a}'")))?;
                         let (have, what) = counts[k];
                         let ok = match idx {
-                            0 => return Err((line, format!("index 0 in '{a}' (OBJ indices start at 1)"))),
+                            0 => {
+                                return Err((
+                                    line,
+                                    format!("index 0 in '{a}' (OBJ indices start at 1)"),
+                                ));
+                            }
                             i if i > 0 => i as u64 <= have as u64,
                             i => i.unsigned_abs() <= have as u64,
                         };
                         if !ok {
-                            let kind = if idx < 0 { "relative index before the start" } else { "index out of range" };
-                            return Err((line, format!("{kind}: '{p}' in '{a}', with {have} {what} defined so far")));
+                            let kind = if idx < 0 {
+                                "relative index before the start"
+                            } else {
+                                "index out of range"
+                            };
+                            return Err((
+                                line,
+                                format!(
+                                    "{kind}: '{p}' in '{a}', with {have} {what} defined so far"
+                                ),
+                            ));
                         }
                     }
                 }
@@ -212,7 +264,11 @@ mod tests {
             ("v 0 0 x\n", 1, "bad number"),
             ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", 4, "out of range"),
             ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/x 2 3\n", 4, "bad index"),
-            ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -4 -2 -1\n", 4, "before the start"),
+            (
+                "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -4 -2 -1\n",
+                4,
+                "before the start",
+            ),
             ("v 0 0 0\nf 0 1 1\n", 2, "index 0"),
             ("v 0 0\n", 1, "needs"),
             ("v 0 0 0\nv 1 0 0\nf 1 2\n", 3, "at least 3"),
@@ -239,7 +295,12 @@ mod tests {
 
     #[test]
     fn empty_and_binary_files_are_errors() {
-        assert!(load_str("# nothing\n").unwrap_err().to_string().contains("empty"));
+        assert!(
+            load_str("# nothing\n")
+                .unwrap_err()
+                .to_string()
+                .contains("empty")
+        );
         assert!(load_bytes(&[0xff, 0xfe, 0x00], Path::new("b.obj")).is_err());
         let e = load(Path::new("/nonexistent/file.obj")).unwrap_err();
         assert!(e.to_string().contains("cannot read"));

@@ -7,11 +7,12 @@
 //!
 //! ```
 //! use segshade::{Backend, Figure, Method, Scene, render, metrics};
-//! let scene = Scene::new(&Figure::Sphere.mesh(200), 64, 32.0).unwrap();
+//! let scene = Scene::new(&Figure::Sphere.mesh(200), 128, 32.0).unwrap();
 //! let exact = render(&scene, Method::Exact, Backend::Scalar, 1).unwrap();
 //! let hybrid = render(&scene, Method::Hybrid(8), Backend::Scalar, 1).unwrap();
-//! let err = metrics::compare(&hybrid, &exact);
-//! assert!(err.max_err <= 3);
+//! let gouraud = render(&scene, Method::Gouraud, Backend::Scalar, 1).unwrap();
+//! // The paper's claim: more realistic than Gouraud.
+//! assert!(metrics::compare(&hybrid, &exact).rmse < metrics::compare(&gouraud, &exact).rmse);
 //! ```
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -21,7 +22,7 @@ pub mod metrics;
 use std::fmt;
 use std::str::FromStr;
 
-pub use segshade_raster::{Frame, RenderStats};
+pub use segshade_raster::{Frame, RenderOptions, RenderStats};
 pub use segshade_scene::{
     Camera, Figure, Lighting, Material, Mesh, MeshError, ParseFigureError, Scene, obj,
 };
@@ -102,8 +103,12 @@ impl FromStr for Method {
             _ => match s.strip_prefix("hybrid:") {
                 Some(l) => match l.parse::<u32>() {
                     Ok(l) if (1..=MAX_SEGMENT).contains(&l) => Ok(Method::Hybrid(l)),
-                    Ok(l) => err(format!("segment length {l} in '{s}' is outside 1..={MAX_SEGMENT}")),
-                    Err(_) => err(format!("bad segment length in '{s}' (expected e.g. hybrid:8)")),
+                    Ok(l) => err(format!(
+                        "segment length {l} in '{s}' is outside 1..={MAX_SEGMENT}"
+                    )),
+                    Err(_) => err(format!(
+                        "bad segment length in '{s}' (expected e.g. hybrid:8)"
+                    )),
                 },
                 None => err(format!(
                     "unknown method '{s}' (expected exact, phong, gouraud, flat or hybrid:L)"
@@ -150,7 +155,9 @@ impl FromStr for Backend {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s {
             "scalar" => Ok(Backend::Scalar),
-            _ => Err(ParseMethodError(format!("unknown backend '{s}' (expected scalar)"))),
+            _ => Err(ParseMethodError(format!(
+                "unknown backend '{s}' (expected scalar)"
+            ))),
         }
     }
 }
@@ -169,7 +176,10 @@ impl fmt::Display for RenderError {
         match self {
             RenderError::Unsupported(m, b) => write!(f, "the {b} backend has no method {m}"),
             RenderError::Size(w, h) => {
-                write!(f, "image size {w}×{h} is outside 1..={MAX_SIZE} pixels a side")
+                write!(
+                    f,
+                    "image size {w}×{h} is outside 1..={MAX_SIZE} pixels a side"
+                )
             }
         }
     }
@@ -188,6 +198,25 @@ pub fn render(
     backend: Backend,
     threads: usize,
 ) -> Result<Frame, RenderError> {
+    render_with(
+        scene,
+        method,
+        backend,
+        &RenderOptions {
+            threads,
+            intensity: false,
+        },
+    )
+}
+
+/// [`render`] with all options, e.g. keeping the float intensities for
+/// [`metrics::compare`]'s error before quantisation.
+pub fn render_with(
+    scene: &Scene,
+    method: Method,
+    backend: Backend,
+    options: &RenderOptions,
+) -> Result<Frame, RenderError> {
     let (w, h) = (scene.width, scene.height);
     if !(1..=MAX_SIZE).contains(&w) || !(1..=MAX_SIZE).contains(&h) {
         return Err(RenderError::Size(w, h));
@@ -196,16 +225,16 @@ pub fn render(
         return Err(RenderError::Unsupported(method, backend));
     }
     let lit = scene.lighting;
-    fn go<S: SpanShader>(scene: &Scene, s: S, threads: usize) -> Frame {
-        raster(scene, &s, threads)
+    fn go<S: SpanShader>(scene: &Scene, s: S, options: &RenderOptions) -> Frame {
+        raster(scene, &s, options)
     }
     Ok(match (backend, method) {
-        (Backend::Scalar, Method::Exact) => go(scene, reference::Exact::new(lit), threads),
-        (Backend::Scalar, Method::Phong) => go(scene, reference::Phong::new(lit), threads),
-        (Backend::Scalar, Method::Gouraud) => go(scene, reference::Gouraud::new(lit), threads),
+        (Backend::Scalar, Method::Exact) => go(scene, reference::Exact::new(lit), options),
+        (Backend::Scalar, Method::Phong) => go(scene, reference::Phong::new(lit), options),
+        (Backend::Scalar, Method::Gouraud) => go(scene, reference::Gouraud::new(lit), options),
         (Backend::Scalar, Method::Hybrid(l)) => {
-            go(scene, reference::Hybrid::new(lit, l as usize), threads)
+            go(scene, reference::Hybrid::new(lit, l as usize), options)
         }
-        (Backend::Scalar, Method::Flat) => go(scene, reference::Flat::new(lit), threads),
+        (Backend::Scalar, Method::Flat) => go(scene, reference::Flat::new(lit), options),
     })
 }
