@@ -74,6 +74,7 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
     };
     let truth = segshade::render_with(&scene, Method::Exact, Backend::Scalar, &capture)
         .map_err(|e| e.to_string())?;
+    crate::warn_skipped(&truth.stats);
     let mut floats = Vec::new();
     let mut rows = Vec::new();
     for &backend in &a.backend {

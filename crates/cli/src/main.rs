@@ -58,8 +58,11 @@ impl SceneArgs {
     fn build(&self) -> Result<(Scene, String, Option<u64>), String> {
         let (mesh, name, n) = match &self.obj {
             Some(path) => {
-                let mesh = segshade::obj::load(path).map_err(|e| e.to_string())?;
-                (mesh, path.display().to_string(), None)
+                let loaded = segshade::obj::load_with_notes(path).map_err(|e| e.to_string())?;
+                for note in &loaded.notes {
+                    eprintln!("segshade: note: {note}");
+                }
+                (loaded.mesh, path.display().to_string(), None)
             }
             None => (
                 self.figure.mesh(self.n as usize),
@@ -134,7 +137,18 @@ fn run_render(a: &RenderArgs) -> Result<(), String> {
         s.pixels,
         a.out.display()
     );
+    warn_skipped(&s);
     Ok(())
+}
+
+/// Says on stderr what was skipped for a reason the user can fix in the mesh.
+pub(crate) fn warn_skipped(s: &segshade::RenderStats) {
+    if s.invalid > 0 {
+        eprintln!(
+            "segshade: warning: {} triangles with NaN or infinite vertices were skipped",
+            s.invalid
+        );
+    }
 }
 
 fn main() -> ExitCode {

@@ -2,12 +2,17 @@
 //!
 //! `tobj` 4.0.5 panics or overflows on some inputs (DESIGN §8): MTL lines with
 //! too few numbers, `reorder_data` on plain files, relative indices before the
-//! start. So: materials are never loaded (the scene model has none),
-//! `reorder_data` stays off, every line is first validated here — which also
-//! lets errors name the line — and the call into `tobj` sits behind a panic
-//! boundary. Faces are triangulated (fans) with a single index per vertex.
-//! Given `vn` normals are used as they are; otherwise normals come from the
-//! paper's step 2.
+//! start. It also fails, with no line number, on statements it cannot use
+//! (`v` with `w = 0`, a one-number `vt`, vertex colours on only some vertices,
+//! `usemtl` with no name), and it turns polylines of three or more vertices
+//! into faces. So every line is first validated here — which lets errors
+//! name the line — and `tobj` is given a copy, line for line, holding only
+//! what it handles safely: materials (which the scene model does not have),
+//! polylines and points become empty lines, vertex colours are cut.
+//! `reorder_data` stays off and the call into `tobj` sits behind a panic
+//! boundary all the same. Faces are triangulated (fans) with a single index
+//! per vertex. Given `vn` normals are used as they are; otherwise normals come
+//! from the paper's step 2.
 
 use std::path::{Path, PathBuf};
 
@@ -37,18 +42,58 @@ impl std::fmt::Display for ObjError {
 
 impl std::error::Error for ObjError {}
 
+/// The largest OBJ file read (1 GiB): a mesh of 10^7 triangles is well
+/// under it, and a device or pipe that never ends cannot exhaust memory.
+pub const MAX_OBJ_BYTES: u64 = 1 << 30;
+
+/// A loaded mesh and what the loader left out on purpose.
+#[derive(Clone, Debug)]
+pub struct Loaded {
+    /// The mesh.
+    pub mesh: Mesh,
+    /// Statements ignored by design, each as `file:line: what` (materials,
+    /// which the scene model does not have).
+    pub notes: Vec<String>,
+}
+
 /// Reads and loads the OBJ file at `path`.
 pub fn load(path: &Path) -> Result<Mesh, ObjError> {
-    let bytes = std::fs::read(path).map_err(|e| ObjError {
+    load_with_notes(path).map(|l| l.mesh)
+}
+
+/// [`load`], also returning what was ignored.
+pub fn load_with_notes(path: &Path) -> Result<Loaded, ObjError> {
+    let cannot = |e: String| ObjError {
         file: path.to_path_buf(),
         line: None,
         message: format!("cannot read: {e}"),
-    })?;
-    load_bytes(&bytes, path)
+    };
+    let file = std::fs::File::open(path).map_err(|e| cannot(e.to_string()))?;
+    let bytes = read_limited(file, MAX_OBJ_BYTES).map_err(cannot)?;
+    load_bytes_with_notes(&bytes, path)
+}
+
+/// Reads all of `reader`, failing if it holds more than `limit` bytes.
+fn read_limited(reader: impl std::io::Read, limit: u64) -> Result<Vec<u8>, String> {
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    reader
+        .take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| e.to_string())?;
+    if bytes.len() as u64 > limit {
+        return Err(format!("larger than {limit} bytes"));
+    }
+    Ok(bytes)
 }
 
 /// Loads OBJ text from memory; `name` is used in error messages.
 pub fn load_bytes(bytes: &[u8], name: &Path) -> Result<Mesh, ObjError> {
+    load_bytes_with_notes(bytes, name).map(|l| l.mesh)
+}
+
+/// [`load_bytes`], also returning what was ignored.
+pub fn load_bytes_with_notes(bytes: &[u8], name: &Path) -> Result<Loaded, ObjError> {
     let err = |line: Option<usize>, message: String| ObjError {
         file: name.to_path_buf(),
         line,
@@ -62,7 +107,18 @@ pub fn load_bytes(bytes: &[u8], name: &Path) -> Result<Mesh, ObjError> {
             + 1;
         err(Some(line), "not valid UTF-8".into())
     })?;
-    validate(text).map_err(|(line, message)| err(Some(line), message))?;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let checked = validate(text).map_err(|(line, message)| err(Some(line), message))?;
+    let notes = checked
+        .ignored_materials
+        .iter()
+        .map(|(line, what)| {
+            format!(
+                "{}:{line}: '{what}' ignored: materials are not loaded",
+                name.display()
+            )
+        })
+        .collect();
 
     let options = tobj::LoadOptions {
         single_index: true,
@@ -71,7 +127,7 @@ pub fn load_bytes(bytes: &[u8], name: &Path) -> Result<Mesh, ObjError> {
         ignore_lines: true,
     };
     let loaded = std::panic::catch_unwind(|| {
-        let mut reader = std::io::BufReader::new(text.as_bytes());
+        let mut reader = std::io::BufReader::new(checked.text.as_bytes());
         tobj::load_obj_buf(&mut reader, &options, |_| {
             Err(tobj::LoadError::OpenFileFailed)
         })
@@ -127,20 +183,41 @@ pub fn load_bytes(bytes: &[u8], name: &Path) -> Result<Mesh, ObjError> {
     } else {
         Mesh::from_triangles(positions, triangles)
     };
-    mesh.map_err(|e: MeshError| err(None, e.to_string()))
+    let mesh = mesh.map_err(|e: MeshError| err(None, e.to_string()))?;
+    Ok(Loaded { mesh, notes })
+}
+
+/// What [`validate`] hands on: the text `tobj` is given, line for line the
+/// input's, and the material statements it left out.
+struct Checked {
+    /// The input with the statements `tobj` should not see blanked (lines,
+    /// points, materials) and vertex colours cut from `v` lines.
+    text: String,
+    /// `(line, statement)` of each `mtllib`.
+    ignored_materials: Vec<(usize, String)>,
 }
 
 /// Checks every line that `tobj` will interpret, so that errors carry a line
-/// number and `tobj` never meets input it mishandles. Returns the line and a
-/// message for the first problem.
-fn validate(text: &str) -> Result<(), (usize, String)> {
+/// number and `tobj` never meets input it mishandles; returns the first
+/// problem's line and a message.
+///
+/// `tobj` is then given only what it handles safely: polylines (`l`, which
+/// it would triangulate into faces when they have 3 or more vertices),
+/// points and material statements become empty lines, and vertex colours
+/// (which make it fail when only some vertices carry them) are cut.
+fn validate(text: &str) -> Result<Checked, (usize, String)> {
     let (mut v, mut vt, mut vn) = (0usize, 0usize, 0usize);
+    let mut out = String::with_capacity(text.len());
+    let mut ignored_materials = Vec::new();
     for (i, raw) in text.lines().enumerate() {
         let line = i + 1;
         let mut words = raw.split_whitespace();
-        let Some(tag) = words.next() else { continue };
+        let Some(tag) = words.next() else {
+            out.push('\n');
+            continue;
+        };
         let args: Vec<&str> = words.collect();
-        let numbers = |min: usize, max: usize, what: &str| -> Result<(), (usize, String)> {
+        let numbers = |min: usize, max: usize, what: &str| -> Result<Vec<f32>, (usize, String)> {
             if args.len() < min || args.len() > max {
                 return Err((
                     line,
@@ -150,91 +227,113 @@ fn validate(text: &str) -> Result<(), (usize, String)> {
                     ),
                 ));
             }
+            args.iter()
+                .map(|a| {
+                    a.parse::<f32>()
+                        .map_err(|_| (line, format!("bad number '{a}'")))
+                })
+                .collect()
+        };
+        // Face and polyline vertices: `v`, `v/vt`, `v//vn` or `v/vt/vn`, each
+        // index in range (1-based, or negative: relative to the end so far).
+        let indices = |min: usize, what: &str| -> Result<(), (usize, String)> {
+            if args.len() < min {
+                return Err((
+                    line,
+                    format!("{what} needs at least {min} vertices, found {}", args.len()),
+                ));
+            }
             for a in &args {
-                match a.parse::<f32>() {
-                    Ok(_) => {}
-                    Err(_) => return Err((line, format!("bad number '{a}'"))),
+                let parts: Vec<&str> = a.split('/').collect();
+                if parts.len() > 3 || parts[0].is_empty() {
+                    return Err((line, format!("bad face vertex '{a}'")));
+                }
+                let counts = [
+                    (v, "vertices"),
+                    (vt, "texture coordinates"),
+                    (vn, "normals"),
+                ];
+                for (k, p) in parts.iter().enumerate() {
+                    if k > 0 && p.is_empty() {
+                        continue;
+                    }
+                    let idx: i64 = p
+                        .parse()
+                        .map_err(|_| (line, format!("bad index '{p}' in '{a}'")))?;
+                    let (have, what) = counts[k];
+                    let ok = match idx {
+                        0 => {
+                            return Err((
+                                line,
+                                format!("index 0 in '{a}' (OBJ indices start at 1)"),
+                            ));
+                        }
+                        i if i > 0 => i as u64 <= have as u64,
+                        i => i.unsigned_abs() <= have as u64,
+                    };
+                    if !ok {
+                        let kind = if idx < 0 {
+                            "relative index before the start"
+                        } else {
+                            "index out of range"
+                        };
+                        return Err((
+                            line,
+                            format!("{kind}: '{p}' in '{a}', with {have} {what} defined so far"),
+                        ));
+                    }
                 }
             }
             Ok(())
         };
         match tag {
             "v" => {
-                // x y z, optional w or r g b (tobj reads vertex colours).
+                // x y z, optionally w (tobj divides by it) or r g b.
                 if args.len() == 5 {
                     return Err((line, "'v' needs 3, 4 or 6 numbers, found 5".into()));
                 }
-                numbers(3, 6, "a position")?;
+                let p = numbers(3, 6, "a position")?;
+                if p.len() == 4 && p[3] == 0.0 {
+                    return Err((line, "'v' with w = 0 (a point at infinity)".into()));
+                }
                 v += 1;
+                if p.len() == 6 {
+                    // Vertex colours are not part of the scene model.
+                    out.push_str("v ");
+                    out.push_str(&args[..3].join(" "));
+                    out.push('\n');
+                    continue;
+                }
             }
             "vt" => {
-                numbers(1, 3, "a texture coordinate")?;
+                numbers(2, 3, "a texture coordinate")?;
                 vt += 1;
             }
             "vn" => {
                 numbers(3, 3, "a normal")?;
                 vn += 1;
             }
-            "f" => {
-                if args.len() < 3 {
-                    return Err((
-                        line,
-                        format!("a face needs at least 3 vertices, found {}", args.len()),
-                    ));
+            "f" => indices(3, "a face")?,
+            "l" | "p" | "mtllib" | "usemtl" => {
+                match tag {
+                    "l" => indices(2, "a line")?,
+                    "mtllib" => ignored_materials.push((line, raw.trim().to_string())),
+                    _ => {}
                 }
-                for a in &args {
-                    let parts: Vec<&str> = a.split('/').collect();
-                    if parts.len() > 3 || parts[0].is_empty() {
-                        return Err((line, format!("bad face vertex '{a}'")));
-                    }
-                    let counts = [
-                        (v, "vertices"),
-                        (vt, "texture coordinates"),
-                        (vn, "normals"),
-                    ];
-                    for (k, p) in parts.iter().enumerate() {
-                        if k > 0 && p.is_empty() {
-                            continue;
-                        }
-                        let idx: i64 = p
-                            .parse()
-                            .map_err(|_| (line, format!("bad index '{p}' in '{a}'")))?;
-                        let (have, what) = counts[k];
-                        let ok = match idx {
-                            0 => {
-                                return Err((
-                                    line,
-                                    format!("index 0 in '{a}' (OBJ indices start at 1)"),
-                                ));
-                            }
-                            i if i > 0 => i as u64 <= have as u64,
-                            i => i.unsigned_abs() <= have as u64,
-                        };
-                        if !ok {
-                            let kind = if idx < 0 {
-                                "relative index before the start"
-                            } else {
-                                "index out of range"
-                            };
-                            return Err((
-                                line,
-                                format!(
-                                    "{kind}: '{p}' in '{a}', with {have} {what} defined so far"
-                                ),
-                            ));
-                        }
-                    }
-                }
+                out.push('\n');
+                continue;
             }
-            // Lines and points are ignored by the loader; materials are never
-            // loaded, so `mtllib` and `usemtl` only name things.
-            "l" | "p" | "o" | "g" | "s" | "mtllib" | "usemtl" => {}
-            t if t.starts_with('#') => {}
-            // tobj skips other statements (curves, surfaces, ...); so do we.
+            // Names and smoothing groups, and statements tobj skips (curves,
+            // surfaces, comments, ...): passed on as they are.
             _ => {}
         }
+        out.push_str(raw);
+        out.push('\n');
     }
-    Ok(())
+    Ok(Checked {
+        text: out,
+        ignored_materials,
+    })
 }
 
 #[cfg(test)]
@@ -304,5 +403,56 @@ mod tests {
         assert!(load_bytes(&[0xff, 0xfe, 0x00], Path::new("b.obj")).is_err());
         let e = load(Path::new("/nonexistent/file.obj")).unwrap_err();
         assert!(e.to_string().contains("cannot read"));
+    }
+    #[test]
+    fn vertex_colours_on_some_vertices_are_dropped_not_an_error() {
+        let m = load_str("v 0 0 0 1 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+        assert_eq!(m.positions[1], Vec3::X);
+    }
+
+    #[test]
+    fn polylines_never_become_faces() {
+        let e = load_str("v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2 3\n").unwrap_err();
+        assert!(e.to_string().contains("empty"), "{e}");
+        let e = load_str("v 0 0 0\nv 1 0 0\nl 1\n").unwrap_err();
+        assert_eq!(e.line, Some(3), "{e}");
+    }
+
+    #[test]
+    fn statements_tobj_fails_on_are_errors_with_a_line_or_ignored() {
+        let tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+        let e = load_str(&format!("{tri}v 1 1 1 0\nf 1 2 3\n")).unwrap_err();
+        assert_eq!(
+            (e.line, e.message.contains("w = 0")),
+            (Some(4), true),
+            "{e}"
+        );
+        let e = load_str(&format!("{tri}vt 1\nf 1 2 3\n")).unwrap_err();
+        assert_eq!(e.line, Some(4), "{e}");
+        // A nameless `usemtl` is a material statement, and those are not read.
+        let l = load_bytes_with_notes(
+            format!("mtllib\tx y.mtl\nusemtl\n{tri}f 1 2 3\n").as_bytes(),
+            Path::new("m.obj"),
+        )
+        .unwrap();
+        assert_eq!(l.mesh.triangles.len(), 1);
+        assert_eq!(
+            l.notes,
+            ["m.obj:1: 'mtllib\tx y.mtl' ignored: materials are not loaded"]
+        );
+    }
+
+    #[test]
+    fn w_divides_and_a_byte_order_mark_is_skipped() {
+        let m = load_str("\u{feff}v 0 0 0\nv 2 0 0 2\nv 0 1 0\nf 1 2 3\n").unwrap();
+        assert_eq!(m.positions[1], Vec3::X);
+    }
+
+    #[test]
+    fn reading_stops_at_the_limit() {
+        let data = [b'#'; 10];
+        assert_eq!(read_limited(&data[..], 10).unwrap().len(), 10);
+        let e = read_limited(&data[..], 9).unwrap_err();
+        assert!(e.contains("larger than 9 bytes"), "{e}");
     }
 }

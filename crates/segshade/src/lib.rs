@@ -18,6 +18,7 @@
 #![warn(missing_docs)]
 
 pub mod metrics;
+pub mod shaders;
 
 use std::fmt;
 use std::str::FromStr;

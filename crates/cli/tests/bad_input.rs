@@ -1,0 +1,452 @@
+//! Bad input through the `segshade` binary: every case ends with a message
+//! naming the problem (file and line for OBJ files) and a non-zero exit, and
+//! leaves no PNG — nor the temporary file it is written through — behind.
+//! Triangles with NaN or infinite vertices are the exception: they are
+//! skipped and counted, and the rest of the mesh renders.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::atomic::{AtomicU32, Ordering};
+
+/// A directory under the system's temporary directory, unique to this test
+/// process and call, removed on drop.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(tag: &str) -> TempDir {
+        static NEXT: AtomicU32 = AtomicU32::new(0);
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.subsec_nanos());
+        let dir = std::env::temp_dir().join(format!(
+            "segshade-cli-{tag}-{}-{}-{nanos}",
+            std::process::id(),
+            NEXT.fetch_add(1, Ordering::Relaxed)
+        ));
+        std::fs::create_dir(&dir).expect("create the test directory");
+        TempDir(dir)
+    }
+
+    fn path(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+
+    /// Writes `bytes` to `name` in the directory and returns its path.
+    fn file(&self, name: &str, bytes: &[u8]) -> PathBuf {
+        let p = self.path(name);
+        std::fs::write(&p, bytes).expect("write a test input");
+        p
+    }
+
+    /// Every entry of the directory, by name.
+    fn entries(&self) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(&self.0)
+            .expect("list the test directory")
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn segshade(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_segshade"))
+        .args(args)
+        .output()
+        .expect("run the segshade binary")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A small render of `obj` to `out`, with the usual fast settings.
+fn render_obj(obj: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "render",
+        "--obj",
+        obj.to_str().unwrap(),
+        "--size",
+        "32",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    segshade(&args)
+}
+
+/// Asserts a failed run: exit code `code`, `want` in stderr, no panic, and
+/// no file in `dir` other than `inputs`.
+fn assert_failed(o: &Output, code: i32, want: &str, dir: &TempDir, inputs: &[&str]) {
+    let err = stderr(o);
+    assert_eq!(o.status.code(), Some(code), "exit code; stderr: {err}");
+    assert!(
+        err.contains(want),
+        "stderr should contain {want:?}, got: {err}"
+    );
+    assert!(!err.contains("panicked"), "a panic: {err}");
+    let mut inputs: Vec<String> = inputs.iter().map(|s| s.to_string()).collect();
+    inputs.sort();
+    assert_eq!(
+        dir.entries(),
+        inputs,
+        "no output PNG or temporary file may remain"
+    );
+}
+
+/// An OBJ case: `text` as `name`, rendered to `out.png`; must fail with
+/// exit 1 and `want` in stderr.
+fn obj_fails(name: &str, text: &[u8], want: &str) {
+    let dir = TempDir::new(name.trim_end_matches(".obj"));
+    let obj = dir.file(name, text);
+    let o = render_obj(&obj, &dir.path("out.png"), &[]);
+    let want = want.replace("{obj}", &obj.display().to_string());
+    assert_failed(&o, 1, &want, &dir, &[name]);
+}
+
+const TRIANGLE: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+
+#[test]
+fn a_bad_number_names_file_and_line() {
+    obj_fails(
+        "bad_number.obj",
+        b"# a triangle\nv 0 0 0\nv 1 0.5x 0\nv 0 1 0\nf 1 2 3\n",
+        "{obj}:3: bad number '0.5x'",
+    );
+}
+
+#[test]
+fn an_index_out_of_range_names_file_and_line() {
+    obj_fails(
+        "out_of_range.obj",
+        format!("{TRIANGLE}f 1 2 3\nf 1 2 4\n").as_bytes(),
+        "{obj}:5: index out of range: '4' in '4', with 3 vertices defined so far",
+    );
+}
+
+#[test]
+fn a_relative_index_before_the_start_names_file_and_line() {
+    obj_fails(
+        "relative.obj",
+        format!("{TRIANGLE}f -1 -2 -4\n").as_bytes(),
+        "{obj}:4: relative index before the start: '-4' in '-4', with 3 vertices defined so far",
+    );
+}
+
+/// `tobj` 4.0.5 overflows on this in debug builds (DESIGN §8).
+#[test]
+fn a_relative_texture_index_before_the_start_is_an_error_not_an_overflow() {
+    obj_fails(
+        "relative_vt.obj",
+        format!("{TRIANGLE}vt 0 0\nf 1/-3 2/1 3/1\n").as_bytes(),
+        "{obj}:5: relative index before the start: '-3' in '1/-3', with 1 texture coordinates defined so far",
+    );
+}
+
+/// `tobj` would fail on these lines with no line number (or divide by zero,
+/// or read `l 1 x` as a face).
+#[test]
+fn lines_tobj_rejects_are_caught_first_with_their_line() {
+    let cases: [(&str, String, &str); 4] = [
+        (
+            "w_zero.obj",
+            format!("{TRIANGLE}v 1 1 1 0\nf 1 2 3\n"),
+            ":4: 'v' with w = 0",
+        ),
+        (
+            "vt_short.obj",
+            format!("{TRIANGLE}vt 0.5\nf 1 2 3\n"),
+            ":4: 'vt' needs 2 to 3 numbers",
+        ),
+        (
+            "line.obj",
+            format!("{TRIANGLE}l 1 x\nf 1 2 3\n"),
+            ":4: bad index 'x' in 'x'",
+        ),
+        (
+            "face_word.obj",
+            format!("{TRIANGLE}f 1 2 3/4/5/6\n"),
+            ":4: bad face vertex '3/4/5/6'",
+        ),
+    ];
+    for (name, text, want) in cases {
+        obj_fails(name, text.as_bytes(), &format!("{{obj}}{want}"));
+    }
+}
+
+/// Materials are never loaded (the scene model has none), so an MTL that
+/// `tobj` would panic on (`Kd` with one number, DESIGN §8) is not read at
+/// all: the mesh renders, and stderr says the library was ignored.
+#[test]
+fn an_mtl_that_tobj_would_panic_on_is_never_read() {
+    let dir = TempDir::new("mtl");
+    dir.file("bad.mtl", b"newmtl red\nKd 1\nNs\n");
+    let obj = dir.file(
+        "with_mtl.obj",
+        format!("mtllib bad.mtl\nusemtl red\n{TRIANGLE}f 1 2 3\n").as_bytes(),
+    );
+    let out = dir.path("out.png");
+    let o = render_obj(&obj, &out, &[]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(0), "stderr: {err}");
+    let note = format!(
+        "note: {}:1: 'mtllib bad.mtl' ignored: materials are not loaded",
+        obj.display()
+    );
+    assert!(err.contains(&note), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(out.is_file());
+    assert_eq!(dir.entries(), ["bad.mtl", "out.png", "with_mtl.obj"]);
+}
+
+/// Deterministic "random" bytes (xorshift), with invalid UTF-8 in them.
+fn noise(len: usize, mut x: u64) -> Vec<u8> {
+    (0..len)
+        .map(|_| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 32) as u8
+        })
+        .collect()
+}
+
+#[test]
+fn random_bytes_are_not_utf8_and_the_line_is_named() {
+    let mut bytes = b"v 0 0 0\nv 1 0 0\n".to_vec();
+    bytes.extend(noise(4096, 0x9e37_79b9_7f4a_7c15));
+    assert!(std::str::from_utf8(&bytes).is_err());
+    let valid = std::str::from_utf8(&bytes).unwrap_err().valid_up_to();
+    let line = bytes[..valid].iter().filter(|&&b| b == b'\n').count() + 1;
+    obj_fails(
+        "noise.obj",
+        &bytes,
+        &format!("{{obj}}:{line}: not valid UTF-8"),
+    );
+}
+
+/// Printable noise is valid UTF-8 but holds no statement `tobj` knows.
+#[test]
+fn printable_noise_is_an_empty_mesh() {
+    let bytes: Vec<u8> = noise(4096, 7)
+        .into_iter()
+        .map(|b| b" abcdefghijklmnopqrstuvwxyz0123456789./-\n"[b as usize % 41])
+        .filter(|b| !b"fvlo".contains(b))
+        .collect();
+    obj_fails(
+        "printable.obj",
+        &bytes,
+        "{obj}: no faces: the mesh is empty",
+    );
+}
+
+#[test]
+fn a_missing_file_is_named() {
+    let dir = TempDir::new("missing");
+    let obj = dir.path("nowhere.obj");
+    let o = render_obj(&obj, &dir.path("out.png"), &[]);
+    let want = format!("{}: cannot read: ", obj.display());
+    assert_failed(&o, 1, &want, &dir, &[]);
+    assert!(stderr(&o).contains("No such file"), "{}", stderr(&o));
+}
+
+#[test]
+fn a_directory_is_not_an_obj_file() {
+    let dir = TempDir::new("dir");
+    std::fs::create_dir(dir.path("sub.obj")).unwrap();
+    let o = render_obj(&dir.path("sub.obj"), &dir.path("out.png"), &[]);
+    assert_failed(&o, 1, "sub.obj: cannot read", &dir, &["sub.obj"]);
+}
+
+#[test]
+fn an_empty_mesh_is_an_error() {
+    obj_fails("empty.obj", b"", "{obj}: no faces: the mesh is empty");
+    obj_fails(
+        "points.obj",
+        format!("{TRIANGLE}p 1 2 3\nl 1 2\n").as_bytes(),
+        "{obj}: no faces: the mesh is empty",
+    );
+}
+
+/// Faces whose every vertex is NaN leave nothing to scale to the unit ball.
+#[test]
+fn a_mesh_without_a_finite_extent_is_an_error() {
+    obj_fails(
+        "all_nan.obj",
+        b"v nan 0 0\nv 0 nan 0\nv 0 0 nan\nf 1 2 3\n",
+        "{obj}: the mesh has no extent",
+    );
+}
+
+#[test]
+fn an_unknown_method_is_named() {
+    let dir = TempDir::new("method");
+    let out = dir.path("out.png");
+    let o = segshade(&[
+        "render",
+        "--method",
+        "blinn",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_failed(&o, 2, "unknown method 'blinn'", &dir, &[]);
+}
+
+#[test]
+fn hybrid_zero_is_rejected() {
+    let dir = TempDir::new("hybrid0");
+    let out = dir.path("out.png");
+    for (m, want) in [
+        (
+            "hybrid:0",
+            "segment length 0 in 'hybrid:0' is outside 1..=65536",
+        ),
+        ("hybrid:", "bad segment length in 'hybrid:'"),
+        ("hybrid:-2", "bad segment length in 'hybrid:-2'"),
+        ("hybrid:70000", "segment length 70000 in 'hybrid:70000'"),
+    ] {
+        let o = segshade(&["render", "--method", m, "--out", out.to_str().unwrap()]);
+        assert_failed(&o, 2, want, &dir, &[]);
+    }
+    // `compare` parses its list the same way.
+    let o = segshade(&["compare", "--methods", "phong,hybrid:0"]);
+    assert_failed(&o, 2, "segment length 0", &dir, &[]);
+}
+
+#[test]
+fn size_zero_is_rejected() {
+    let dir = TempDir::new("size0");
+    let out = dir.path("out.png");
+    let o = segshade(&["render", "--size", "0", "--out", out.to_str().unwrap()]);
+    assert_failed(&o, 2, "0 is not in 1..=16384", &dir, &[]);
+}
+
+#[test]
+fn absurd_sizes_are_rejected() {
+    let dir = TempDir::new("size");
+    let out = dir.path("out.png");
+    for (size, want) in [
+        ("16385", "16385 is not in 1..=16384"),
+        ("4294967296", "4294967296 is not in 1..=16384"),
+        ("-3", "unexpected argument '-3'"),
+        ("1e9", "invalid digit"),
+        ("huge", "invalid digit"),
+    ] {
+        let o = segshade(&["render", "--size", size, "--out", out.to_str().unwrap()]);
+        assert_failed(&o, 2, want, &dir, &[]);
+    }
+}
+
+#[test]
+fn bad_shininess_is_rejected() {
+    let dir = TempDir::new("shininess");
+    let out = dir.path("out.png");
+    for (s, want) in [
+        ("0", "shininess 0 is outside (0, 65536]"),
+        ("nan", "shininess NaN is outside"),
+        ("inf", "shininess inf is outside"),
+        ("1e6", "shininess 1000000 is outside"),
+        ("shiny", "'shiny' is not a number"),
+    ] {
+        let o = segshade(&["render", "--shininess", s, "--out", out.to_str().unwrap()]);
+        assert_failed(&o, 2, want, &dir, &[]);
+    }
+}
+
+/// Rendering succeeds but the PNG cannot be written: the error names the
+/// file, and neither the PNG nor its temporary file remains.
+#[test]
+fn an_unwritable_output_is_an_error_and_leaves_nothing() {
+    let dir = TempDir::new("unwritable");
+    let out = dir.path("no/such/dir/out.png");
+    let o = segshade(&[
+        "render",
+        "--size",
+        "16",
+        "--n",
+        "50",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_failed(&o, 1, "out.png: cannot create", &dir, &[]);
+    // An existing directory in the way is not replaced.
+    std::fs::create_dir(dir.path("taken.png")).unwrap();
+    let o = segshade(&[
+        "render",
+        "--size",
+        "16",
+        "--n",
+        "50",
+        "--out",
+        dir.path("taken.png").to_str().unwrap(),
+    ]);
+    assert_failed(
+        &o,
+        1,
+        "taken.png: cannot rename into place",
+        &dir,
+        &["taken.png"],
+    );
+    assert!(dir.path("taken.png").is_dir());
+}
+
+/// Two of four triangles have a NaN or an infinite vertex (`1e39` overflows
+/// `f32`): they are skipped and counted, the others render, exit 0.
+#[test]
+fn triangles_with_nan_or_inf_vertices_are_skipped_and_counted() {
+    let dir = TempDir::new("nan");
+    let obj = dir.file(
+        "nan.obj",
+        b"v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nv nan 0 0\nv 1e39 0 0\nv 0 -inf 0\n\
+          f 1 2 3\nf 1 3 4\nf 1 2 5\nf 6 7 3\n",
+    );
+    let out = dir.path("out.png");
+    let o = render_obj(&obj, &out, &["--method", "hybrid:4"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(0), "stderr: {err}");
+    assert!(err.contains("4 triangles: 2 drawn"), "{err}");
+    assert!(err.contains("invalid 2"), "{err}");
+    assert!(
+        err.contains("warning: 2 triangles with NaN or infinite vertices were skipped"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(dir.entries(), ["nan.obj", "out.png"]);
+    // The finite square fills the middle of the image: the centre pixel is lit.
+    let png = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&out).unwrap()));
+    let mut reader = png.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!((info.width, info.height), (32, 32));
+    let centre = (16 * 32 + 16) * 4;
+    assert_ne!(&buf[centre..centre + 3], &[0, 0, 0], "the square was drawn");
+}
+
+/// `compare` loads through the same path and fails the same way.
+#[test]
+fn compare_reports_a_bad_obj_too() {
+    let dir = TempDir::new("compare");
+    let obj = dir.file("bad.obj", format!("{TRIANGLE}f 1 2 9\n").as_bytes());
+    let o = segshade(&[
+        "compare",
+        "--obj",
+        obj.to_str().unwrap(),
+        "--size",
+        "16",
+        "--repeat",
+        "1",
+    ]);
+    assert_failed(
+        &o,
+        1,
+        &format!("{}:4: index out of range", obj.display()),
+        &dir,
+        &["bad.obj"],
+    );
+}

@@ -1,0 +1,89 @@
+//! The span shader behind a `(Method, Backend)` pair, for code that drives
+//! the rasterizer or a shader directly (robustness harnesses, stability
+//! experiments) instead of rendering a [`Scene`](crate::Scene).
+//!
+//! [`SpanShader`] has an associated scratch type and generic methods, so it
+//! cannot be a trait object; callers pass a [`ShaderVisitor`] instead, which
+//! is monomorphised for each concrete shader. Adding a backend adds arms to
+//! [`with_shader`]'s match, and every visitor covers it without a change.
+
+use segshade_raster::SpanShader;
+use segshade_reference as reference;
+use segshade_scene::Lighting;
+
+use crate::{Backend, Method, RenderError};
+
+/// Something to do with a span shader, whatever its concrete type.
+pub trait ShaderVisitor {
+    /// What the visit returns.
+    type Output;
+    /// Runs with the shader of the requested method and backend.
+    fn visit<S: SpanShader>(self, shader: &S) -> Self::Output;
+}
+
+/// Builds the shader of `method` on `backend` for `lighting` and hands it to
+/// `visitor`; [`RenderError::Unsupported`] when the backend lacks the method.
+pub fn with_shader<V: ShaderVisitor>(
+    method: Method,
+    backend: Backend,
+    lighting: &Lighting,
+    visitor: V,
+) -> Result<V::Output, RenderError> {
+    if !backend.supports(method) {
+        return Err(RenderError::Unsupported(method, backend));
+    }
+    let lit = *lighting;
+    Ok(match (backend, method) {
+        (Backend::Scalar, Method::Exact) => visitor.visit(&reference::Exact::new(lit)),
+        (Backend::Scalar, Method::Phong) => visitor.visit(&reference::Phong::new(lit)),
+        (Backend::Scalar, Method::Gouraud) => visitor.visit(&reference::Gouraud::new(lit)),
+        (Backend::Scalar, Method::Hybrid(l)) => {
+            visitor.visit(&reference::Hybrid::new(lit, l as usize))
+        }
+        (Backend::Scalar, Method::Flat) => visitor.visit(&reference::Flat::new(lit)),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Figure, RenderOptions, Scene, render_with};
+
+    /// Renders through the visitor, to check it against [`render_with`].
+    struct RenderScene<'a>(&'a Scene, RenderOptions);
+
+    impl ShaderVisitor for RenderScene<'_> {
+        type Output = crate::Frame;
+        fn visit<S: SpanShader>(self, shader: &S) -> crate::Frame {
+            segshade_raster::render(self.0, shader, &self.1)
+        }
+    }
+
+    #[test]
+    fn the_visited_shader_is_the_one_render_uses() {
+        let scene = Scene::new(&Figure::Sphere.mesh(200), 48, 32.0).unwrap();
+        let options = RenderOptions::default();
+        for backend in Backend::ALL {
+            for method in [
+                Method::Exact,
+                Method::Phong,
+                Method::Gouraud,
+                Method::Hybrid(4),
+                Method::Flat,
+            ] {
+                if !backend.supports(method) {
+                    continue;
+                }
+                let via = with_shader(
+                    method,
+                    backend,
+                    &scene.lighting,
+                    RenderScene(&scene, options),
+                )
+                .unwrap();
+                let direct = render_with(&scene, method, backend, &options).unwrap();
+                assert_eq!(via, direct, "{method} on {backend}");
+            }
+        }
+    }
+}
