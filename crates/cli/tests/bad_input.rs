@@ -450,3 +450,37 @@ fn compare_reports_a_bad_obj_too() {
         &["bad.obj"],
     );
 }
+
+/// Regression: a tiny image on several threads panicked in the pipeline's
+/// banding (a triangle covering no row of pixel centres at the top gave
+/// `r1 = 0` and `r1 − 1` overflowed).
+#[test]
+fn tiny_images_on_several_threads_render() {
+    let dir = TempDir::new("tiny");
+    for figure in ["sphere", "robot", "teapot"] {
+        for size in ["1", "2", "3", "4", "7"] {
+            let out = dir.path("out.png");
+            let o = segshade(&[
+                "render",
+                "--figure",
+                figure,
+                "--n",
+                "50",
+                "--size",
+                size,
+                "--threads",
+                "3",
+                "--out",
+                out.to_str().unwrap(),
+            ]);
+            assert_eq!(
+                o.status.code(),
+                Some(0),
+                "{figure} at {size}: {}",
+                stderr(&o)
+            );
+            assert!(out.is_file());
+            std::fs::remove_file(&out).unwrap();
+        }
+    }
+}

@@ -181,7 +181,9 @@ fn draw_inner<S: SpanShader>(
     } else {
         // Bin the drawable triangles by band, keeping mesh order within each.
         let mut bins: Vec<Vec<u32>> = vec![Vec::new(); bands.len()];
-        for &(i, r0, r1) in &drawable {
+        // A drawn triangle may cover no row of pixel centres (`r0 == r1`,
+        // possibly 0): it belongs to no band.
+        for &(i, r0, r1) in drawable.iter().filter(|d| d.2 > d.1) {
             for b in (r0 / rows)..=((r1 - 1) / rows) {
                 bins[b as usize].push(i);
             }

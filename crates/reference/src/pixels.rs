@@ -142,6 +142,15 @@ impl Pixels for Captured<'_> {
         self.color[i] = quantize_rgb_f64(rgb);
         self.intensity[i] = rgb.max(DVec3::ZERO).min(DVec3::ONE).as_vec3();
     }
+    /// The colour exactly as [`DepthTested`] stores it, so that capturing
+    /// intensities never changes the frame: `levels · (1/255)` is not
+    /// always `levels / 255` in `f32`, and on a rounding tie the default's
+    /// `quantize_rgb(levels · (1/255))` may round the other way.
+    #[inline]
+    fn put_levels(&mut self, i: usize, levels: Vec3) {
+        self.color[i] = quantize_levels(levels);
+        self.intensity[i] = (levels * (1.0 / 255.0)).max(Vec3::ZERO).min(Vec3::ONE);
+    }
 }
 
 /// Every pixel of a span (no depth test), as the intensity before quantisation.

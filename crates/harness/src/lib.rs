@@ -1,0 +1,482 @@
+//! The robustness harness of segshade: arbitrary bytes become an OBJ file, a
+//! set of triangles or a single span, which then run through every method
+//! on every backend while the invariants of DESIGN §3–§4 are checked — no
+//! panic, no NaN or infinite intensity, nothing outside `[0, 1]`, no write
+//! outside a span, the same coverage for every method.
+//!
+//! The fuzz targets in `fuzz/` are one line each around [`obj`],
+//! [`triangles`] and [`span`]; the workspace's tests replay the committed
+//! corpus through the same functions, so the corpus is checked on stable
+//! Rust without a fuzzer. A violated invariant panics (which libFuzzer
+//! reports as a crash); anything the code is allowed to refuse — a bad OBJ
+//! file, a mesh with no extent — returns quietly.
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod check;
+pub mod input;
+
+use std::f32::consts::TAU;
+use std::path::Path;
+
+use glam::{Mat3, Vec3};
+use segshade::shaders::{ShaderVisitor, with_shader};
+use segshade::{Backend, Frame, Lighting, Material, Mesh, Method, RenderOptions, Scene};
+use segshade_raster::{Cull, ScreenVertex, Span, SpanShader, SpanTarget, quantize};
+use segshade_scene::normalize_or_zero;
+
+use check::Rendered;
+use input::Bytes;
+
+/// Every method, with the segment lengths at the boundaries: 1 (which must
+/// equal `phong`), 2, 3 (not a power of two), 4, 8 and 16 (the paper's) and
+/// 64 (longer than most spans).
+pub const METHODS: [Method; 11] = [
+    Method::Exact,
+    Method::Phong,
+    Method::Gouraud,
+    Method::Flat,
+    Method::Hybrid(1),
+    Method::Hybrid(2),
+    Method::Hybrid(3),
+    Method::Hybrid(4),
+    Method::Hybrid(8),
+    Method::Hybrid(16),
+    Method::Hybrid(64),
+];
+
+/// Every `(method, backend)` pair the facade implements.
+pub fn pairs() -> impl Iterator<Item = (Method, Backend)> {
+    Backend::ALL.into_iter().flat_map(|b| {
+        METHODS
+            .into_iter()
+            .filter(move |&m| b.supports(m))
+            .map(move |m| (m, b))
+    })
+}
+
+/// Shininess values to pick from: the design's default and sweep ends, a
+/// non-integer one (`powf`), the largest integer one, and values no CLI
+/// accepts but the library does (0, negative, NaN).
+const SHININESS: [f32; 10] = [
+    32.0,
+    1.0,
+    8.0,
+    1024.0,
+    65536.0,
+    7.5,
+    0.5,
+    0.0,
+    -3.0,
+    f32::NAN,
+];
+
+/// A lighting: a shininess from [`SHININESS`] and, one time in eight, an
+/// arbitrary light direction (zero and NaN included).
+fn lighting(r: &mut Bytes) -> Lighting {
+    let s = SHININESS[r.below(SHININESS.len())];
+    let dir = if r.u8() < 32 { r.vec3() } else { Vec3::ONE };
+    Lighting::new(dir, Material::with_shininess(s))
+}
+
+/// OBJ bytes → `segshade_scene::obj::load_bytes` → a 32×32 render with every
+/// method and backend. A refused file must give a message naming the file
+/// and, if it has one, a line that exists.
+pub fn obj(data: &[u8]) {
+    let name = Path::new("fuzz.obj");
+    let mesh = match segshade::obj::load_bytes(data, name) {
+        Ok(mesh) => mesh,
+        Err(e) => {
+            let message = e.to_string();
+            assert!(message.starts_with("fuzz.obj:"), "{message}");
+            assert!(!e.message.is_empty(), "an empty message");
+            if let Some(line) = e.line {
+                let lines = data.split(|&b| b == b'\n').count();
+                assert!(
+                    (1..=lines).contains(&line),
+                    "line {line} of {lines}: {message}"
+                );
+            }
+            return;
+        }
+    };
+    mesh.validate().expect("a loaded mesh is valid");
+    let Ok(scene) = Scene::new(&mesh, 32, 32.0) else {
+        return;
+    };
+    render_scene(&scene, 1);
+}
+
+/// Renders `scene` with every method and backend, capturing intensities,
+/// checks each frame and what they share, and checks one frame (chosen by
+/// `pick`) again without capture and on three threads.
+fn render_scene(scene: &Scene, pick: usize) {
+    let captured = RenderOptions {
+        threads: 1,
+        intensity: true,
+    };
+    let frames: Vec<Rendered> = pairs()
+        .map(|(method, backend)| Rendered {
+            method,
+            backend,
+            frame: segshade::render_with(scene, method, backend, &captured)
+                .unwrap_or_else(|e| panic!("{method} on {backend}: {e}")),
+        })
+        .collect();
+    for r in &frames {
+        check::frame(r);
+    }
+    check::agree(&frames);
+    let r = &frames[pick % frames.len()];
+    let plain = segshade::render(scene, r.method, r.backend, 1).unwrap();
+    check::capture_is_transparent(r, &plain);
+    let threaded = segshade::render_with(
+        scene,
+        r.method,
+        r.backend,
+        &RenderOptions {
+            threads: 3,
+            intensity: true,
+        },
+    )
+    .unwrap();
+    assert!(
+        threaded == r.frame,
+        "{} on {}: three threads gave another frame",
+        r.method,
+        r.backend
+    );
+}
+
+/// Draws screen-space triangles into a frame with the visited shader.
+struct Draw<'a> {
+    size: (u32, u32),
+    verts: &'a [ScreenVertex],
+    tris: &'a [[u32; 3]],
+    cull: Cull,
+    options: RenderOptions,
+}
+
+impl ShaderVisitor for Draw<'_> {
+    type Output = Frame;
+    fn visit<S: SpanShader>(self, shader: &S) -> Frame {
+        segshade_raster::draw(
+            self.size.0,
+            self.size.1,
+            self.verts,
+            self.tris,
+            self.cull,
+            shader,
+            &self.options,
+        )
+    }
+}
+
+/// Arbitrary triangles (positions, normals and, sometimes, vertex
+/// intensities: NaN, inf, huge, denormal, coincident) → every method and
+/// backend, twice: drawn directly in screen space with
+/// `segshade_raster::draw` (indices may be out of range), and as a mesh in
+/// a scene (normalised, rotated, projected).
+pub fn triangles(data: &[u8]) {
+    let mut r = Bytes::new(data);
+    let size = (1 + r.below(48) as u32, 1 + r.below(48) as u32);
+    let flags = r.u8();
+    let lit = lighting(&mut r);
+    let count = 3 + r.below(10);
+    let verts: Vec<ScreenVertex> = (0..count)
+        .map(|_| {
+            let (x, y, z, n) = (r.f32(), r.f32(), r.f32(), r.vec3());
+            let c = if flags & 2 != 0 {
+                r.vec3()
+            } else {
+                lit.shade(normalize_or_zero(n))
+            };
+            ScreenVertex { x, y, z, n, c }
+        })
+        .collect();
+    let tris: Vec<[u32; 3]> = (0..1 + r.below(16))
+        .map(|_| [(); 3].map(|_| r.below(count + 1) as u32))
+        .collect();
+    let cull = if flags & 1 != 0 {
+        Cull::Back
+    } else {
+        Cull::None
+    };
+    let pick = r.u8() as usize;
+
+    // 1. Screen space.
+    let options = RenderOptions {
+        threads: 1,
+        intensity: true,
+    };
+    let frames: Vec<Rendered> = pairs()
+        .map(|(method, backend)| {
+            let draw = Draw {
+                size,
+                verts: &verts,
+                tris: &tris,
+                cull,
+                options,
+            };
+            Rendered {
+                method,
+                backend,
+                frame: with_shader(method, backend, &lit, draw).unwrap(),
+            }
+        })
+        .collect();
+    for f in &frames {
+        check::frame(f);
+    }
+    check::agree(&frames);
+    let r0 = &frames[pick % frames.len()];
+    let plain = with_shader(
+        r0.method,
+        r0.backend,
+        &lit,
+        Draw {
+            size,
+            verts: &verts,
+            tris: &tris,
+            cull,
+            options: RenderOptions::default(),
+        },
+    )
+    .unwrap();
+    check::capture_is_transparent(r0, &plain);
+
+    // 2. The same vertices as a mesh in a scene.
+    let positions = verts.iter().map(|v| Vec3::new(v.x, v.y, v.z)).collect();
+    let tris = tris.iter().map(|t| t.map(|i| i % count as u32)).collect();
+    let mesh = if flags & 4 != 0 {
+        Mesh::with_normals(positions, verts.iter().map(|v| v.n).collect(), tris)
+    } else {
+        Mesh::from_triangles(positions, tris)
+    }
+    .expect("indices are in range");
+    let Ok(mut scene) = Scene::new(&mesh, size.0, 32.0) else {
+        return;
+    };
+    scene.height = size.1;
+    scene.lighting = lit;
+    scene.model = if flags & 8 != 0 {
+        // Any matrix at all, NaN included.
+        Mat3::from_cols(r.vec3(), r.vec3(), r.vec3())
+    } else {
+        let turn = |r: &mut Bytes| r.u8() as f32 * (TAU / 256.0);
+        Mat3::from_rotation_y(turn(&mut r)) * Mat3::from_rotation_x(turn(&mut r))
+    };
+    render_scene(&scene, pick);
+}
+
+/// Guard pixels on each side of the row a span is shaded into.
+const GUARD: usize = 8;
+/// The colour every pixel starts with (its alpha is not 255, so that a
+/// written pixel is always told apart).
+const UNTOUCHED: u32 = 0x1234_5678;
+/// The intensity every pixel starts with.
+const NO_INTENSITY: Vec3 = Vec3::splat(-1.0);
+
+/// One row: colour, depth and intensity, guard pixels included.
+#[derive(Clone, PartialEq)]
+struct Row {
+    color: Vec<u32>,
+    depth: Vec<f32>,
+    intensity: Vec<Vec3>,
+}
+
+/// Shades one span into the sub-slices `x0..x1` of a row, as the rasterizer
+/// hands them over.
+struct ShadeSpan<'a> {
+    span: &'a Span,
+    row: &'a mut Row,
+    capture: bool,
+}
+
+impl ShaderVisitor for ShadeSpan<'_> {
+    type Output = ();
+    fn visit<S: SpanShader>(self, shader: &S) {
+        let (a, b) = (GUARD + self.span.x0 as usize, GUARD + self.span.x1 as usize);
+        let target = SpanTarget {
+            color: &mut self.row.color[a..b],
+            depth: &mut self.row.depth[a..b],
+            intensity: if self.capture {
+                Some(&mut self.row.intensity[a..b])
+            } else {
+                None
+            },
+        };
+        shader.shade_span(self.span, target, &mut S::Scratch::default());
+    }
+}
+
+/// Arbitrary span parameters (start values and increments of depth, normal
+/// and intensity, NaN and inf included; lengths 0 to 256; a depth buffer
+/// that passes, fails or mixes) → `SpanShader::shade_span` of every method
+/// on every backend, on a row with guard pixels. Checks that only `x0..x1`
+/// changes, that exactly the pixels passing the depth test (`z + dz·i <
+/// depth`, one multiply and one add) are written, with that depth, an
+/// opaque colour and a finite intensity in `[0, 1]` matching it; that
+/// capture does not change the colours; that scalar `hybrid:1` equals
+/// `phong`; and that every other backend matches the scalar one
+/// ([`backend_tolerance`]) where the span is tame.
+pub fn span(data: &[u8]) {
+    let mut r = Bytes::new(data);
+    let width = 1 + r.below(256);
+    let x0 = r.below(width + 1);
+    let x1 = x0 + r.below(width + 1 - x0);
+    let span = Span {
+        y: 0,
+        x0: x0 as u32,
+        x1: x1 as u32,
+        z: r.f32(),
+        dz: r.f32(),
+        n: r.vec3(),
+        dn: r.vec3(),
+        c: r.vec3(),
+        dc: r.vec3(),
+    };
+    let lit = lighting(&mut r);
+    let depth_mode = r.u8() % 4;
+    let mut start = Row {
+        color: vec![UNTOUCHED; width + 2 * GUARD],
+        depth: vec![f32::INFINITY; width + 2 * GUARD],
+        intensity: vec![NO_INTENSITY; width + 2 * GUARD],
+    };
+    for (i, d) in start.depth.iter_mut().enumerate() {
+        *d = match depth_mode {
+            0 => f32::INFINITY,
+            1 => 0.5,
+            2 if i % 2 == 0 => f32::NEG_INFINITY,
+            2 => f32::INFINITY,
+            _ => r.f32(),
+        };
+    }
+
+    let mut rows: Vec<(Method, Backend, Row)> = Vec::new();
+    for (method, backend) in pairs() {
+        let what = format!("{method} on {backend}, {span:?}");
+        let mut row = start.clone();
+        let shade = ShadeSpan {
+            span: &span,
+            row: &mut row,
+            capture: true,
+        };
+        with_shader(method, backend, &lit, shade).unwrap();
+        check_span_row(&span, &start, &row, &what);
+        let mut plain = start.clone();
+        let shade = ShadeSpan {
+            span: &span,
+            row: &mut plain,
+            capture: false,
+        };
+        with_shader(method, backend, &lit, shade).unwrap();
+        assert!(
+            plain.color == row.color,
+            "{what}: capture changed the colours"
+        );
+        assert!(
+            plain
+                .depth
+                .iter()
+                .map(|d| d.to_bits())
+                .eq(row.depth.iter().map(|d| d.to_bits())),
+            "{what}: capture changed the depths"
+        );
+        rows.push((method, backend, row));
+    }
+
+    let find = |m: Method, b: Backend| rows.iter().find(|r| r.0 == m && r.1 == b).map(|r| &r.2);
+    if let (Some(h), Some(p)) = (
+        find(Method::Hybrid(1), Backend::Scalar),
+        find(Method::Phong, Backend::Scalar),
+    ) {
+        assert!(
+            h.color == p.color,
+            "scalar hybrid:1 and phong colours differ: {span:?}"
+        );
+        if let Some(i) = check::first_apart(&h.intensity, &p.intensity) {
+            panic!(
+                "scalar hybrid:1 and phong intensities differ at pixel {i}: {} vs {}, {span:?}",
+                h.intensity[i], p.intensity[i]
+            );
+        }
+    }
+    if tame(&span) {
+        for (method, backend, row) in &rows {
+            let (Some(tol), Some(scalar)) = (
+                backend_tolerance(*method, *backend, &lit),
+                find(*method, Backend::Scalar),
+            ) else {
+                continue;
+            };
+            for (i, (a, b)) in row.intensity.iter().zip(&scalar.intensity).enumerate() {
+                assert!(
+                    (*a - *b).abs().max_element() <= tol,
+                    "{method} on {backend} differs from scalar at pixel {i}: {a} vs {b} (tolerance {tol}), {span:?}"
+                );
+            }
+        }
+    }
+}
+
+/// The row after shading must differ from `start` exactly at the pixels of
+/// the span that pass the depth test.
+fn check_span_row(span: &Span, start: &Row, row: &Row, what: &str) {
+    for i in 0..row.color.len() {
+        let inside = (GUARD + span.x0 as usize..GUARD + span.x1 as usize).contains(&i);
+        let k = i.wrapping_sub(GUARD + span.x0 as usize);
+        let z = span.z + span.dz * k as f32;
+        let passes = z < start.depth[i];
+        if !inside || !passes {
+            assert!(
+                row.color[i] == start.color[i]
+                    && row.depth[i].to_bits() == start.depth[i].to_bits()
+                    && row.intensity[i] == start.intensity[i],
+                "{what}: pixel {i} of the row (guard {GUARD}) changed but should not have"
+            );
+            continue;
+        }
+        assert_eq!(
+            row.depth[i].to_bits(),
+            z.to_bits(),
+            "{what}: pixel {i}'s depth is not z + dz·i"
+        );
+        let c = row.color[i].to_le_bytes();
+        let v = row.intensity[i];
+        assert_eq!(c[3], 255, "{what}: pixel {i} was not written opaque");
+        assert!(
+            v.is_finite() && v.cmpge(Vec3::ZERO).all() && v.cmple(Vec3::ONE).all(),
+            "{what}: pixel {i} has intensity {v}"
+        );
+        let q = [quantize(v.x), quantize(v.y), quantize(v.z)];
+        assert!(
+            q.iter().zip(&c).all(|(a, b)| a.abs_diff(*b) <= 1),
+            "{what}: pixel {i}: colour {c:?} but intensity {v}"
+        );
+    }
+}
+
+/// Whether a span is in the range where backends are expected to agree to a
+/// tolerance: finite, moderate values and interpolated normals of length
+/// well above zero at every pixel (near zero length, a fast reciprocal
+/// square root and `1/sqrt` may fall on either side of the zero-normal rule).
+fn tame(span: &Span) -> bool {
+    let moderate = |v: Vec3| v.is_finite() && v.abs().max_element() < 1e3;
+    let ok = [span.n, span.dn, span.c, span.dc].into_iter().all(moderate)
+        && span.z.is_finite()
+        && span.dz.is_finite();
+    ok && (0..span.len()).all(|i| {
+        let n = span.n + span.dn * i as f32;
+        n.length_squared() > 1e-4
+    })
+}
+
+/// How far `backend`'s float intensity may be from the scalar one for
+/// `method` on a tame span, or `None` when not compared (the scalar
+/// backend itself).
+pub fn backend_tolerance(_method: Method, backend: Backend, _lighting: &Lighting) -> Option<f32> {
+    match backend {
+        Backend::Scalar => None,
+    }
+}
