@@ -2,25 +2,28 @@
 //!
 //! Each method runs `--repeat` times on each requested backend that has it;
 //! the median frame time is reported beside the error against `exact`
-//! (scalar, rendered once on the same scene and coverage).
+//! (scalar, rendered once on the same scene and coverage). A method may name
+//! a SIMD variant (`hybrid:8@b4+span+estimate`); such a method runs on the
+//! SIMD backend only, since the scalar backend has no variants.
 
 use std::time::Instant;
 
 use clap::Args;
 use segshade::metrics::{Errors, compare};
-use segshade::{Backend, Method};
+use segshade::{Backend, Method, Variant};
 use serde::Serialize;
 
-use crate::{SceneArgs, parse_backend, parse_method};
+use crate::{SceneArgs, parse_backend};
 
 #[derive(Args)]
 pub struct CompareArgs {
     #[command(flatten)]
     scene: SceneArgs,
-    /// Methods, comma-separated.
-    #[arg(long, value_delimiter = ',', value_parser = parse_method,
+    /// Methods, comma-separated, each optionally with a SIMD variant after
+    /// `@` (tokens joined by `+`: estimate|newton|exact, b4|b8|b16, span|triangle).
+    #[arg(long, value_delimiter = ',', value_parser = parse_variant,
           default_value = "exact,phong,gouraud,hybrid:2,hybrid:4,hybrid:8,hybrid:16")]
-    methods: Vec<Method>,
+    methods: Vec<Variant>,
     /// Backends, comma-separated; each method runs on each backend that has it.
     #[arg(long, value_delimiter = ',', value_parser = parse_backend, default_value = "scalar")]
     backend: Vec<Backend>,
@@ -46,6 +49,9 @@ struct Row {
     method: String,
     segment: Option<u32>,
     backend: String,
+    /// The SIMD variant (`b8+triangle+newton`); absent for the scalar backend.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    variant: Option<String>,
     threads: u32,
     median_ms: f64,
     pixels: u64,
@@ -53,6 +59,11 @@ struct Row {
     mean_err: f64,
     rmse: f64,
     psnr_db: f64,
+}
+
+fn parse_variant(s: &str) -> Result<Variant, String> {
+    s.parse()
+        .map_err(|e: segshade::ParseMethodError| e.to_string())
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -77,24 +88,31 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
     let mut floats = Vec::new();
     let mut rows = Vec::new();
     for &backend in &a.backend {
-        for &method in &a.methods {
-            if !backend.supports(method) {
+        for &variant in &a.methods {
+            let method = variant.method;
+            if !backend.supports(method) || (backend == Backend::Scalar && !variant.is_default()) {
                 continue;
             }
+            let render = |options: &segshade::RenderOptions| {
+                segshade::render_variant(&scene, method, backend, &variant.simd, options)
+                    .map_err(|e| e.to_string())
+            };
+            let timed = segshade::RenderOptions {
+                threads,
+                intensity: false,
+            };
             let mut times = Vec::with_capacity(a.repeat as usize);
             let mut frame = None;
             for _ in 0..a.repeat {
                 let t = Instant::now();
-                let f = segshade::render(&scene, method, backend, threads)
-                    .map_err(|e| e.to_string())?;
+                let f = render(&timed)?;
                 times.push(t.elapsed().as_secs_f64() * 1e3);
                 frame = Some(f);
             }
             let frame = frame.expect("repeat ≥ 1");
             let e: Errors = compare(&frame, &truth);
             // The float figures come from one more, untimed render that keeps intensities.
-            let captured = segshade::render_with(&scene, method, backend, &capture)
-                .map_err(|e| e.to_string())?;
+            let captured = render(&capture)?;
             if captured.color != frame.color {
                 return Err(format!(
                     "{method} on {backend}: capturing intensities changed the frame"
@@ -116,6 +134,7 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
                 method: method.family().to_string(),
                 segment: method.segment(),
                 backend: backend.to_string(),
+                variant: (backend == Backend::Simd).then(|| variant.simd.to_string()),
                 threads: a.threads,
                 median_ms: median(times),
                 pixels: e.pixels,
@@ -147,7 +166,7 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
             a.repeat
         );
         println!(
-            "{:<10} {:<7} {:>10} {:>8} {:>9} {:>8} {:>9}   {:>9} {:>8} {:>9}",
+            "{:<28} {:<7} {:>10} {:>8} {:>9} {:>8} {:>9}   {:>9} {:>8} {:>9}",
             "method",
             "backend",
             "median ms",
@@ -160,12 +179,19 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
             "psnr dB"
         );
         for (r, f) in rows.iter().zip(&floats) {
-            let m = match r.segment {
+            let mut m = match r.segment {
                 Some(l) => format!("{}:{l}", r.method),
                 None => r.method.clone(),
             };
+            if let Some(v) = r
+                .variant
+                .as_ref()
+                .filter(|v| **v != segshade::SimdOptions::default().to_string())
+            {
+                m = format!("{m}@{v}");
+            }
             println!(
-                "{:<10} {:<7} {:>10.2} {:>8} {:>9.4} {:>8.4} {:>9.2}   {:>9.3} {:>8.4} {:>9.2}",
+                "{:<28} {:<7} {:>10.2} {:>8} {:>9.4} {:>8.4} {:>9.2}   {:>9.3} {:>8.4} {:>9.2}",
                 m,
                 r.backend,
                 r.median_ms,

@@ -142,6 +142,14 @@ impl Pixels for Captured<'_> {
         self.color[i] = quantize_rgb_f64(rgb);
         self.intensity[i] = rgb.max(DVec3::ZERO).min(DVec3::ONE).as_vec3();
     }
+    #[inline]
+    fn put_levels(&mut self, i: usize, levels: Vec3) {
+        // Quantised from the levels themselves, as `DepthTested` does:
+        // `levels · (1/255)` then `× 255` is not always `levels` again, and
+        // capturing must not change the frame.
+        self.color[i] = quantize_levels(levels);
+        self.intensity[i] = (levels * (1.0 / 255.0)).max(Vec3::ZERO).min(Vec3::ONE);
+    }
 }
 
 /// Every pixel of a span (no depth test), as the intensity before quantisation.

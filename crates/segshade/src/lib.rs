@@ -5,6 +5,11 @@
 //! ground truth ([`metrics::compare`]). Nothing below this crate knows more
 //! than one backend exists.
 //!
+//! The SIMD backend's variants (reciprocal square root, endpoint batch width
+//! and batching strategy: [`SimdOptions`]) are chosen with [`render_simd`];
+//! [`render`] uses their defaults. A [`Variant`] spells a method and its
+//! variant in one string, e.g. `hybrid:8@b4+span+estimate`.
+//!
 //! ```
 //! use segshade::{Backend, Figure, Method, Scene, render, metrics};
 //! let scene = Scene::new(&Figure::Sphere.mesh(200), 128, 32.0).unwrap();
@@ -27,8 +32,11 @@ pub use segshade_scene::{
     Camera, Figure, Lighting, Material, Mesh, MeshError, ParseFigureError, Scene, obj,
 };
 
+pub use segshade_simd::{Batch, ParseOptionsError, Rsqrt, SimdOptions, Strategy};
+
 use segshade_raster::{SpanShader, render as raster};
 use segshade_reference as reference;
+use segshade_simd as simd;
 
 /// A shading method (DESIGN §4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -123,23 +131,27 @@ impl FromStr for Method {
 pub enum Backend {
     /// The scalar reference (`segshade-reference`), the executable spec.
     Scalar,
+    /// The SIMD twin (`segshade-simd`, on `wide`): every method but `exact`.
+    Simd,
 }
 
 impl Backend {
     /// All backends.
-    pub const ALL: [Backend; 1] = [Backend::Scalar];
+    pub const ALL: [Backend; 2] = [Backend::Scalar, Backend::Simd];
 
     /// The backend's name.
     pub fn name(self) -> &'static str {
         match self {
             Backend::Scalar => "scalar",
+            Backend::Simd => "simd",
         }
     }
 
     /// Whether this backend implements `method`.
-    pub fn supports(self, _method: Method) -> bool {
+    pub fn supports(self, method: Method) -> bool {
         match self {
             Backend::Scalar => true,
+            Backend::Simd => method != Method::Exact,
         }
     }
 }
@@ -155,8 +167,9 @@ impl FromStr for Backend {
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         match s {
             "scalar" => Ok(Backend::Scalar),
+            "simd" => Ok(Backend::Simd),
             _ => Err(ParseMethodError(format!(
-                "unknown backend '{s}' (expected scalar)"
+                "unknown backend '{s}' (expected scalar or simd)"
             ))),
         }
     }
@@ -210,11 +223,33 @@ pub fn render(
 }
 
 /// [`render`] with all options, e.g. keeping the float intensities for
-/// [`metrics::compare`]'s error before quantisation.
+/// [`metrics::compare`]'s error before quantisation. The SIMD backend runs
+/// its default variant ([`SimdOptions::default`]).
 pub fn render_with(
     scene: &Scene,
     method: Method,
     backend: Backend,
+    options: &RenderOptions,
+) -> Result<Frame, RenderError> {
+    render_variant(scene, method, backend, &SimdOptions::default(), options)
+}
+
+/// Renders `scene` with `method` on the SIMD backend in the variant `simd`.
+pub fn render_simd(
+    scene: &Scene,
+    method: Method,
+    simd: &SimdOptions,
+    options: &RenderOptions,
+) -> Result<Frame, RenderError> {
+    render_variant(scene, method, Backend::Simd, simd, options)
+}
+
+/// [`render_with`] with the SIMD variant given (ignored by the scalar backend).
+pub fn render_variant(
+    scene: &Scene,
+    method: Method,
+    backend: Backend,
+    simd: &SimdOptions,
     options: &RenderOptions,
 ) -> Result<Frame, RenderError> {
     let (w, h) = (scene.width, scene.height);
@@ -236,5 +271,68 @@ pub fn render_with(
             go(scene, reference::Hybrid::new(lit, l as usize), options)
         }
         (Backend::Scalar, Method::Flat) => go(scene, reference::Flat::new(lit), options),
+        (Backend::Simd, Method::Exact) => return Err(RenderError::Unsupported(method, backend)),
+        (Backend::Simd, Method::Phong) => {
+            go(scene, simd::Phong::with_rsqrt(lit, simd.rsqrt), options)
+        }
+        (Backend::Simd, Method::Gouraud) => go(scene, simd::Gouraud::new(lit), options),
+        (Backend::Simd, Method::Hybrid(l)) => go(
+            scene,
+            simd::Hybrid::with_options(lit, l as usize, *simd),
+            options,
+        ),
+        (Backend::Simd, Method::Flat) => go(scene, simd::Flat::new(lit), options),
     })
+}
+
+/// A method with a SIMD variant, spelled `METHOD[@VARIANT]`: `hybrid:8`
+/// (the default variant), `hybrid:8@b4+span+estimate`, `phong@exact`. The
+/// variant's tokens are [`SimdOptions`]'s (`estimate|newton|exact`,
+/// `b4|b8|b16`, `span|triangle`, any order, `+`-separated).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Variant {
+    /// The method.
+    pub method: Method,
+    /// The SIMD variant (the scalar backend has none).
+    pub simd: SimdOptions,
+}
+
+impl Variant {
+    /// Whether the variant is the SIMD default (the one [`render`] uses).
+    pub fn is_default(&self) -> bool {
+        self.simd == SimdOptions::default()
+    }
+}
+
+impl From<Method> for Variant {
+    fn from(method: Method) -> Variant {
+        Variant {
+            method,
+            simd: SimdOptions::default(),
+        }
+    }
+}
+
+impl fmt::Display for Variant {
+    /// The method alone for the default variant, else `METHOD@VARIANT`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.is_default() {
+            write!(f, "{}", self.method)
+        } else {
+            write!(f, "{}@{}", self.method, self.simd)
+        }
+    }
+}
+
+impl FromStr for Variant {
+    type Err = ParseMethodError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let (m, v) = s.split_once('@').unwrap_or((s, ""));
+        Ok(Variant {
+            method: m.parse()?,
+            simd: v
+                .parse()
+                .map_err(|e: ParseOptionsError| ParseMethodError(e.0))?,
+        })
+    }
 }

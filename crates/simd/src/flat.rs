@@ -1,0 +1,49 @@
+//! `flat`: a constant colour with the same coverage and depth test — the
+//! floor every method is measured against (DESIGN §6). Eight pixels per
+//! vector: depths, one compare, two blends, two stores.
+
+use glam::Vec3;
+use segshade_raster::{Span, SpanShader, SpanTarget, quantize_rgb};
+use segshade_scene::Lighting;
+
+use crate::pixels::depth;
+use crate::pixels::{Color, Kernel, Sink, for_chunks, with_sink};
+
+/// Constant-colour fill with depth test.
+#[derive(Clone, Copy, Debug)]
+pub struct Flat {
+    /// The colour written to every visible pixel.
+    pub rgb: Vec3,
+    /// The same, packed.
+    pub color: u32,
+}
+
+impl Flat {
+    /// Fills with the material's ambient + diffuse colour under full light
+    /// (the scalar floor's colour).
+    pub fn new(lighting: Lighting) -> Flat {
+        let rgb = (lighting.ambient + lighting.diffuse).min(Vec3::ONE);
+        Flat {
+            rgb,
+            color: quantize_rgb(rgb),
+        }
+    }
+}
+
+struct Run<'a>(&'a Flat, &'a Span);
+
+impl Kernel for Run<'_> {
+    #[inline(always)]
+    fn run<S: Sink>(&self, px: &mut S) {
+        let (flat, span) = (self.0, self.1);
+        let c = Color::Packed(flat.color, flat.rgb);
+        for_chunks(px, span.len(), |i0| (depth(span, i0), c));
+    }
+}
+
+impl SpanShader for Flat {
+    type Scratch = ();
+    fn shade_span(&self, span: &Span, target: SpanTarget<'_>, _: &mut ()) {
+        with_sink(target, &Run(self, span));
+    }
+}

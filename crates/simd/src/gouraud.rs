@@ -1,0 +1,50 @@
+//! `gouraud`: the vertex intensities interpolated along the span, 8 pixels
+//! per vector. `c + dc·i` is evaluated unfused like the scalar reference and
+//! quantised with the same clamp and rounding, so the frames are identical.
+
+use segshade_raster::{Span, SpanShader, SpanTarget};
+use segshade_scene::Lighting;
+
+use crate::lanes::{F8, clamp0, pixel_index};
+use crate::pixels::depth;
+use crate::pixels::{Color, Kernel, Sink, for_chunks, with_sink};
+
+/// Gouraud shading.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Gouraud;
+
+impl Gouraud {
+    /// Gouraud shading (the lighting is applied at the vertices, by the rasterizer).
+    pub fn new(_lighting: Lighting) -> Gouraud {
+        Gouraud
+    }
+}
+
+struct Run<'a>(&'a Span);
+
+impl Kernel for Run<'_> {
+    #[inline(always)]
+    fn run<S: Sink>(&self, px: &mut S) {
+        let span = self.0;
+        let (c, dc) = (span.c.to_array(), span.dc.to_array());
+        for_chunks(px, span.len(), |i0| {
+            let i = pixel_index(i0);
+            let level =
+                |k: usize| clamp0(F8::splat(c[k]) + F8::splat(dc[k]) * i, 1.0) * F8::splat(255.0);
+            (
+                depth(span, i0),
+                Color::Levels([level(0), level(1), level(2)]),
+            )
+        });
+    }
+}
+
+impl SpanShader for Gouraud {
+    type Scratch = ();
+    fn needs_vertex_intensity(&self) -> bool {
+        true
+    }
+    fn shade_span(&self, span: &Span, target: SpanTarget<'_>, _: &mut ()) {
+        with_sink(target, &Run(span));
+    }
+}

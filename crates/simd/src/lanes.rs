@@ -1,0 +1,394 @@
+//! The lanes: the only module that names `wide`.
+//!
+//! Everything the methods need from SIMD goes through here, in the manner of
+//! tiny-skia's `wide/` module and memchr's `Vector` trait:
+//!
+//! - [`Lanes`], one vocabulary over `f32x4`, `f32x8` and `f32x16`, so that the
+//!   endpoint lighting is written once and monomorphised for each batch width;
+//!   a mask is a vector of the same type whose lanes are all-ones or all-zeros;
+//! - the reciprocal square root in three variants ([`RsqrtMode`]), the
+//!   normalisation rule of [`segshade_scene::MIN_NORMAL_LEN2`] as a lane mask,
+//!   and integer powers by squaring ([`powi`]);
+//! - 8-pixel helpers over [`F8`]: the pixel index vector, lane masks (depth
+//!   tests, the span's last pixel), and the saturating pack of 8-bit levels into the frame's
+//!   RGBA8 words ([`pack_levels`]), rounding exactly like
+//!   [`segshade_raster::quantize`].
+//!
+//! The ISA is a build setting: with `-C target-cpu=x86-64-v3` (the workspace's
+//! `.cargo/config.toml`) an `f32x8` is one ymm register, `mul_add` is one FMA
+//! and `recip_sqrt` is `vrsqrtps`; with the plain x86-64 target the same code
+//! compiles to pairs of SSE operations without FMA (DESIGN §8).
+
+use std::ops::{Add, BitAnd, BitOr, Div, Mul, Sub};
+
+use segshade_scene::MIN_NORMAL_LEN2;
+use wide::{f32x4, f32x8, f32x16, u32x8};
+
+/// Eight `f32` lanes: one vector of pixels.
+pub(crate) type F8 = f32x8;
+
+/// Eight packed RGBA8 colours (the frame's `u32` layout, see
+/// [`segshade_raster::pack_rgba`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Rgba8(u32x8);
+
+/// A vector of `N` `f32` lanes, the operations the methods use and nothing more.
+///
+/// Masks are vectors of the same type (each lane all-ones or all-zeros), as
+/// `wide` makes them, chosen between with the vector's own `select`; `mask & v` keeps `v` where the mask is set and gives
+/// `+0.0` elsewhere, which is how invalid lanes are zeroed without a branch.
+pub(crate) trait Lanes:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + BitAnd<Output = Self>
+    + BitOr<Output = Self>
+{
+    /// Number of lanes.
+    const N: usize;
+    /// All lanes `v`.
+    fn splat(v: f32) -> Self;
+    /// Lane `j` holds `j as f32`.
+    fn iota() -> Self;
+    /// The first `N` values of `s` (`s.len() ≥ N`, which callers guarantee by
+    /// padding their buffers).
+    fn load(s: &[f32]) -> Self;
+    /// Stores all `N` lanes into the first `N` values of `s`.
+    fn store(self, s: &mut [f32]);
+    /// `self · a + b`, fused (one rounding).
+    fn fma(self, a: Self, b: Self) -> Self;
+    /// `b − self · a`, fused.
+    fn fnma(self, a: Self, b: Self) -> Self;
+    /// Lanes where `self < o` (ordered: NaN gives false).
+    fn lt(self, o: Self) -> Self;
+    /// Lanes where `self > o` (ordered: NaN gives false).
+    fn gt(self, o: Self) -> Self;
+    /// Lanes where `self == o`.
+    fn eq(self, o: Self) -> Self;
+    /// `max(self, o)`, returning `o` when `self` is NaN (`maxps` semantics):
+    /// with `o = 0` this maps NaN to 0 like [`segshade_raster::quantize`].
+    fn max_or(self, o: Self) -> Self;
+    /// `min(self, o)` for non-NaN `self`.
+    fn min(self, o: Self) -> Self;
+    /// The hardware reciprocal square root estimate (`vrsqrtps`: relative
+    /// error ≤ 1.5·2^-12; exact on AVX-512 builds for `f32x16`, see [`F16`]).
+    fn rsqrt_estimate(self) -> Self;
+    /// Square root (correctly rounded).
+    fn sqrt(self) -> Self;
+    /// `self^e` for positive `self` (`wide`'s `powf_simd`), for non-integer shininess.
+    fn powf(self, e: Self) -> Self;
+    /// Lane `j` (`j < N`).
+    fn lane(self, j: usize) -> f32;
+}
+
+macro_rules! impl_lanes {
+    ($t:ty, $n:literal) => {
+        impl Lanes for $t {
+            const N: usize = $n;
+            #[inline(always)]
+            fn splat(v: f32) -> Self {
+                <$t>::splat(v)
+            }
+            #[inline(always)]
+            fn iota() -> Self {
+                <$t>::new(std::array::from_fn(|j| j as f32))
+            }
+            #[inline(always)]
+            fn load(s: &[f32]) -> Self {
+                let a: [f32; $n] = s[..$n].try_into().expect("slice of N lanes");
+                <$t>::new(a)
+            }
+            #[inline(always)]
+            fn store(self, s: &mut [f32]) {
+                s[..$n].copy_from_slice(&self.to_array());
+            }
+            #[inline(always)]
+            fn fma(self, a: Self, b: Self) -> Self {
+                self.mul_add(a, b)
+            }
+            #[inline(always)]
+            fn fnma(self, a: Self, b: Self) -> Self {
+                self.mul_neg_add(a, b)
+            }
+            #[inline(always)]
+            fn lt(self, o: Self) -> Self {
+                self.simd_lt(o)
+            }
+            #[inline(always)]
+            fn gt(self, o: Self) -> Self {
+                self.simd_gt(o)
+            }
+            #[inline(always)]
+            fn eq(self, o: Self) -> Self {
+                self.simd_eq(o)
+            }
+            #[inline(always)]
+            fn max_or(self, o: Self) -> Self {
+                self.fast_max(o)
+            }
+            #[inline(always)]
+            fn min(self, o: Self) -> Self {
+                self.fast_min(o)
+            }
+            #[inline(always)]
+            fn rsqrt_estimate(self) -> Self {
+                self.recip_sqrt()
+            }
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                <$t>::sqrt(self)
+            }
+            #[inline(always)]
+            fn powf(self, e: Self) -> Self {
+                self.powf_simd(e)
+            }
+            #[inline(always)]
+            fn lane(self, j: usize) -> f32 {
+                self.as_array()[j]
+            }
+        }
+    };
+}
+
+impl_lanes!(f32x4, 4);
+impl_lanes!(f32x8, 8);
+impl_lanes!(f32x16, 16);
+
+/// Four lanes (one xmm register): the narrow endpoint batch.
+pub(crate) type F4 = f32x4;
+
+/// Sixteen lanes: one zmm register on AVX-512 builds, two ymm halves
+/// otherwise. Its `recip_sqrt` in `wide` 1.7 is the *exact* `1/sqrt` on
+/// AVX-512 (there is no safe `vrsqrt14ps`), so every [`RsqrtMode`] costs a
+/// square root and a division on that build (DESIGN §8).
+pub(crate) type F16 = f32x16;
+
+/// How a reciprocal square root is computed (see [`crate::Rsqrt`]).
+pub(crate) trait RsqrtMode {
+    /// `≈ 1/sqrt(x)` for positive finite `x`.
+    fn rsqrt<V: Lanes>(x: V) -> V;
+}
+
+/// The raw hardware estimate.
+pub(crate) struct Estimate;
+/// The estimate refined by one Newton–Raphson step.
+pub(crate) struct Newton;
+/// `1 / sqrt(x)`, correctly rounded twice.
+pub(crate) struct Exact;
+
+impl RsqrtMode for Estimate {
+    #[inline(always)]
+    fn rsqrt<V: Lanes>(x: V) -> V {
+        x.rsqrt_estimate()
+    }
+}
+
+impl RsqrtMode for Newton {
+    #[inline(always)]
+    fn rsqrt<V: Lanes>(x: V) -> V {
+        // y1 = y0 · (3 − x·y0²) / 2: squares the relative error (ε → 1.5·ε²).
+        let y = x.rsqrt_estimate();
+        let hx = x * V::splat(0.5);
+        y * (hx * y).fnma(y, V::splat(1.5))
+    }
+}
+
+impl RsqrtMode for Exact {
+    #[inline(always)]
+    fn rsqrt<V: Lanes>(x: V) -> V {
+        V::splat(1.0) / x.sqrt()
+    }
+}
+
+/// The reciprocal length of normals of squared length `len2`, and the mask of
+/// the lanes where it applies: [`segshade_scene::normalize_or_zero`]'s rule
+/// (`len2 > MIN_NORMAL_LEN2` and finite; NaN fails both compares). Elsewhere
+/// the normal lights as the zero vector, and the caller must zero the lanes
+/// with the mask: `rsqrt(0) = inf` and NaN components would otherwise leak.
+#[inline(always)]
+pub(crate) fn inv_length<V: Lanes, R: RsqrtMode>(len2: V) -> (V, V) {
+    let valid = len2.gt(V::splat(MIN_NORMAL_LEN2)) & len2.lt(V::splat(f32::INFINITY));
+    (R::rsqrt(len2), valid)
+}
+
+/// `b^e` by repeated squaring, the order of
+/// [`segshade_scene::Lighting::specular_power`]'s `powi_by_squaring` (`e ≥ 1`;
+/// `e = 0` gives 1). Callers zero bases below the specular cutoff first, so
+/// no lane enters the (slow) denormal range: every partial product of a base
+/// above the cutoff is at least `b^e ≥ 1e-7`.
+#[inline(always)]
+pub(crate) fn powi<V: Lanes>(b: V, mut e: u32) -> V {
+    let mut base = b;
+    let mut acc: Option<V> = None;
+    while e > 0 {
+        if e & 1 == 1 {
+            acc = Some(match acc {
+                Some(a) => a * base,
+                None => base,
+            });
+        }
+        e >>= 1;
+        if e > 0 {
+            base = base * base;
+        }
+    }
+    acc.unwrap_or(V::splat(1.0))
+}
+
+/// Linear interpolation in slope form, `a + slope · t` (fused).
+#[inline(always)]
+pub(crate) fn lerp<V: Lanes>(a: V, slope: V, t: V) -> V {
+    slope.fma(t, a)
+}
+
+/// `v` clamped to `[0, hi]`, NaN to 0 (the order of
+/// [`segshade_raster::quantize`]: `max` with 0 first, then `min`).
+#[inline(always)]
+pub(crate) fn clamp0<V: Lanes>(v: V, hi: f32) -> V {
+    v.max_or(V::splat(0.0)).min(V::splat(hi))
+}
+
+/// Eight lanes from an array.
+#[inline(always)]
+pub(crate) fn f8(a: [f32; 8]) -> F8 {
+    F8::new(a)
+}
+
+/// The pixel indices `i0 .. i0 + 8` as floats (exact below 2^24).
+#[inline(always)]
+pub(crate) fn pixel_index(i0: usize) -> F8 {
+    F8::splat(i0 as f32) + <F8 as Lanes>::iota()
+}
+
+/// The bits of a mask, lane `j` in bit `j`.
+#[inline(always)]
+pub(crate) fn mask_bits(m: F8) -> u32 {
+    m.to_bitmask()
+}
+
+/// 8-bit levels (in `[0, 255]` up to rounding far below half a level) to
+/// packed RGBA8, rounding to nearest-even like [`segshade_raster::quantize`]:
+/// adding 1.5·2^23 puts the rounded integer in the low mantissa bits. Values
+/// in `[-0.5, 255.5)` round into `0..=255`; callers clamp or interpolate
+/// between clamped values.
+#[inline(always)]
+pub(crate) fn pack_levels(r: F8, g: F8, b: F8) -> Rgba8 {
+    let magic = F8::splat(12_582_912.0);
+    let bits =
+        |x: F8| -> u32x8 { wide::bytemuck::cast::<F8, u32x8>(x + magic) & u32x8::splat(0xff) };
+    let (r, g, b) = (bits(r), bits(g), bits(b));
+    Rgba8(r | (g << 8) | (b << 16) | u32x8::splat(0xff00_0000))
+}
+
+impl Rgba8 {
+    /// Eight copies of one packed colour.
+    #[inline(always)]
+    pub(crate) fn splat(c: u32) -> Rgba8 {
+        Rgba8(u32x8::splat(c))
+    }
+
+    /// The first 8 colours of `s`.
+    #[inline(always)]
+    pub(crate) fn load(s: &[u32]) -> Rgba8 {
+        let a: [u32; 8] = s[..8].try_into().expect("slice of 8 colours");
+        Rgba8(u32x8::new(a))
+    }
+
+    /// Stores the 8 colours into the first 8 of `s`.
+    #[inline(always)]
+    pub(crate) fn store(self, s: &mut [u32]) {
+        s[..8].copy_from_slice(&self.0.to_array());
+    }
+
+    /// `self` in the lanes where `mask` is set, `other` elsewhere.
+    #[inline(always)]
+    pub(crate) fn select(mask: F8, t: Rgba8, f: Rgba8) -> Rgba8 {
+        let m = wide::bytemuck::cast::<F8, u32x8>(mask);
+        Rgba8(m.select(t.0, f.0))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use segshade_raster::{pack_rgba, quantize, quantize_levels};
+
+    #[test]
+    fn pack_rounds_like_quantize_levels() {
+        for k in 0..=2550 {
+            let v = k as f32 / 10.0;
+            let l = [v, 255.0 - v, v * 0.5];
+            let got = pack_levels(F8::splat(l[0]), F8::splat(l[1]), F8::splat(l[2]));
+            let want = quantize_levels(glam::Vec3::from(l));
+            assert!(got.0.to_array().iter().all(|&c| c == want), "{v}");
+        }
+        let q = clamp0(
+            F8::new([f32::NAN, -1.0, 2.0, 0.5, f32::INFINITY, -0.0, 1.0, 1e-30]),
+            1.0,
+        ) * F8::splat(255.0);
+        let got = pack_levels(q, q, q).0.to_array();
+        for (j, v) in [f32::NAN, -1.0, 2.0, 0.5, f32::INFINITY, -0.0, 1.0, 1e-30]
+            .into_iter()
+            .enumerate()
+        {
+            let c = quantize(v);
+            assert_eq!(got[j], pack_rgba(c, c, c), "{v}");
+        }
+    }
+
+    #[test]
+    fn rsqrt_variants_meet_their_error() {
+        let mut worst = [0f64; 3];
+        let mut x = 1e-20f32;
+        while x < 1e30 {
+            let v = F8::splat(x) * F8::new(std::array::from_fn(|j| 1.0 + j as f32 / 8.0));
+            let want = v.to_array().map(|x| 1.0 / (x as f64).sqrt());
+            let got = [
+                Estimate::rsqrt(v).to_array(),
+                Newton::rsqrt(v).to_array(),
+                Exact::rsqrt(v).to_array(),
+            ];
+            for (w, g) in worst.iter_mut().zip(got) {
+                for j in 0..8 {
+                    *w = w.max((g[j] as f64 / want[j] - 1.0).abs());
+                }
+            }
+            x *= 1.37;
+        }
+        // Intel documents |rel. err| ≤ 1.5·2^-12 ≈ 3.7e-4 for rsqrtps.
+        assert!(worst[0] <= 3.7e-4, "{worst:?}");
+        assert!(worst[1] <= 1e-6, "{worst:?}");
+        assert!(worst[2] <= 1.2e-7, "{worst:?}");
+    }
+
+    #[test]
+    fn zero_nan_and_inf_lengths_are_masked() {
+        let len2 = F8::new([0.0, f32::NAN, f32::INFINITY, 1e-30, 1e-20, 1.0, 4.0, 1e38]);
+        let (_, valid) = inv_length::<F8, Newton>(len2);
+        assert_eq!(mask_bits(valid), 0b1111_0000);
+    }
+
+    #[test]
+    fn powi_matches_scalar_squaring() {
+        for e in [1u32, 2, 3, 5, 8, 31, 32, 33, 100, 1024] {
+            let b = F8::new([0.3, 0.5, 0.9, 0.99, 0.999, 1.0, 0.0, 0.7]);
+            let got = powi(b, e).to_array();
+            for (j, &x) in b.to_array().iter().enumerate() {
+                let mut want = 1.0f32;
+                let (mut base, mut k) = (x, e);
+                while k > 0 {
+                    if k & 1 == 1 {
+                        want *= base;
+                    }
+                    k >>= 1;
+                    if k > 0 {
+                        base *= base;
+                    }
+                }
+                assert_eq!(got[j].to_bits(), want.to_bits(), "{x}^{e}");
+            }
+        }
+    }
+}

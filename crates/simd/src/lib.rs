@@ -1,0 +1,192 @@
+//! The SIMD backend of segshade: the twin of `segshade-reference`, method for
+//! method and name for name ([`Phong`], [`Gouraud`], [`Hybrid`], [`Flat`]; the
+//! `f64` ground truth `exact` stays scalar), each a
+//! [`SpanShader`](segshade_raster::SpanShader) on `wide` lanes.
+//!
+//! ## Layout
+//!
+//! - `lanes` — the only module that names `wide`: the lane vocabulary
+//!   (`f32x4`/`f32x8`/`f32x16` behind one trait), the reciprocal square root
+//!   in its three variants ([`Rsqrt`]), powers by squaring, tail and depth
+//!   masks, and the pack of 8-bit levels to RGBA8.
+//! - `light` — the lighting model for a batch of normals in SoA form
+//!   (lane `j` = normal `j`).
+//! - `pixels` — 8 pixels at a time into the frame: depth test with `<`,
+//!   blends, whole-vector stores, one tail through a stack copy, and the
+//!   intensity capture.
+//! - [`flat`], [`gouraud`], [`phong`], [`hybrid`] — the methods.
+//!
+//! ## Conventions shared with the scalar reference
+//!
+//! Coverage and visibility must be identical across backends, so pixel `i` of
+//! a span has depth `z + dz·i` and normal `n + dn·i`, each an unfused `f32`
+//! multiply and add, exactly as `segshade_reference::{depth_at, normal_at}`;
+//! FMA is used only after that (dot products, interpolation inside segments,
+//! the Newton step). Normals of squared length at most `MIN_NORMAL_LEN2`, or
+//! not finite, light as the zero vector (ambient only). The frame's rounding
+//! is `segshade_raster::quantize`'s, bit for bit: [`Flat`] and [`Gouraud`]
+//! produce exactly the scalar frames; [`Phong`] and [`Hybrid`] differ from
+//! theirs only by the rounding of the fused dot products and the reciprocal
+//! square root (bounds in `docs/method.md`).
+//!
+//! ## What is measured and kept (see `docs/method.md` for the numbers)
+//!
+//! [`Hybrid`] lights segment endpoints in batches of 4, 8 or 16 lanes
+//! ([`Batch`]) and either per span or after collecting the endpoints of all
+//! spans of a triangle ([`Strategy`]); both exist so that both can be measured.
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod flat;
+pub mod gouraud;
+pub mod hybrid;
+mod lanes;
+mod light;
+pub mod phong;
+mod pixels;
+
+use std::fmt;
+use std::str::FromStr;
+
+pub use flat::Flat;
+pub use gouraud::Gouraud;
+pub use hybrid::{Hybrid, HybridScratch};
+pub use phong::Phong;
+
+/// How the reciprocal square root of a normal's squared length is computed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Rsqrt {
+    /// The raw hardware estimate (`vrsqrtps`): relative error ≤ 1.5·2^-12.
+    Estimate,
+    /// The estimate and one Newton–Raphson step: relative error ~2.5e-7.
+    #[default]
+    Newton,
+    /// `1 / sqrt(x)`: correctly rounded square root and division.
+    Exact,
+}
+
+/// How many segment endpoints are lit at once (lane `j` = endpoint `j`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Batch {
+    /// `f32x4`: one xmm register.
+    Four,
+    /// `f32x8`: one ymm register.
+    #[default]
+    Eight,
+    /// `f32x16`: one zmm register on AVX-512 builds (whose `wide` rsqrt is
+    /// exact, i.e. slow), two ymm halves otherwise.
+    Sixteen,
+}
+
+impl Batch {
+    /// Lanes per batch.
+    pub fn lanes(self) -> usize {
+        match self {
+            Batch::Four => 4,
+            Batch::Eight => 8,
+            Batch::Sixteen => 16,
+        }
+    }
+}
+
+/// Which endpoints share a batch.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Strategy {
+    /// Each span's endpoints are lit in their own batches, then the span is
+    /// filled: short spans leave lanes empty.
+    Span,
+    /// The endpoints of all spans of a triangle (up to a budget) are collected
+    /// first and lit in full batches, then every span is filled.
+    #[default]
+    Triangle,
+}
+
+/// The variant of the SIMD methods: what the measurements compare.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct SimdOptions {
+    /// Reciprocal square root (Phong and Hybrid).
+    pub rsqrt: Rsqrt,
+    /// Endpoint batch width (Hybrid).
+    pub batch: Batch,
+    /// Endpoint batching strategy (Hybrid).
+    pub strategy: Strategy,
+}
+
+impl fmt::Display for SimdOptions {
+    /// `b8+triangle+newton`: the tokens [`SimdOptions::from_str`] reads.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let r = match self.rsqrt {
+            Rsqrt::Estimate => "estimate",
+            Rsqrt::Newton => "newton",
+            Rsqrt::Exact => "exact",
+        };
+        let s = match self.strategy {
+            Strategy::Span => "span",
+            Strategy::Triangle => "triangle",
+        };
+        write!(f, "b{}+{s}+{r}", self.batch.lanes())
+    }
+}
+
+/// Why a variant spelling was not understood.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ParseOptionsError(pub String);
+
+impl fmt::Display for ParseOptionsError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for ParseOptionsError {}
+
+impl FromStr for SimdOptions {
+    type Err = ParseOptionsError;
+    /// `+`-separated tokens in any order, each setting one field over the
+    /// default: `estimate`, `newton`, `exact`; `b4`, `b8`, `b16`; `span`,
+    /// `triangle`. The empty string is the default.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let mut o = SimdOptions::default();
+        for t in s.split('+').filter(|t| !t.is_empty()) {
+            match t {
+                "estimate" => o.rsqrt = Rsqrt::Estimate,
+                "newton" => o.rsqrt = Rsqrt::Newton,
+                "exact" => o.rsqrt = Rsqrt::Exact,
+                "b4" => o.batch = Batch::Four,
+                "b8" => o.batch = Batch::Eight,
+                "b16" => o.batch = Batch::Sixteen,
+                "span" => o.strategy = Strategy::Span,
+                "triangle" => o.strategy = Strategy::Triangle,
+                _ => {
+                    return Err(ParseOptionsError(format!(
+                        "unknown SIMD variant '{t}' in '{s}' (expected estimate, newton, exact, b4, b8, b16, span or triangle)"
+                    )));
+                }
+            }
+        }
+        Ok(o)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn options_round_trip() {
+        assert_eq!("".parse::<SimdOptions>().unwrap(), SimdOptions::default());
+        for r in [Rsqrt::Estimate, Rsqrt::Newton, Rsqrt::Exact] {
+            for b in [Batch::Four, Batch::Eight, Batch::Sixteen] {
+                for s in [Strategy::Span, Strategy::Triangle] {
+                    let o = SimdOptions {
+                        rsqrt: r,
+                        batch: b,
+                        strategy: s,
+                    };
+                    assert_eq!(o.to_string().parse::<SimdOptions>().unwrap(), o);
+                }
+            }
+        }
+        assert!("b5".parse::<SimdOptions>().is_err());
+    }
+}

@@ -1,0 +1,75 @@
+//! The lighting model on lanes: [`segshade_scene::Lighting::shade`] for `N`
+//! normals at once, SoA (lane `j` = normal `j`), in 8-bit levels.
+//!
+//! Per lane: `len² = N·N`; the normalisation is folded into the two dot
+//! products (`N̂·L = (N·L)·rsqrt(len²)`, two multiplications instead of three);
+//! lanes failing the `MIN_NORMAL_LEN2` rule are zeroed with a mask, so they
+//! light as the zero vector (ambient only) exactly like the scalar
+//! `normalize_or_zero`. The specular base is zeroed below `spec_cutoff` before
+//! the power, as in the scalar `specular_power`, which keeps the squarings out
+//! of denormals. The result is `255·clamp(ka·C + kd·C·max(0, N̂·L) + ks·(N̂·H)^n)`,
+//! with the constants pre-multiplied by 255.
+
+use segshade_scene::Lighting;
+
+use crate::lanes::{Lanes, RsqrtMode, clamp0, inv_length, powi};
+
+/// [`Lighting`] with every constant a shader needs, in levels (× 255).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Light {
+    l: [f32; 3],
+    h: [f32; 3],
+    ambient: [f32; 3],
+    diffuse: [f32; 3],
+    specular: f32,
+    cutoff: f32,
+    exponent: Option<u32>,
+    shininess: f32,
+}
+
+impl Light {
+    /// The lanes' view of `lighting`.
+    pub(crate) fn new(lighting: &Lighting) -> Light {
+        let m = &lighting.material;
+        Light {
+            l: lighting.l.to_array(),
+            h: lighting.h.to_array(),
+            ambient: (lighting.ambient * 255.0).to_array(),
+            diffuse: (lighting.diffuse * 255.0).to_array(),
+            specular: m.ks * 255.0,
+            cutoff: lighting.spec_cutoff,
+            exponent: lighting.int_shininess,
+            shininess: m.shininess,
+        }
+    }
+
+    /// The RGB levels of the (unnormalised) normals `(nx, ny, nz)`, each in
+    /// `[0, 255]`, finite for every input.
+    #[inline(always)]
+    pub(crate) fn levels<V: Lanes, R: RsqrtMode>(&self, nx: V, ny: V, nz: V) -> [V; 3] {
+        let s = V::splat;
+        let len2 = nx.fma(nx, ny.fma(ny, nz * nz));
+        let (r, valid) = inv_length::<V, R>(len2);
+        let dot = |v: [f32; 3]| nx.fma(s(v[0]), ny.fma(s(v[1]), nz * s(v[2])));
+        // Masking after the product also clears NaN (from NaN normals or
+        // inf·0) and the inf of rsqrt(0).
+        let nl = valid & (dot(self.l) * r);
+        let nh = valid & (dot(self.h) * r);
+        let diff = nl.max_or(s(0.0));
+        let above = nh.gt(s(self.cutoff));
+        let base = above & nh;
+        let spec = match self.exponent {
+            Some(e) => powi(base, e),
+            // `powf_simd(0, 0)` is 1: mask again so that bases at or below
+            // the cutoff give 0 for every exponent.
+            None => above & base.powf(s(self.shininess)),
+        };
+        let spec = spec * s(self.specular);
+        std::array::from_fn(|c| {
+            clamp0(
+                diff.fma(s(self.diffuse[c]), s(self.ambient[c])) + spec,
+                255.0,
+            )
+        })
+    }
+}

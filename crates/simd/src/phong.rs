@@ -1,0 +1,66 @@
+//! `phong`: classic per-pixel Phong, 8 pixels per vector. Each pixel's normal
+//! `n + dn·i` (unfused, as in the reference) is normalised with the chosen
+//! reciprocal square root ([`Rsqrt`]) and lit.
+
+use segshade_raster::{Span, SpanShader, SpanTarget};
+use segshade_scene::Lighting;
+
+use crate::Rsqrt;
+use crate::lanes::{Estimate, Exact, F8, Newton, RsqrtMode, pixel_index};
+use crate::light::Light;
+use crate::pixels::depth;
+use crate::pixels::{Color, Kernel, Sink, for_chunks, with_sink};
+
+/// Per-pixel Phong in `f32` lanes.
+#[derive(Clone, Copy, Debug)]
+pub struct Phong {
+    /// Light and material.
+    pub lighting: Lighting,
+    /// How normals are normalised.
+    pub rsqrt: Rsqrt,
+    light: Light,
+}
+
+impl Phong {
+    /// Classic Phong for `lighting`, with the default [`Rsqrt::Newton`].
+    pub fn new(lighting: Lighting) -> Phong {
+        Phong::with_rsqrt(lighting, Rsqrt::default())
+    }
+
+    /// Classic Phong for `lighting` with the given reciprocal square root.
+    pub fn with_rsqrt(lighting: Lighting, rsqrt: Rsqrt) -> Phong {
+        Phong {
+            lighting,
+            rsqrt,
+            light: Light::new(&lighting),
+        }
+    }
+}
+
+struct Run<'a, R>(&'a Light, &'a Span, std::marker::PhantomData<R>);
+
+impl<R: RsqrtMode> Kernel for Run<'_, R> {
+    #[inline(always)]
+    fn run<S: Sink>(&self, px: &mut S) {
+        let (light, span) = (self.0, self.1);
+        let (n, dn) = (span.n.to_array(), span.dn.to_array());
+        for_chunks(px, span.len(), |i0| {
+            let i = pixel_index(i0);
+            let c = |k: usize| F8::splat(n[k]) + F8::splat(dn[k]) * i;
+            let levels = light.levels::<F8, R>(c(0), c(1), c(2));
+            (depth(span, i0), Color::Levels(levels))
+        });
+    }
+}
+
+impl SpanShader for Phong {
+    type Scratch = ();
+    fn shade_span(&self, span: &Span, target: SpanTarget<'_>, _: &mut ()) {
+        use std::marker::PhantomData as P;
+        match self.rsqrt {
+            Rsqrt::Estimate => with_sink(target, &Run::<Estimate>(&self.light, span, P)),
+            Rsqrt::Newton => with_sink(target, &Run::<Newton>(&self.light, span, P)),
+            Rsqrt::Exact => with_sink(target, &Run::<Exact>(&self.light, span, P)),
+        }
+    }
+}
