@@ -6,8 +6,9 @@ use glam::Vec3;
 use segshade_raster::{Span, SpanShader, SpanTarget, quantize_rgb};
 use segshade_scene::Lighting;
 
+use crate::lanes::F8;
 use crate::pixels::depth;
-use crate::pixels::{Color, Kernel, Sink, for_chunks, with_sink};
+use crate::pixels::{Chunks, Color, Kernel, Sink, for_chunks, with_sink};
 
 /// Constant-colour fill with depth test.
 #[derive(Clone, Copy, Debug)]
@@ -32,12 +33,21 @@ impl Flat {
 
 struct Run<'a>(&'a Flat, &'a Span);
 
+struct Fill<'a>(&'a Span, Color);
+
+impl Chunks for Fill<'_> {
+    #[inline(always)]
+    fn chunk(&mut self, i0: usize) -> (F8, Color) {
+        (depth(self.0, i0), self.1)
+    }
+}
+
 impl Kernel for Run<'_> {
     #[inline(always)]
     fn run<S: Sink>(&self, px: &mut S) {
         let (flat, span) = (self.0, self.1);
         let c = Color::Packed(flat.color, flat.rgb);
-        for_chunks(px, span.len(), |i0| (depth(span, i0), c));
+        for_chunks(px, span.len(), &mut Fill(span, c));
     }
 }
 

@@ -7,7 +7,7 @@ use segshade_scene::Lighting;
 
 use crate::lanes::{F8, clamp0, pixel_index};
 use crate::pixels::depth;
-use crate::pixels::{Color, Kernel, Sink, for_chunks, with_sink};
+use crate::pixels::{Chunks, Color, Kernel, Sink, for_chunks, with_sink};
 
 /// Gouraud shading.
 #[derive(Clone, Copy, Debug, Default)]
@@ -22,20 +22,25 @@ impl Gouraud {
 
 struct Run<'a>(&'a Span);
 
+impl Chunks for Run<'_> {
+    #[inline(always)]
+    fn chunk(&mut self, i0: usize) -> (F8, Color) {
+        let span = self.0;
+        let (c, dc) = (span.c.to_array(), span.dc.to_array());
+        let i = pixel_index(i0);
+        let level =
+            |k: usize| clamp0(F8::splat(c[k]) + F8::splat(dc[k]) * i, 1.0) * F8::splat(255.0);
+        (
+            depth(span, i0),
+            Color::Levels([level(0), level(1), level(2)]),
+        )
+    }
+}
+
 impl Kernel for Run<'_> {
     #[inline(always)]
     fn run<S: Sink>(&self, px: &mut S) {
-        let span = self.0;
-        let (c, dc) = (span.c.to_array(), span.dc.to_array());
-        for_chunks(px, span.len(), |i0| {
-            let i = pixel_index(i0);
-            let level =
-                |k: usize| clamp0(F8::splat(c[k]) + F8::splat(dc[k]) * i, 1.0) * F8::splat(255.0);
-            (
-                depth(span, i0),
-                Color::Levels([level(0), level(1), level(2)]),
-            )
-        });
+        for_chunks(px, self.0.len(), &mut Run(self.0));
     }
 }
 

@@ -30,9 +30,11 @@
 use segshade_raster::{Band, Span, SpanShader, SpanTarget};
 use segshade_scene::Lighting;
 
-use crate::lanes::{Estimate, Exact, F4, F8, F16, Lanes, Newton, RsqrtMode, f8, lerp, pixel_index};
+use crate::lanes::{
+    Estimate, Exact, F4, F8, F16, Lanes, Newton, RsqrtMode, f8, lerp, pixel_index, transpose8,
+};
 use crate::light::Light;
-use crate::pixels::{Color, Kernel, Sink, depth, for_chunks, with_sink};
+use crate::pixels::{Color, Kernel, Sink, depth, with_sink};
 use crate::{Batch, Rsqrt, SimdOptions, Strategy};
 
 /// The hybrid method with segments of `segment` pixels, on lanes.
@@ -40,8 +42,9 @@ use crate::{Batch, Rsqrt, SimdOptions, Strategy};
 pub struct Hybrid {
     /// Light and material.
     pub lighting: Lighting,
-    /// Segment length `L ≥ 1` (0 is treated as 1).
+    /// Segment length `L ≥ 1`.
     pub segment: usize,
+    seg: Seg,
     /// Batch width, batching strategy and reciprocal square root.
     pub options: SimdOptions,
     light: Light,
@@ -59,9 +62,50 @@ const PAD: usize = 32;
 /// Number of segment endpoints of a span of `w` pixels with segments of `l`
 /// pixels: `⌈(w − 1)/l⌉ + 1` for `w ≥ 1`, 0 for an empty span.
 pub fn endpoints(w: usize, l: usize) -> usize {
-    match w {
-        0 | 1 => w,
-        _ => (w - 1).div_ceil(l.max(1)) + 1,
+    Seg::new(l).endpoints(w)
+}
+
+/// A segment length with its division: a shift when it is a power of two
+/// (the paper's point: `L = 2^k` turns divisions into shifts), so that the
+/// per-span arithmetic has no `div` instruction (tens of cycles each).
+#[derive(Clone, Copy, Debug)]
+struct Seg {
+    l: usize,
+    /// `log2 L` if `L` is a power of two.
+    shift: Option<u32>,
+}
+
+impl Seg {
+    fn new(l: usize) -> Seg {
+        let l = l.max(1);
+        Seg {
+            l,
+            shift: l.is_power_of_two().then(|| l.trailing_zeros()),
+        }
+    }
+
+    #[inline(always)]
+    fn div(self, x: usize) -> usize {
+        match self.shift {
+            Some(s) => x >> s,
+            None => x / self.l,
+        }
+    }
+
+    #[inline(always)]
+    fn rem(self, x: usize) -> usize {
+        match self.shift {
+            Some(_) => x & (self.l - 1),
+            None => x % self.l,
+        }
+    }
+
+    #[inline(always)]
+    fn endpoints(self, w: usize) -> usize {
+        match w {
+            0 | 1 => w,
+            _ => self.div(w - 2 + self.l) + 1,
+        }
     }
 }
 
@@ -77,6 +121,7 @@ impl Hybrid {
         Hybrid {
             lighting,
             segment: segment.max(1),
+            seg: Seg::new(segment),
             options,
             light: Light::new(&lighting),
         }
@@ -88,24 +133,29 @@ impl Hybrid {
 pub struct HybridScratch {
     normals: [Vec<f32>; 3],
     levels: [Vec<f32>; 3],
-    slopes: [Vec<f32>; 3],
-    offsets: Vec<usize>,
+    records: Vec<[f32; 8]>,
+    offsets: Vec<(usize, usize)>,
+    /// Endpoints every array has room for (beyond it, [`PAD`] more).
+    room: usize,
 }
 
 impl HybridScratch {
-    /// Room for `n` endpoints (and the padding); normals only when collecting.
-    fn reserve(&mut self, n: usize, normals: bool) {
-        let n = n + PAD;
-        let grow = |v: &mut Vec<f32>| {
-            if v.len() < n {
-                v.resize(n, 0.0);
-            }
-        };
-        self.levels.iter_mut().for_each(grow);
-        self.slopes.iter_mut().for_each(grow);
-        if normals {
-            self.normals.iter_mut().for_each(grow);
+    /// Room for `n` endpoints and the padding in every array.
+    #[inline(always)]
+    fn reserve(&mut self, n: usize) {
+        if n > self.room {
+            self.grow(n);
         }
+    }
+
+    #[cold]
+    fn grow(&mut self, n: usize) {
+        let n = n.max(2 * self.room).max(BUDGET);
+        for v in self.normals.iter_mut().chain(&mut self.levels) {
+            v.resize(n + PAD, 0.0);
+        }
+        self.records.resize(n + PAD, [0.0; 8]);
+        self.room = n;
     }
 }
 
@@ -115,8 +165,8 @@ impl HybridScratch {
 /// and equals the reference's `(k·L) as f32`.
 #[inline(always)]
 fn endpoint_normals<V: Lanes>(span: &Span, w: usize, l: usize, k0: usize) -> [V; 3] {
-    let last = V::splat(w.saturating_sub(1) as f32);
-    let p = ((V::splat(k0 as f32) + V::iota()) * V::splat(l as f32)).min(last);
+    let last = V::splat(w.saturating_sub(1) as u32 as f32);
+    let p = ((V::splat(k0 as u32 as f32) + V::iota()) * V::splat(l as u32 as f32)).min(last);
     let (n, dn) = (span.n.to_array(), span.dn.to_array());
     std::array::from_fn(|c| V::splat(n[c]) + V::splat(dn[c]) * p)
 }
@@ -130,12 +180,15 @@ fn light_span<V: Lanes, R: RsqrtMode>(
     levels: &mut [Vec<f32>; 3],
     o: usize,
 ) {
+    let [lr, lg, lb] = levels;
+    let m = ne + V::N;
+    let mut out = [&mut lr[o..o + m], &mut lg[o..o + m], &mut lb[o..o + m]];
     let mut k = 0;
     while k < ne {
         let [nx, ny, nz] = endpoint_normals::<V>(span, w, l, k);
         let lv = light.levels::<V, R>(nx, ny, nz);
-        for (c, v) in lv.into_iter().enumerate() {
-            v.store(&mut levels[c][o + k..]);
+        for (dst, v) in out.iter_mut().zip(lv) {
+            v.store(&mut dst[k..k + V::N]);
         }
         k += V::N;
     }
@@ -150,11 +203,14 @@ fn collect_normals<V: Lanes>(
     normals: &mut [Vec<f32>; 3],
     o: usize,
 ) {
+    let [nx, ny, nz] = normals;
+    let m = ne + V::N;
+    let mut out = [&mut nx[o..o + m], &mut ny[o..o + m], &mut nz[o..o + m]];
     let mut k = 0;
     while k < ne {
         let n = endpoint_normals::<V>(span, w, l, k);
-        for (c, v) in n.into_iter().enumerate() {
-            v.store(&mut normals[c][o + k..]);
+        for (dst, v) in out.iter_mut().zip(n) {
+            v.store(&mut dst[k..k + V::N]);
         }
         k += V::N;
     }
@@ -168,23 +224,29 @@ fn light_all<V: Lanes, R: RsqrtMode>(
     levels: &mut [Vec<f32>; 3],
     total: usize,
 ) {
+    let m = total + V::N;
+    let src: [&[f32]; 3] = std::array::from_fn(|c| &normals[c][..m]);
+    let [lr, lg, lb] = levels;
+    let mut out = [&mut lr[..m], &mut lg[..m], &mut lb[..m]];
     let mut k = 0;
     while k < total {
-        let n: [V; 3] = std::array::from_fn(|c| V::load(&normals[c][k..]));
+        let n: [V; 3] = std::array::from_fn(|c| V::load(&src[c][k..k + V::N]));
         let lv = light.levels::<V, R>(n[0], n[1], n[2]);
-        for (c, v) in lv.into_iter().enumerate() {
-            v.store(&mut levels[c][k..]);
+        for (dst, v) in out.iter_mut().zip(lv) {
+            v.store(&mut dst[k..k + V::N]);
         }
         k += V::N;
     }
 }
 
-/// Phase 2: the slope of each of the span's `ne − 1` segments, 8 at a time.
-/// Every segment is `l` pixels long but the last, which ends at `w − 1`.
+/// Phase 2: one record per segment, `[I_r, I_g, I_b, s_r, s_g, s_b, 0, 0]`
+/// with the slope `s = (I_{k+1} − I_k)·(1/len_k)`, for 8 segments per vector
+/// (then transposed into records). Every segment is `l` pixels long but the
+/// last, which ends at `w − 1`. Records past the last segment get finite junk.
 #[inline(always)]
-fn slopes(
+fn records(
     levels: &[Vec<f32>; 3],
-    slopes: &mut [Vec<f32>; 3],
+    records: &mut [[f32; 8]],
     o: usize,
     (w, l, ne): (usize, usize, usize),
 ) {
@@ -193,122 +255,157 @@ fn slopes(
     }
     let segs = ne - 1;
     let inv_l = F8::splat(1.0 / l as f32);
-    let inv_last = F8::splat(1.0 / ((w - 1) - (segs - 1) * l) as f32);
-    let last = F8::splat((segs - 1) as f32);
+    let inv_last = F8::splat(1.0 / ((w - 1) - (segs - 1) * l) as u32 as f32);
+    let last = F8::splat((segs - 1) as u32 as f32);
+    let zero = F8::splat(0.0);
+    // Cut once, so that the loop's indexing needs no checks.
+    let n = segs + 9;
+    let lv: [&[f32]; 3] = std::array::from_fn(|c| &levels[c][o..o + n]);
+    let records = &mut records[o..o + n];
     let mut k = 0;
     while k < segs {
         let inv = pixel_index(k).eq(last).select(inv_last, inv_l);
-        for c in 0..3 {
-            let a = F8::load(&levels[c][o + k..]);
-            let b = F8::load(&levels[c][o + k + 1..]);
-            ((b - a) * inv).store(&mut slopes[c][o + k..]);
+        let a: [F8; 3] = std::array::from_fn(|c| F8::load(&lv[c][k..k + 8]));
+        let b: [F8; 3] = std::array::from_fn(|c| F8::load(&lv[c][k + 1..k + 9]));
+        let s: [F8; 3] = std::array::from_fn(|c| (b[c] - a[c]) * inv);
+        let rows = transpose8([a[0], a[1], a[2], s[0], s[1], s[2], zero, zero]);
+        for (r, v) in records[k..k + 8].iter_mut().zip(rows) {
+            v.store(r);
         }
         k += 8;
     }
 }
 
-/// Phase 3: the depth-tested fill of one span from its endpoint levels and
-/// segment slopes (slices starting at the span's first endpoint).
+/// Phase 3: the depth-tested fill of one span from its segment records
+/// (from the span's first segment on, at least `ne + 8` of them) and
+/// endpoint levels.
 struct Fill<'a> {
     span: &'a Span,
     w: usize,
-    l: usize,
-    ne: usize,
-    levels: [&'a [f32]; 3],
-    slopes: [&'a [f32]; 3],
+    seg: Seg,
+    records: &'a [[f32; 8]],
+    last: [f32; 3],
+}
+
+/// A record's six values as broadcast vectors: levels, then slopes.
+#[inline(always)]
+fn broadcast(r: &[f32; 8]) -> [F8; 6] {
+    std::array::from_fn(|i| F8::splat(r[i]))
 }
 
 impl Fill<'_> {
-    /// The chunk's depths and colours; the span's last pixel takes its
-    /// endpoint's own level, as in the reference.
+    /// Depth-tests and stores the full chunk from `i0`.
     #[inline(always)]
-    fn finish(&self, i0: usize, mut lv: [F8; 3]) -> (F8, Color) {
-        if i0 + 8 >= self.w {
-            let at_last = <F8 as Lanes>::iota().eq(F8::splat((self.w - 1 - i0) as f32));
-            for (c, v) in lv.iter_mut().enumerate() {
-                *v = at_last.select(F8::splat(self.levels[c][self.ne - 1]), *v);
+    fn emit<S: Sink>(&self, px: &mut S, i0: usize, lv: [F8; 3]) {
+        px.put(i0, depth(self.span, i0), Color::Levels(lv));
+    }
+
+    /// Levels of the chunk from `i0` whose lanes lie in the segments of
+    /// `rows` (lane `j` in `rows[j]`), at offsets `t` into them.
+    #[inline(always)]
+    fn spread(rows: [F8; 8], t: F8) -> [F8; 3] {
+        let v = transpose8(rows);
+        std::array::from_fn(|c| lerp(v[c], v[c + 3], t))
+    }
+
+    /// The levels of chunk `i0` (a multiple of 8) for any `L`, with checked
+    /// indexing: for the chunk that ends the span.
+    #[inline(always)]
+    fn chunk_at(&self, i0: usize) -> [F8; 3] {
+        let l = self.seg.l;
+        let (k, t) = (self.seg.div(i0), self.seg.rem(i0));
+        if l.is_multiple_of(8) {
+            let r = broadcast(&self.records[k]);
+            let t = F8::splat(t as u32 as f32) + <F8 as Lanes>::iota();
+            return std::array::from_fn(|c| lerp(r[c], r[c + 3], t));
+        }
+        let (mut k, mut t) = (k, t);
+        let mut tt = [0f32; 8];
+        let rows = std::array::from_fn(|j| {
+            let r = F8::new(self.records[k]);
+            tt[j] = t as u32 as f32;
+            t += 1;
+            if t == l {
+                (k, t) = (k + 1, 0);
+            }
+            r
+        });
+        Fill::spread(rows, f8(tt))
+    }
+
+    /// `L` a multiple of 8: every chunk lies in one segment, whose level and
+    /// slope are broadcast.
+    #[inline(always)]
+    fn wide<S: Sink>(&self, px: &mut S, plain: usize) {
+        let (per, end) = (self.seg.l / 8, 8 * plain);
+        if end == 0 {
+            return;
+        }
+        let mut i0 = 0;
+        for r in self.records {
+            let r = broadcast(r);
+            for j in 0..per {
+                let t = F8::splat((8 * j) as u32 as f32) + <F8 as Lanes>::iota();
+                self.emit(px, i0, std::array::from_fn(|c| lerp(r[c], r[c + 3], t)));
+                i0 += 8;
+                if i0 == end {
+                    return;
+                }
             }
         }
-        (depth(self.span, i0), Color::Levels(lv))
     }
 
-    /// `L` a multiple of 8: every chunk lies in one segment.
+    /// `L` divides 8: a chunk holds `8/L` whole segments, spread over the
+    /// lanes by a transpose of their records.
     #[inline(always)]
-    fn run_wide<S: Sink>(&self, px: &mut S) {
-        let (mut k, mut t0) = (0usize, 0usize);
-        for_chunks(px, self.w, |i0| {
-            let t = F8::splat(t0 as f32) + <F8 as Lanes>::iota();
-            let lv = std::array::from_fn(|c| {
-                lerp(
-                    F8::splat(self.levels[c][k]),
-                    F8::splat(self.slopes[c][k]),
-                    t,
-                )
-            });
-            t0 += 8;
-            if t0 == self.l {
-                (k, t0) = (k + 1, 0);
-            }
-            self.finish(i0, lv)
-        });
-    }
-
-    /// `L` divides 8: a chunk holds `8/L` whole segments.
-    #[inline(always)]
-    fn run_small<S: Sink, const L: usize>(&self, px: &mut S) {
+    fn small<S: Sink, const L: usize>(&self, px: &mut S, plain: usize) {
         let t = f8(std::array::from_fn(|j| (j % L) as f32));
-        for_chunks(px, self.w, |i0| {
-            let k0 = i0 / L;
-            let lv = std::array::from_fn(|c| {
-                let (a, s) = (&self.levels[c][k0..k0 + 8], &self.slopes[c][k0..k0 + 8]);
-                let a = f8(std::array::from_fn(|j| a[j / L]));
-                let s = f8(std::array::from_fn(|j| s[j / L]));
-                lerp(a, s, t)
-            });
-            self.finish(i0, lv)
-        });
+        let recs = self.records[..plain * (8 / L)].chunks_exact(8 / L);
+        for (c, r) in recs.enumerate() {
+            let rows = std::array::from_fn(|j| F8::new(r[j / L]));
+            self.emit(px, 8 * c, Fill::spread(rows, t));
+        }
     }
 
-    /// Any other `L`: each lane's segment assembled in the lane loop.
+    /// Any other `L`: each lane's segment found by counting.
     #[inline(always)]
-    fn run_any<S: Sink>(&self, px: &mut S) {
-        let (mut k, mut t) = (0usize, 0usize);
-        for_chunks(px, self.w, |i0| {
-            let (mut a, mut s, mut tt) = ([[0f32; 8]; 3], [[0f32; 8]; 3], [0f32; 8]);
-            for j in 0..8 {
-                for c in 0..3 {
-                    a[c][j] = self.levels[c][k];
-                    s[c][j] = self.slopes[c][k];
-                }
-                tt[j] = t as f32;
-                t += 1;
-                if t == self.l {
-                    (k, t) = (k + 1, 0);
-                }
-            }
-            let tt = f8(tt);
-            let lv = std::array::from_fn(|c| lerp(f8(a[c]), f8(s[c]), tt));
-            self.finish(i0, lv)
-        });
+    fn any<S: Sink>(&self, px: &mut S, plain: usize) {
+        for c in 0..plain {
+            self.emit(px, 8 * c, self.chunk_at(8 * c));
+        }
     }
 }
 
 impl Kernel for Fill<'_> {
     #[inline(always)]
     fn run<S: Sink>(&self, px: &mut S) {
-        match self.l {
-            1 => self.run_small::<S, 1>(px),
-            2 => self.run_small::<S, 2>(px),
-            4 => self.run_small::<S, 4>(px),
-            l if l.is_multiple_of(8) => self.run_wide(px),
-            _ => self.run_any(px),
+        let w = self.w.min(px.len());
+        if w == 0 {
+            return;
+        }
+        // The chunks before the one holding the span's last pixel are full
+        // and plain; that last one is full or the tail, and its last pixel
+        // takes the endpoint's own level, as in the reference.
+        let plain = (w - 1) / 8;
+        match self.seg.l {
+            1 => self.small::<S, 1>(px, plain),
+            2 => self.small::<S, 2>(px, plain),
+            4 => self.small::<S, 4>(px, plain),
+            l if l.is_multiple_of(8) => self.wide(px, plain),
+            _ => self.any(px, plain),
+        }
+        let i0 = 8 * plain;
+        let mut lv = self.chunk_at(i0);
+        let at_last = <F8 as Lanes>::iota().eq(F8::splat((w - 1 - i0) as u32 as f32));
+        for (v, &e) in lv.iter_mut().zip(&self.last) {
+            *v = at_last.select(F8::splat(e), *v);
+        }
+        let (z, c) = (depth(self.span, i0), Color::Levels(lv));
+        match w - i0 {
+            8 => px.put(i0, z, c),
+            rem => px.put_tail(i0, rem, z, c),
         }
     }
-}
-
-/// Slices of the three channels from `o` on.
-fn from(v: &[Vec<f32>; 3], o: usize) -> [&[f32]; 3] {
-    std::array::from_fn(|c| &v[c][o..])
 }
 
 impl Hybrid {
@@ -323,18 +420,16 @@ impl Hybrid {
         if w == 0 {
             return;
         }
-        let l = self.segment.max(1);
-        let geo = (w, l, endpoints(w, l));
-        sc.reserve(geo.2, false);
+        let geo = (w, self.seg.l, self.seg.endpoints(w));
+        sc.reserve(geo.2);
         light_span::<V, R>(&self.light, span, geo, &mut sc.levels, 0);
-        slopes(&sc.levels, &mut sc.slopes, 0, geo);
+        records(&sc.levels, &mut sc.records, 0, geo);
         let fill = Fill {
             span,
             w,
-            l,
-            ne: geo.2,
-            levels: from(&sc.levels, 0),
-            slopes: from(&sc.slopes, 0),
+            seg: self.seg,
+            records: &sc.records,
+            last: std::array::from_fn(|c| sc.levels[c][geo.2 - 1]),
         };
         with_sink(target, &fill);
     }
@@ -347,37 +442,37 @@ impl Hybrid {
         band: &mut Band<'_>,
         sc: &mut HybridScratch,
     ) {
-        let l = self.segment.max(1);
+        let l = self.seg.l;
         let mut rest = spans;
         while !rest.is_empty() {
             sc.offsets.clear();
             let mut total = 0;
             for s in rest {
-                let ne = endpoints(s.len(), l);
+                let w = s.len();
+                let ne = self.seg.endpoints(w);
                 if !sc.offsets.is_empty() && total + ne > BUDGET {
                     break;
                 }
-                sc.reserve(total + ne, true);
-                collect_normals::<V>(s, (s.len(), l, ne), &mut sc.normals, total);
-                sc.offsets.push(total);
+                sc.reserve(total + ne);
+                collect_normals::<V>(s, (w, l, ne), &mut sc.normals, total);
+                sc.offsets.push((total, ne));
                 total += ne;
             }
             light_all::<V, R>(&self.light, &sc.normals, &mut sc.levels, total);
             let taken = sc.offsets.len();
-            for (s, &o) in rest[..taken].iter().zip(&sc.offsets) {
+            for (s, &(o, ne)) in rest[..taken].iter().zip(&sc.offsets) {
                 let w = s.len();
                 if w == 0 {
                     continue;
                 }
-                let geo = (w, l, endpoints(w, l));
-                slopes(&sc.levels, &mut sc.slopes, o, geo);
+                let geo = (w, l, ne);
+                records(&sc.levels, &mut sc.records, o, geo);
                 let fill = Fill {
                     span: s,
                     w,
-                    l,
-                    ne: geo.2,
-                    levels: from(&sc.levels, o),
-                    slopes: from(&sc.slopes, o),
+                    seg: self.seg,
+                    records: &sc.records[o..],
+                    last: std::array::from_fn(|c| sc.levels[c][o + geo.2 - 1]),
                 };
                 with_sink(band.span_target(s), &fill);
             }

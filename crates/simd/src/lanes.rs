@@ -256,10 +256,19 @@ pub(crate) fn f8(a: [f32; 8]) -> F8 {
     F8::new(a)
 }
 
+/// Eight rows of 8 lanes, transposed: lane `j` of output `i` is lane `i` of
+/// row `j`. Turns 8 segment records into per-channel vectors and back.
+#[inline(always)]
+pub(crate) fn transpose8(rows: [F8; 8]) -> [F8; 8] {
+    F8::transpose(rows)
+}
+
 /// The pixel indices `i0 .. i0 + 8` as floats (exact below 2^24).
 #[inline(always)]
 pub(crate) fn pixel_index(i0: usize) -> F8 {
-    F8::splat(i0 as f32) + <F8 as Lanes>::iota()
+    // Through `u32`: one conversion instruction, where `usize` needs a
+    // sign fix-up (spans are far shorter than 2^32 pixels).
+    F8::splat(i0 as u32 as f32) + <F8 as Lanes>::iota()
 }
 
 /// The bits of a mask, lane `j` in bit `j`.
@@ -282,7 +291,22 @@ pub(crate) fn pack_levels(r: F8, g: F8, b: F8) -> Rgba8 {
     Rgba8(r | (g << 8) | (b << 16) | u32x8::splat(0xff00_0000))
 }
 
+/// Lane `j` of the result is lane `(j + r) mod 8` of `v`: moves the first
+/// lanes of a computed chunk to the end of an overlapping window (`vpermd`).
+#[inline(always)]
+pub(crate) fn rotate(v: F8, r: usize) -> F8 {
+    let idx = (u32x8::new([0, 1, 2, 3, 4, 5, 6, 7]) + u32x8::splat(r as u32)) & u32x8::splat(7);
+    wide::bytemuck::cast(wide::bytemuck::cast::<F8, u32x8>(v).shuffle(idx))
+}
+
 impl Rgba8 {
+    /// [`rotate`] for colours.
+    #[inline(always)]
+    pub(crate) fn rotate(self, r: usize) -> Rgba8 {
+        let idx = (u32x8::new([0, 1, 2, 3, 4, 5, 6, 7]) + u32x8::splat(r as u32)) & u32x8::splat(7);
+        Rgba8(self.0.shuffle(idx))
+    }
+
     /// Eight copies of one packed colour.
     #[inline(always)]
     pub(crate) fn splat(c: u32) -> Rgba8 {
@@ -361,6 +385,17 @@ mod tests {
         assert!(worst[0] <= 3.7e-4, "{worst:?}");
         assert!(worst[1] <= 1e-6, "{worst:?}");
         assert!(worst[2] <= 1.2e-7, "{worst:?}");
+    }
+
+    #[test]
+    fn rotation_moves_lanes() {
+        let v = F8::new([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+        assert_eq!(
+            rotate(v, 3).to_array(),
+            [3.0, 4.0, 5.0, 6.0, 7.0, 0.0, 1.0, 2.0]
+        );
+        let c = Rgba8(u32x8::new([0, 1, 2, 3, 4, 5, 6, 7]));
+        assert_eq!(c.rotate(5).0.to_array(), [5, 6, 7, 0, 1, 2, 3, 4]);
     }
 
     #[test]

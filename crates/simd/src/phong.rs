@@ -9,7 +9,7 @@ use crate::Rsqrt;
 use crate::lanes::{Estimate, Exact, F8, Newton, RsqrtMode, pixel_index};
 use crate::light::Light;
 use crate::pixels::depth;
-use crate::pixels::{Color, Kernel, Sink, for_chunks, with_sink};
+use crate::pixels::{Chunks, Color, Kernel, Sink, for_chunks, with_sink};
 
 /// Per-pixel Phong in `f32` lanes.
 #[derive(Clone, Copy, Debug)]
@@ -39,17 +39,26 @@ impl Phong {
 
 struct Run<'a, R>(&'a Light, &'a Span, std::marker::PhantomData<R>);
 
+impl<R: RsqrtMode> Chunks for Run<'_, R> {
+    #[inline(always)]
+    fn chunk(&mut self, i0: usize) -> (F8, Color) {
+        let (light, span) = (self.0, self.1);
+        let (n, dn) = (span.n.to_array(), span.dn.to_array());
+        let i = pixel_index(i0);
+        let c = |k: usize| F8::splat(n[k]) + F8::splat(dn[k]) * i;
+        let levels = light.levels::<F8, R>(c(0), c(1), c(2));
+        (depth(span, i0), Color::Levels(levels))
+    }
+}
+
 impl<R: RsqrtMode> Kernel for Run<'_, R> {
     #[inline(always)]
     fn run<S: Sink>(&self, px: &mut S) {
-        let (light, span) = (self.0, self.1);
-        let (n, dn) = (span.n.to_array(), span.dn.to_array());
-        for_chunks(px, span.len(), |i0| {
-            let i = pixel_index(i0);
-            let c = |k: usize| F8::splat(n[k]) + F8::splat(dn[k]) * i;
-            let levels = light.levels::<F8, R>(c(0), c(1), c(2));
-            (depth(span, i0), Color::Levels(levels))
-        });
+        for_chunks(
+            px,
+            self.1.len(),
+            &mut Run::<R>(self.0, self.1, std::marker::PhantomData),
+        );
     }
 }
 

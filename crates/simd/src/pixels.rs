@@ -4,14 +4,16 @@
 //! Every method produces, per chunk of 8 pixels, their depths and either a
 //! constant packed colour or three vectors of 8-bit levels ([`Color`]); a
 //! [`Sink`] depth-tests them with `z < stored` (NaN never passes), blends and
-//! stores whole vectors. Full chunks are loaded and stored in place; the one
-//! tail of `n < 8` pixels is copied into stack arrays and back, so nothing
-//! outside the span's slices is ever read or written.
+//! stores whole vectors. Full chunks are loaded and stored in place. The one
+//! tail of `rem < 8` pixels is, in a span of at least 8, rotated into the
+//! span's last 8 pixels and masked to its own lanes (the others are rewritten
+//! with what the previous chunk stored); in a shorter span it goes through
+//! stack arrays. Nothing outside the span's slices is ever read or written.
 
 use glam::Vec3;
 use segshade_raster::SpanTarget;
 
-use crate::lanes::{F8, Lanes, Rgba8, mask_bits, pack_levels};
+use crate::lanes::{F8, Lanes, Rgba8, mask_bits, pack_levels, rotate};
 
 /// The colour of 8 pixels.
 #[derive(Clone, Copy)]
@@ -54,21 +56,91 @@ pub(crate) trait Sink {
     fn put_tail(&mut self, i0: usize, n: usize, z: F8, c: Color);
 }
 
-/// Depth test and blend of one chunk held in arrays of 8; returns the mask
-/// of kept lanes.
+/// Depth test and blend of the 8 pixels of `color`/`depth` (slices of at
+/// least 8) for the lanes in `lanes` (all-ones for a full chunk); returns the
+/// mask of kept lanes.
 #[inline(always)]
-fn blend(color: &mut [u32], depth: &mut [f32], z: F8, c: &Color) -> F8 {
+fn blend(color: &mut [u32], depth: &mut [f32], z: F8, c: Rgba8, lanes: Option<F8>) -> F8 {
     let d = F8::load(depth);
-    let keep = z.lt(d);
+    let keep = match lanes {
+        None => z.lt(d),
+        Some(m) => m & z.lt(d),
+    };
     keep.select(z, d).store(depth);
-    Rgba8::select(keep, c.packed(), Rgba8::load(color)).store(color);
+    Rgba8::select(keep, c, Rgba8::load(color)).store(color);
     keep
+}
+
+/// Copies `src` (fewer than 8 values) into the front of `dst` with at most
+/// three fixed-size moves, instead of a `memcpy` call.
+#[inline(always)]
+fn copy_short<T: Copy>(dst: &mut [T], src: &[T]) {
+    let n = src.len().min(dst.len()).min(7);
+    let mut o = 0;
+    for k in [4, 2, 1] {
+        if n & k != 0 {
+            dst[o..o + k].copy_from_slice(&src[o..o + k]);
+            o += k;
+        }
+    }
+}
+
+/// Where the `rem < 8` pixels `i0 .. i0 + rem` that end a span go.
+enum Tail {
+    /// The span has at least 8 pixels: the chunk is rotated into the last 8
+    /// pixels (`n − 8 .. n`) and masked to its own lanes there (the others
+    /// were stored by the previous chunk and are rewritten unchanged).
+    Window {
+        /// First pixel of the window.
+        base: usize,
+        /// Window lane of the chunk's lane 0.
+        shift: usize,
+    },
+    /// A span shorter than 8: through stack arrays.
+    Short,
+}
+
+#[inline(always)]
+fn tail(n: usize, rem: usize) -> Tail {
+    if n >= 8 {
+        Tail::Window {
+            base: n - 8,
+            shift: 8 - rem,
+        }
+    } else {
+        Tail::Short
+    }
 }
 
 /// The frame's pixels of one span.
 pub(crate) struct Frame<'a> {
     color: &'a mut [u32],
     depth: &'a mut [f32],
+}
+
+impl Frame<'_> {
+    /// The tail's depth test; returns which lanes of the chunk were kept.
+    #[inline(always)]
+    fn tail(&mut self, i0: usize, rem: usize, z: F8, c: Rgba8) -> u32 {
+        let n = self.len();
+        match tail(n, rem) {
+            Tail::Window { base, shift } => {
+                let lanes = <F8 as Lanes>::iota().gt(F8::splat(shift as f32 - 0.5));
+                let (z, c) = (rotate(z, rem), c.rotate(rem));
+                let (cs, ds) = (&mut self.color[base..n], &mut self.depth[base..n]);
+                mask_bits(blend(cs, ds, z, c, Some(lanes))) >> shift
+            }
+            Tail::Short => {
+                let (mut cc, mut dd) = ([0u32; 8], [f32::INFINITY; 8]);
+                copy_short(&mut cc, &self.color[i0..n]);
+                copy_short(&mut dd, &self.depth[i0..n]);
+                let keep = mask_bits(blend(&mut cc, &mut dd, z, c, None));
+                copy_short(&mut self.color[i0..n], &cc[..n - i0]);
+                copy_short(&mut self.depth[i0..n], &dd[..n - i0]);
+                keep & ((1 << rem) - 1)
+            }
+        }
+    }
 }
 
 impl Sink for Frame<'_> {
@@ -83,18 +155,14 @@ impl Sink for Frame<'_> {
             &mut self.color[i0..i0 + 8],
             &mut self.depth[i0..i0 + 8],
             z,
-            &c,
+            c.packed(),
+            None,
         );
     }
 
     #[inline(always)]
-    fn put_tail(&mut self, i0: usize, n: usize, z: F8, c: Color) {
-        let (mut cc, mut dd) = ([0u32; 8], [f32::INFINITY; 8]);
-        cc[..n].copy_from_slice(&self.color[i0..i0 + n]);
-        dd[..n].copy_from_slice(&self.depth[i0..i0 + n]);
-        blend(&mut cc, &mut dd, z, &c);
-        self.color[i0..i0 + n].copy_from_slice(&cc[..n]);
-        self.depth[i0..i0 + n].copy_from_slice(&dd[..n]);
+    fn put_tail(&mut self, i0: usize, rem: usize, z: F8, c: Color) {
+        self.tail(i0, rem, z, c.packed());
     }
 }
 
@@ -105,9 +173,10 @@ pub(crate) struct Captured<'a> {
 }
 
 impl Captured<'_> {
+    /// Records the intensities of the chunk's kept lanes (`bits`, lane `j`
+    /// being pixel `i0 + j`).
     #[inline(always)]
-    fn keep(&mut self, i0: usize, n: usize, keep: F8, c: &Color) {
-        let bits = mask_bits(keep);
+    fn keep(&mut self, i0: usize, n: usize, bits: u32, c: &Color) {
         for j in 0..n {
             if bits >> j & 1 == 1 {
                 self.intensity[i0 + j] = c.intensity(j);
@@ -125,20 +194,20 @@ impl Sink for Captured<'_> {
     #[inline(always)]
     fn put(&mut self, i0: usize, z: F8, c: Color) {
         let f = &mut self.frame;
-        let keep = blend(&mut f.color[i0..i0 + 8], &mut f.depth[i0..i0 + 8], z, &c);
-        self.keep(i0, 8, keep, &c);
+        let keep = blend(
+            &mut f.color[i0..i0 + 8],
+            &mut f.depth[i0..i0 + 8],
+            z,
+            c.packed(),
+            None,
+        );
+        self.keep(i0, 8, mask_bits(keep), &c);
     }
 
     #[inline(always)]
-    fn put_tail(&mut self, i0: usize, n: usize, z: F8, c: Color) {
-        let f = &mut self.frame;
-        let (mut cc, mut dd) = ([0u32; 8], [f32::INFINITY; 8]);
-        cc[..n].copy_from_slice(&f.color[i0..i0 + n]);
-        dd[..n].copy_from_slice(&f.depth[i0..i0 + n]);
-        let keep = blend(&mut cc, &mut dd, z, &c);
-        f.color[i0..i0 + n].copy_from_slice(&cc[..n]);
-        f.depth[i0..i0 + n].copy_from_slice(&dd[..n]);
-        self.keep(i0, n, keep, &c);
+    fn put_tail(&mut self, i0: usize, rem: usize, z: F8, c: Color) {
+        let bits = self.frame.tail(i0, rem, z, c.packed());
+        self.keep(i0, rem, bits, &c);
     }
 }
 
@@ -161,23 +230,25 @@ pub(crate) fn with_sink<K: Kernel>(target: SpanTarget<'_>, k: &K) {
     }
 }
 
-/// Walks the span in chunks of 8 — full lanes, then one tail — calling
-/// `chunk(i0)` for each chunk's depth and colour.
+/// A method's pixels, chunk by chunk.
+pub(crate) trait Chunks {
+    /// Depths and colours of the 8 pixels from `i0`; called with `i0 = 0, 8,
+    /// 16, …` in order (a chunk past the span's end has lanes to ignore).
+    fn chunk(&mut self, i0: usize) -> (F8, Color);
+}
+
+/// Walks the span's `n` pixels in chunks of 8 — full lanes, then one tail.
 #[inline(always)]
-pub(crate) fn for_chunks<S: Sink>(
-    px: &mut S,
-    n: usize,
-    mut chunk: impl FnMut(usize) -> (F8, Color),
-) {
+pub(crate) fn for_chunks<S: Sink, C: Chunks>(px: &mut S, n: usize, src: &mut C) {
     let n = n.min(px.len());
     let mut i0 = 0;
     while i0 + 8 <= n {
-        let (z, c) = chunk(i0);
+        let (z, c) = src.chunk(i0);
         px.put(i0, z, c);
         i0 += 8;
     }
     if i0 < n {
-        let (z, c) = chunk(i0);
+        let (z, c) = src.chunk(i0);
         px.put_tail(i0, n - i0, z, c);
     }
 }
