@@ -1,0 +1,57 @@
+//! segshade's benchmarks and the generator of `results/` (DESIGN §6, §7).
+//!
+//! - [`table1`]: the paper's Table 1 — figures × `n` × methods × backends,
+//!   whole frames, one thread — as criterion benchmarks with ids
+//!   `<figure>/<n>/<method>/<backend>`, each verified before it is timed.
+//! - [`report`]: runs Table 1 through criterion, the accuracy sweep, the
+//!   speed-against-error chart and the images, and writes `results/`.
+//! - [`env`]: the environment every figure is reported with.
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod chart;
+pub mod env;
+pub mod report;
+pub mod table1;
+pub mod verify;
+
+use std::time::Instant;
+
+use segshade::{Backend, Frame, Method, RenderOptions, Scene, SimdOptions};
+
+/// The median of some timings.
+pub fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.is_empty() {
+        f64::NAN
+    } else if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        (v[m - 1] + v[m]) / 2.0
+    }
+}
+
+/// Renders `repeat` times, one thread; returns the last frame and the median
+/// time in milliseconds.
+pub fn time_frames(
+    scene: &Scene,
+    method: Method,
+    backend: Backend,
+    simd: &SimdOptions,
+    repeat: usize,
+) -> (Frame, f64) {
+    let opts = RenderOptions {
+        threads: 1,
+        intensity: false,
+    };
+    let mut times = Vec::with_capacity(repeat);
+    let mut last = None;
+    for _ in 0..repeat.max(1) {
+        let t = Instant::now();
+        let f = segshade::render_variant(scene, method, backend, simd, &opts).expect("valid scene");
+        times.push(t.elapsed().as_secs_f64() * 1e3);
+        last = Some(std::hint::black_box(f));
+    }
+    (last.expect("repeat ≥ 1"), median(times))
+}

@@ -1,0 +1,72 @@
+//! What every benchmark checks before it is timed, so that a fast wrong
+//! answer cannot pass as a result (STYLE.md, after memchr's benches).
+
+use std::collections::HashMap;
+
+use segshade::metrics::compare;
+use segshade::{Backend, Frame, Method, Scene, SimdOptions};
+
+/// Renders the ground truth of a scene once and checks frames against it.
+pub struct Verifier<'a> {
+    scene: &'a Scene,
+    exact: Frame,
+    scalar: HashMap<Method, Frame>,
+}
+
+impl<'a> Verifier<'a> {
+    /// The verifier of `scene` (renders `exact`).
+    pub fn new(scene: &'a Scene) -> Verifier<'a> {
+        let exact =
+            segshade::render(scene, Method::Exact, Backend::Scalar, 1).expect("valid scene");
+        Verifier {
+            scene,
+            exact,
+            scalar: HashMap::new(),
+        }
+    }
+
+    /// Renders `method` on `backend` and checks it: the coverage is exact's,
+    /// classic Phong is within 1 level of exact, and a SIMD frame is within
+    /// 2 levels of its scalar twin's error against exact (DESIGN §8: one
+    /// Newton step leaves the rsqrt's error far below a level at the default
+    /// shininess; the slack covers the rounding of a different evaluation
+    /// order). Returns the frame's checksum.
+    pub fn check(
+        &mut self,
+        method: Method,
+        backend: Backend,
+        simd: &SimdOptions,
+    ) -> Result<u64, String> {
+        let opts = segshade::RenderOptions {
+            threads: 1,
+            intensity: false,
+        };
+        let f = segshade::render_variant(self.scene, method, backend, simd, &opts)
+            .map_err(|e| e.to_string())?;
+        let e = compare(&f, &self.exact);
+        let name = format!("{method} on {backend}");
+        if e.coverage_mismatch != 0 {
+            return Err(format!(
+                "{name}: coverage differs from exact in {} pixels",
+                e.coverage_mismatch
+            ));
+        }
+        if method == Method::Phong && backend == Backend::Scalar && e.max_err > 1 {
+            return Err(format!("{name}: {} levels from exact", e.max_err));
+        }
+        if backend != Backend::Scalar && *simd == SimdOptions::default() {
+            let scene = self.scene;
+            let twin = self.scalar.entry(method).or_insert_with(|| {
+                segshade::render(scene, method, Backend::Scalar, 1).expect("valid")
+            });
+            let t = compare(twin, &self.exact);
+            if e.max_err > t.max_err + 2 {
+                return Err(format!(
+                    "{name}: {} levels from exact, its scalar twin {}",
+                    e.max_err, t.max_err
+                ));
+            }
+        }
+        Ok(f.checksum())
+    }
+}

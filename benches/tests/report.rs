@@ -1,0 +1,112 @@
+//! The report machinery, end to end at small sizes: every file of `results/`
+//! is produced and well-formed (not the timings, which mean nothing here).
+
+use std::path::Path;
+
+use segshade::{Backend, Figure};
+use segshade_benches::report::{Config, run};
+use segshade_benches::table1::{self, SEGMENTS};
+
+fn records(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let head = r.headers().unwrap().iter().map(String::from).collect();
+    let rows = r
+        .records()
+        .map(|x| x.unwrap().iter().map(String::from).collect())
+        .collect();
+    (head, rows)
+}
+
+fn col(head: &[String], name: &str) -> usize {
+    head.iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+}
+
+#[test]
+fn a_quick_report_writes_every_file_well_formed() {
+    let out = std::env::temp_dir().join(format!("segshade-report-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let cfg = Config::quick(out.join(".criterion"));
+    run(&cfg, &out).unwrap();
+
+    // table1.csv: one row per cell and backend, positive ratios, the paper beside.
+    let (head, rows) = records(&out.join("table1.csv"));
+    for c in ["figure", "n", "segment", "backend", "ratio", "paper"] {
+        col(&head, c);
+    }
+    let p = &cfg.table1;
+    assert_eq!(
+        rows.len(),
+        p.figures.len() * p.ns.len() * SEGMENTS.len() * p.backends.len()
+    );
+    for r in &rows {
+        let ratio: f64 = r[col(&head, "ratio")].parse().unwrap();
+        assert!(ratio.is_finite() && ratio > 0.0, "{r:?}");
+        let fig: Figure = r[col(&head, "figure")].parse().unwrap();
+        let (n, l): (usize, u32) = (
+            r[col(&head, "n")].parse().unwrap(),
+            r[col(&head, "segment")].parse().unwrap(),
+        );
+        let paper: f64 = r[col(&head, "paper")].parse().unwrap();
+        assert_eq!(Some(paper), table1::paper(fig, n, l));
+        assert!(["scalar", "simd"].contains(&r[col(&head, "backend")].as_str()));
+    }
+    let md = std::fs::read_to_string(out.join("table1.md")).unwrap();
+    assert!(md.contains("| n | Sphere 2 |") && md.contains("(1.70)"));
+
+    // accuracy.csv: every method × backend × figure × n × shininess.
+    let (head, rows) = records(&out.join("accuracy.csv"));
+    let a = &cfg.accuracy;
+    let methods_per_scene = 8 + 7; // exact and 7 more on scalar, the 7 on simd
+    assert_eq!(Backend::ALL.len(), 2);
+    assert_eq!(
+        rows.len(),
+        a.figures.len() * a.ns.len() * a.shininess.len() * methods_per_scene
+    );
+    for r in &rows {
+        let psnr: f64 = r[col(&head, "psnr_db")].parse().unwrap();
+        let rmse: f64 = r[col(&head, "float_rmse")].parse().unwrap();
+        assert!(psnr > 0.0 && rmse.is_finite() && rmse >= 0.0, "{r:?}");
+        if r[col(&head, "method")] == "exact" {
+            assert_eq!(r[col(&head, "max_err")], "0");
+        }
+    }
+
+    // The chart and its data.
+    let svg = std::fs::read_to_string(out.join("speed_vs_error.svg")).unwrap();
+    assert!(svg.trim_start().starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert!(svg.contains("Pareto front") && svg.contains("hybrid:8"));
+    let (_, points) = records(&out.join("speed_vs_error.csv"));
+    assert!(points.len() >= 30, "{}", points.len());
+
+    // Images: each method's render and error map, decodable, at the size asked.
+    let images: Vec<_> = std::fs::read_dir(out.join("images"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(images.len(), 15 + 14, "{images:?}");
+    for p in &images {
+        let d = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(p).unwrap()));
+        let info = d.read_info().unwrap();
+        assert_eq!(
+            (info.info().width, info.info().height),
+            (cfg.image_size, cfg.image_size),
+            "{}",
+            p.display()
+        );
+    }
+
+    let env = std::fs::read_to_string(out.join("env.txt")).unwrap();
+    for key in [
+        "cpu:",
+        "rustc -Vv:",
+        "RUSTFLAGS",
+        "threads: 1",
+        "git revision:",
+        "criterion:",
+    ] {
+        assert!(env.contains(key), "env.txt lacks {key}");
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}
