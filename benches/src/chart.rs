@@ -23,7 +23,17 @@ pub struct Point {
     pub max_err: f64,
     /// The paper's method (hybrid on the scalar backend).
     pub paper: bool,
+    /// The series the point belongs to (its colour): `scalar`, `simd newton`, ...
+    pub series: String,
 }
+
+/// The series of the chart, in legend order, with their colours.
+const SERIES: [(&str, RGBColor); 4] = [
+    ("scalar", RGBColor(30, 80, 200)),
+    ("simd newton", RGBColor(210, 30, 30)),
+    ("simd estimate", RGBColor(240, 140, 0)),
+    ("simd exact rsqrt", RGBColor(130, 40, 170)),
+];
 
 /// The points not dominated by another (faster and at most as wrong, or as
 /// fast and less wrong), by time.
@@ -90,6 +100,8 @@ pub fn draw(points: &[Point], path: &Path) -> Result<(), String> {
                 .map_err(|e| e.to_string())?;
             chart
                 .configure_mesh()
+                .x_label_formatter(&|x| format!("{x:.3}"))
+                .y_label_formatter(&|y| format!("{y:.3}"))
                 .x_desc("median ms per frame (log)")
                 .y_desc(format!("{name} (log)"))
                 .draw()
@@ -104,21 +116,33 @@ pub fn draw(points: &[Point], path: &Path) -> Result<(), String> {
                 .map_err(|e| e.to_string())?
                 .label("Pareto front")
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], BLACK));
-            for backend in ["scalar", "simd"] {
-                let colour = if backend == "scalar" { BLUE } else { RED };
+            // Labels on the front and on the paper's method only; every point's
+            // numbers are in speed_vs_error.csv.
+            let labelled = |p: &Point| {
+                p.paper
+                    || front
+                        .iter()
+                        .any(|q| q.label == p.label && q.backend == p.backend)
+            };
+            for (series, colour) in SERIES {
                 chart
-                    .draw_series(pts.iter().filter(|p| p.backend == backend).map(|p| {
+                    .draw_series(pts.iter().filter(|p| p.series == series).map(|p| {
                         let at = (p.ms, err(p).max(floor));
+                        let text = if labelled(p) {
+                            p.label.clone()
+                        } else {
+                            String::new()
+                        };
                         EmptyElement::at(at)
                             + Circle::new((0, 0), 3, colour.filled())
                             + Text::new(
-                                p.label.clone(),
+                                text,
                                 (5, -5),
                                 ("sans-serif", 11).into_font().color(&colour),
                             )
                     }))
                     .map_err(|e| e.to_string())?
-                    .label(backend.to_string())
+                    .label(series)
                     .legend(move |(x, y)| Circle::new((x + 8, y), 3, colour.filled()));
             }
             chart
@@ -132,6 +156,7 @@ pub fn draw(points: &[Point], path: &Path) -> Result<(), String> {
                 .legend(|(x, y)| Circle::new((x + 8, y), 6, BLACK.stroke_width(1)));
             chart
                 .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
                 .background_style(WHITE.mix(0.8))
                 .border_style(BLACK)
                 .draw()
@@ -155,6 +180,7 @@ mod tests {
             rmse,
             max_err: rmse,
             paper: false,
+            series: "scalar".into(),
         }
     }
 

@@ -558,6 +558,28 @@ pub fn chart_variants() -> Vec<(Variant, Backend)> {
     v
 }
 
+/// A short label (`hybrid:8 b4`) and the series (colour) of a chart point.
+fn short_label(v: &Variant, b: Backend) -> (String, String) {
+    if b == Backend::Scalar {
+        return (v.method.to_string(), "scalar".into());
+    }
+    let d = SimdOptions::default();
+    let mut label = v.method.to_string();
+    if v.simd.batch != d.batch {
+        let tokens = v.simd.to_string();
+        let _ = write!(label, " {}", tokens.split('+').next().unwrap_or(""));
+    }
+    if v.simd.strategy != d.strategy {
+        label.push_str(" per-span");
+    }
+    let series = match v.simd.rsqrt {
+        segshade::Rsqrt::Newton => "simd newton",
+        segshade::Rsqrt::Estimate => "simd estimate",
+        segshade::Rsqrt::Exact => "simd exact rsqrt",
+    };
+    (label, series.into())
+}
+
 fn write_chart(cfg: &Config, out: &Path) -> Result<(), String> {
     let n = cfg.table1.ns.iter().copied().max().unwrap_or(1000);
     let variants = chart_variants();
@@ -574,9 +596,11 @@ fn write_chart(cfg: &Config, out: &Path) -> Result<(), String> {
         for (v, b) in &variants {
             let (frame, ms) = time_frames(&scene, v.method, *b, &v.simd, cfg.chart_repeat);
             let e = compare(&frame, &truth);
+            let (label, series) = short_label(v, *b);
             points.push(Point {
                 figure: format!("{f} (n = {n}, {}²)", cfg.chart_size),
-                label: v.to_string(),
+                label,
+                series,
                 backend: b.to_string(),
                 ms,
                 rmse: e.rmse,
@@ -594,6 +618,7 @@ fn write_chart(cfg: &Config, out: &Path) -> Result<(), String> {
     w.write_record([
         "figure",
         "variant",
+        "series",
         "backend",
         "median_ms",
         "rmse",
@@ -605,6 +630,7 @@ fn write_chart(cfg: &Config, out: &Path) -> Result<(), String> {
         w.write_record([
             &p.figure,
             &p.label,
+            &p.series,
             &p.backend,
             &format!("{:.4}", p.ms),
             &format!("{:.6}", p.rmse),
