@@ -143,7 +143,8 @@ impl HybridScratch {
     /// Room for `n` endpoints and the padding in every array.
     #[inline(always)]
     fn reserve(&mut self, n: usize) {
-        if n > self.room {
+        // `>=`: an empty scratch (room 0) grows even for no endpoints.
+        if n >= self.room {
             self.grow(n);
         }
     }
@@ -203,6 +204,9 @@ fn collect_normals<V: Lanes>(
     normals: &mut [Vec<f32>; 3],
     o: usize,
 ) {
+    if ne == 0 {
+        return;
+    }
     let [nx, ny, nz] = normals;
     let m = ne + V::N;
     let mut out = [&mut nx[o..o + m], &mut ny[o..o + m], &mut nz[o..o + m]];

@@ -1,0 +1,597 @@
+//! Every SIMD method against its scalar twin, and against `exact`.
+//!
+//! One shared helper, [`run`], is the only way a SIMD shader is exercised
+//! here (in the manner of BLAKE3's `test_compress_fn` and memchr's
+//! `define_memchr_quickcheck!`): it shades spans through `shade_span`
+//! without and with intensity capture, and through `shade_spans` on a
+//! [`Band`] (the path of the triangle strategy), into guard-filled buffers
+//! of which each span sees only a sub-slice; it checks that the guards are
+//! untouched and that the three paths agree, and returns the pixels.
+//!
+//! Tolerances (derived in `docs/method.md`, §"SIMD against scalar"):
+//! the SIMD and scalar `f32` methods light the *same* normals (`n + dn·i`,
+//! unfused on both sides) and differ only in the reciprocal square root and
+//! the rounding of fused dot products. A relative error `ε` of the
+//! normalisation scales `N̂·L` and `N̂·H` by `1 + ε`, so a channel moves by at
+//! most `255·(kd·C_max·ε + ks·((1 + ε)^s − 1))` levels — `(N̂·H)^s` amplifies
+//! it about `s` times. `ε` is the variant's rsqrt error plus `4e-7` for the
+//! two sides' `f32` rounding of the normalisation and of the three-term dot
+//! products; a further `1e-3` level covers the power's and the fill's
+//! rounding. Two values that close quantise at most `⌊Δ⌋ + 1` levels apart.
+//! Flat and Gouraud compute exactly what the scalar code computes: zero.
+
+use glam::{DVec3, Vec3};
+use proptest::prelude::*;
+use segshade_raster::{Band, Span, SpanShader, SpanTarget, quantize_rgb_f64};
+use segshade_reference as scalar;
+use segshade_reference::bounds;
+use segshade_reference::pixels::intensities;
+use segshade_scene::{Lighting, Material};
+use segshade_simd::{
+    Batch, Flat, Gouraud, Hybrid, Phong, Rsqrt, SimdOptions, Strategy as Batching,
+};
+
+/// Relative error of each reciprocal square root (the estimate's is Intel's
+/// documented `1.5·2^-12`; Newton's and exact's are checked by the crate's
+/// unit tests).
+fn rsqrt_error(r: Rsqrt) -> f64 {
+    match r {
+        Rsqrt::Estimate => 1.5 / 4096.0,
+        Rsqrt::Newton => 5e-7,
+        Rsqrt::Exact => 1.2e-7,
+    }
+}
+
+/// A SIMD method and variant under test.
+#[derive(Clone, Copy, Debug)]
+enum Kind {
+    Flat,
+    Gouraud,
+    Phong(Rsqrt),
+    Hybrid(usize, SimdOptions),
+}
+
+/// Every variant: the three rsqrts for Phong; all 18 combinations for hybrid.
+fn kinds(l: usize) -> Vec<Kind> {
+    let mut k = vec![Kind::Flat, Kind::Gouraud];
+    for r in [Rsqrt::Estimate, Rsqrt::Newton, Rsqrt::Exact] {
+        k.push(Kind::Phong(r));
+        for batch in [Batch::Four, Batch::Eight, Batch::Sixteen] {
+            for strategy in [Batching::Span, Batching::Triangle] {
+                let o = SimdOptions {
+                    rsqrt: r,
+                    batch,
+                    strategy,
+                };
+                k.push(Kind::Hybrid(l, o));
+            }
+        }
+    }
+    k
+}
+
+impl Kind {
+    fn rsqrt(self) -> Option<Rsqrt> {
+        match self {
+            Kind::Phong(r) => Some(r),
+            Kind::Hybrid(_, o) => Some(o.rsqrt),
+            _ => None,
+        }
+    }
+
+    /// Largest difference from the scalar twin, in (float) levels.
+    fn tolerance(self, lit: &Lighting) -> f64 {
+        let Some(r) = self.rsqrt() else {
+            return 0.0;
+        };
+        let m = &lit.material;
+        let eps = rsqrt_error(r) + 4e-7;
+        let s = m.shininess as f64;
+        255.0
+            * ((m.kd * m.color.max_element()) as f64 * eps
+                + m.ks as f64 * ((1.0 + eps).powf(s) - 1.0))
+            + 1e-3
+    }
+}
+
+const GUARD_COLOR: u32 = 0x1234_5678;
+const GUARD_DEPTH: f32 = -3.5;
+/// Guard pixels on each side of a span.
+const G: usize = 11;
+
+/// One span's pixels after shading.
+#[derive(Clone, Debug, PartialEq)]
+struct Out {
+    color: Vec<u32>,
+    depth: Vec<f32>,
+    intensity: Option<Vec<Vec3>>,
+}
+
+/// Depth before shading of pixel `i` of span `k`: a pattern of nearer
+/// pixels (rejected), farther ones (kept) and NaN (kept: NaN is never `<`,
+/// but `z < NaN` is false too, so these stay), to exercise the masks.
+fn masked(k: usize, i: usize) -> f32 {
+    match (i * 7 + k * 3) % 5 {
+        0 => -1.0,
+        4 => f32::NAN,
+        _ => f32::INFINITY,
+    }
+}
+
+/// Depth before shading where every fragment passes.
+fn open(_: usize, _: usize) -> f32 {
+    f32::INFINITY
+}
+
+/// Depth before shading of pixel `i` of span `k`.
+type Depth0 = fn(usize, usize) -> f32;
+
+/// Shades `span` through `shade_span` into guard-filled buffers.
+fn direct<S: SpanShader>(s: &S, span: &Span, k: usize, capture: bool, depth0: Depth0) -> Out {
+    let w = span.len();
+    let n = w + 2 * G;
+    let mut color = vec![GUARD_COLOR; n];
+    let mut depth = vec![GUARD_DEPTH; n];
+    let mut it = vec![Vec3::splat(-9.0); n];
+    for i in 0..w {
+        depth[G + i] = depth0(k, i);
+    }
+    s.shade_span(
+        span,
+        SpanTarget {
+            color: &mut color[G..G + w],
+            depth: &mut depth[G..G + w],
+            intensity: capture.then(|| &mut it[G..G + w]),
+        },
+        &mut S::Scratch::default(),
+    );
+    for i in (0..G).chain(G + w..n) {
+        assert_eq!(color[i], GUARD_COLOR, "colour written outside the span");
+        assert_eq!(
+            depth[i].to_bits(),
+            GUARD_DEPTH.to_bits(),
+            "depth written outside the span"
+        );
+        assert_eq!(
+            it[i],
+            Vec3::splat(-9.0),
+            "intensity written outside the span"
+        );
+    }
+    Out {
+        color: color[G..G + w].to_vec(),
+        depth: depth[G..G + w].to_vec(),
+        intensity: capture.then(|| it[G..G + w].to_vec()),
+    }
+}
+
+/// Shades all `spans` (span `k` on row `k`, at `x0 = G`) through
+/// `shade_spans` on one band, with guards around every span.
+fn banded<S: SpanShader>(s: &S, spans: &[Span], depth0: Depth0) -> Vec<Out> {
+    let width = spans.iter().map(|s| s.len()).max().unwrap_or(0) + 2 * G;
+    let rows = spans.len().max(1);
+    let mut color = vec![GUARD_COLOR; width * rows];
+    let mut depth = vec![GUARD_DEPTH; width * rows];
+    let placed: Vec<Span> = spans
+        .iter()
+        .enumerate()
+        .map(|(k, s)| Span {
+            y: k as u32,
+            x0: G as u32,
+            x1: (G + s.len()) as u32,
+            ..*s
+        })
+        .collect();
+    for (k, s) in placed.iter().enumerate() {
+        for i in 0..s.len() {
+            depth[k * width + G + i] = depth0(k, i);
+        }
+    }
+    {
+        let mut band = Band::new(width, 0, &mut color, &mut depth);
+        s.shade_spans(&placed, &mut band, &mut S::Scratch::default());
+    }
+    placed
+        .iter()
+        .enumerate()
+        .map(|(k, s)| {
+            let row = k * width;
+            let w = s.len();
+            for i in (0..G).chain(G + w..width) {
+                assert_eq!(
+                    color[row + i],
+                    GUARD_COLOR,
+                    "band: colour written outside span {k}"
+                );
+                assert_eq!(depth[row + i].to_bits(), GUARD_DEPTH.to_bits());
+            }
+            Out {
+                color: color[row + G..row + G + w].to_vec(),
+                depth: depth[row + G..row + G + w].to_vec(),
+                intensity: None,
+            }
+        })
+        .collect()
+}
+
+/// The shared helper: every path of one shader over `spans`; returns the
+/// captured run (colours, depths, intensities) of each span.
+fn paths<S: SpanShader>(s: &S, spans: &[Span], depth0: Depth0) -> Vec<Out> {
+    let band = banded(s, spans, depth0);
+    spans
+        .iter()
+        .enumerate()
+        .map(|(k, span)| {
+            let plain = direct(s, span, k, false, depth0);
+            let cap = direct(s, span, k, true, depth0);
+            assert_eq!(
+                plain.color, cap.color,
+                "capturing intensities changed the colours"
+            );
+            assert_eq!(bits(&plain.depth), bits(&cap.depth));
+            assert_eq!(
+                plain.color, band[k].color,
+                "shade_spans differs from shade_span"
+            );
+            assert_eq!(bits(&plain.depth), bits(&band[k].depth));
+            for (i, v) in cap.intensity.iter().flatten().enumerate() {
+                let kept = cap.depth[i].to_bits() != depth0(k, i).to_bits();
+                assert!(
+                    !kept || (v.is_finite() && v.min_element() >= 0.0 && v.max_element() <= 1.0),
+                    "intensity {v} at {i}"
+                );
+                if kept {
+                    assert_eq!(cap.color[i] >> 24, 0xff, "alpha");
+                }
+            }
+            cap
+        })
+        .collect()
+}
+
+/// Runs the SIMD method `kind` over `spans` through [`paths`].
+fn run(kind: Kind, lit: Lighting, spans: &[Span], depth0: Depth0) -> Vec<Out> {
+    match kind {
+        Kind::Flat => paths(&Flat::new(lit), spans, depth0),
+        Kind::Gouraud => paths(&Gouraud::new(lit), spans, depth0),
+        Kind::Phong(r) => paths(&Phong::with_rsqrt(lit, r), spans, depth0),
+        Kind::Hybrid(l, o) => paths(&Hybrid::with_options(lit, l, o), spans, depth0),
+    }
+}
+
+/// The scalar twin of `kind` on each span (captured).
+fn twin(kind: Kind, lit: Lighting, spans: &[Span]) -> Vec<Out> {
+    let go = |k: usize, s: &Span| match kind {
+        Kind::Flat => direct(&scalar::Flat::new(lit), s, k, true, masked),
+        Kind::Gouraud => direct(&scalar::Gouraud::new(lit), s, k, true, masked),
+        Kind::Phong(_) => direct(&scalar::Phong::new(lit), s, k, true, masked),
+        Kind::Hybrid(l, _) => direct(&scalar::Hybrid::new(lit, l), s, k, true, masked),
+    };
+    spans.iter().enumerate().map(|(k, s)| go(k, s)).collect()
+}
+
+fn bits(v: &[f32]) -> Vec<u32> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+fn channels(c: u32) -> [i32; 4] {
+    c.to_le_bytes().map(|b| b as i32)
+}
+
+/// SIMD against scalar: identical depths (so identical visibility), colours
+/// within `⌊tol⌋ + 1` levels (exactly equal when `tol = 0`), intensities within `tol`.
+fn compare(kind: Kind, lit: Lighting, spans: &[Span]) -> Result<(), TestCaseError> {
+    let tol = kind.tolerance(&lit);
+    let levels = if tol == 0.0 {
+        0
+    } else {
+        tol.floor() as i32 + 1
+    };
+    for (k, (a, b)) in run(kind, lit, spans, masked)
+        .iter()
+        .zip(twin(kind, lit, spans))
+        .enumerate()
+    {
+        prop_assert_eq!(
+            bits(&a.depth),
+            bits(&b.depth),
+            "{:?} span {}: depths",
+            kind,
+            k
+        );
+        for i in 0..a.color.len() {
+            let (x, y) = (channels(a.color[i]), channels(b.color[i]));
+            let d = (0..4).map(|c| (x[c] - y[c]).abs()).max().unwrap_or(0);
+            prop_assert!(
+                d <= levels,
+                "{:?} span {} pixel {}: {:?} vs {:?} (tolerance {})",
+                kind,
+                k,
+                i,
+                x,
+                y,
+                levels
+            );
+            let (fa, fb) = (
+                a.intensity.as_ref().unwrap()[i],
+                b.intensity.as_ref().unwrap()[i],
+            );
+            let df = ((fa - fb).abs().max_element() * 255.0) as f64;
+            prop_assert!(
+                df <= tol.max(1e-3),
+                "{:?} span {} pixel {}: intensity {} vs {}",
+                kind,
+                k,
+                i,
+                fa,
+                fb
+            );
+        }
+    }
+    Ok(())
+}
+
+/// A span of `w` pixels from normal `a` to normal `b` (depth and Gouraud
+/// intensity ramps too).
+fn span(a: Vec3, b: Vec3, w: usize, lit: &Lighting) -> Span {
+    let steps = (w.max(2) - 1) as f32;
+    let (ca, cb) = (
+        lit.shade(segshade_scene::normalize_or_zero(a)),
+        lit.shade(segshade_scene::normalize_or_zero(b)),
+    );
+    Span {
+        y: 0,
+        x0: 0,
+        x1: w as u32,
+        z: 0.25,
+        dz: 0.5 / steps,
+        n: a,
+        dn: (b - a) / steps,
+        c: ca,
+        dc: (cb - ca) / steps,
+    }
+}
+
+/// Span widths around every boundary: 0, 1, `L − 1`, `L`, `L + 1` (segment
+/// ends), 7, 8, 9, 15, 16, 17 (vector and tail ends), and a few long ones.
+fn widths(l: usize) -> Vec<usize> {
+    let mut w = vec![
+        0,
+        1,
+        l.saturating_sub(1),
+        l,
+        l + 1,
+        2 * l + 1,
+        7,
+        8,
+        9,
+        15,
+        16,
+        17,
+        33,
+        100,
+    ];
+    w.sort();
+    w.dedup();
+    w
+}
+
+fn lighting(light: Vec3, shininess: f32) -> Lighting {
+    Lighting::new(light, Material::with_shininess(shininess))
+}
+
+/// Normal pairs: smooth, across the highlight, grazing, opposite, degenerate.
+fn pairs() -> Vec<(Vec3, Vec3)> {
+    vec![
+        (
+            Vec3::new(-0.3, 0.1, 0.95).normalize(),
+            Vec3::new(0.5, 0.6, 0.6).normalize(),
+        ),
+        (
+            Vec3::new(0.9, -0.2, 0.1).normalize(),
+            Vec3::new(-0.7, 0.7, 0.1).normalize(),
+        ),
+        (Vec3::X, -Vec3::X),
+        (Vec3::new(0.0, 0.3, -0.9), Vec3::new(0.2, 0.9, 0.4)),
+        (Vec3::ZERO, Vec3::ZERO),
+        (Vec3::new(1e-13, 0.0, 0.0), Vec3::new(0.0, 1e-13, 0.0)),
+    ]
+}
+
+#[test]
+fn every_simd_method_matches_its_scalar_twin_on_the_boundary_list() {
+    for shininess in [1.0, 32.0, 7.5, 1024.0] {
+        let lit = lighting(Vec3::ONE, shininess);
+        for l in [1usize, 2, 3, 4, 5, 8, 16, 24] {
+            for kind in kinds(l) {
+                let spans: Vec<Span> = widths(l)
+                    .into_iter()
+                    .flat_map(|w| pairs().into_iter().map(move |(a, b)| (a, b, w)))
+                    .map(|(a, b, w)| span(a, b, w, &lit))
+                    .collect();
+                if let Err(e) = compare(kind, lit, &spans) {
+                    panic!("shininess {shininess}, L = {l}: {e}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn flat_and_gouraud_are_bit_exact_and_newton_phong_is_within_a_level() {
+    // The tolerance model's own values at the default shininess.
+    let lit = lighting(Vec3::ONE, 32.0);
+    assert_eq!(Kind::Flat.tolerance(&lit), 0.0);
+    assert_eq!(Kind::Gouraud.tolerance(&lit), 0.0);
+    assert!(Kind::Phong(Rsqrt::Newton).tolerance(&lit) < 0.01);
+    assert!(Kind::Phong(Rsqrt::Exact).tolerance(&lit) < 0.01);
+    // The raw estimate at n_s = 32: ~1.6 levels.
+    let est = Kind::Phong(Rsqrt::Estimate).tolerance(&lit);
+    assert!(est > 1.0 && est < 2.0, "{est}");
+}
+
+fn arb_unit() -> impl Strategy<Value = Vec3> {
+    (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0)
+        .prop_filter("non-zero", |(x, y, z)| x * x + y * y + z * z > 1e-3)
+        .prop_map(|(x, y, z)| Vec3::new(x, y, z).normalize())
+}
+
+fn arb_vec3() -> impl Strategy<Value = Vec3> {
+    let f = prop_oneof![
+        8 => -1.0f32..1.0,
+        1 => Just(f32::NAN),
+        1 => Just(f32::INFINITY),
+        1 => Just(f32::NEG_INFINITY),
+        1 => Just(-1e30f32),
+        1 => Just(1e-40f32),
+        1 => Just(0.0f32),
+    ];
+    (f.clone(), f.clone(), f).prop_map(|(x, y, z)| Vec3::new(x, y, z))
+}
+
+fn arb_variant() -> impl Strategy<Value = SimdOptions> {
+    (
+        prop::sample::select(vec![Rsqrt::Estimate, Rsqrt::Newton, Rsqrt::Exact]),
+        prop::sample::select(vec![Batch::Four, Batch::Eight, Batch::Sixteen]),
+        prop::sample::select(vec![Batching::Span, Batching::Triangle]),
+    )
+        .prop_map(|(rsqrt, batch, strategy)| SimdOptions {
+            rsqrt,
+            batch,
+            strategy,
+        })
+}
+
+fn max_diff(a: DVec3, b: DVec3) -> f64 {
+    (a - b).abs().max_element()
+}
+
+/// The exact intensities of `s`, and the SIMD method's captured run.
+fn against_exact(kind: Kind, lit: Lighting, s: &Span) -> (Vec<DVec3>, Out) {
+    let exact = intensities(&scalar::Exact::new(lit), s);
+    let mut out = run(kind, lit, std::slice::from_ref(s), open);
+    (exact, out.remove(0))
+}
+
+proptest! {
+    // PROPTEST_CASES=10000 in release for the long run; 256 by default.
+    #![proptest_config(ProptestConfig::with_cases(
+        std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(256)))]
+
+    /// (a) Against exact on spans between unit normals: hybrid(L) within
+    /// the shared derived bound of each segment (interpolation `h²/8·max|I''|`
+    /// or the kink bound, plus `f32` rounding: `segshade_reference::bounds`),
+    /// plus the rsqrt term of the variant; phong within its rounding bound
+    /// plus the rsqrt term. Checked on the float intensity and on the 8-bit
+    /// colour (`⌊255·bound⌋ + 1` levels).
+    #[test]
+    fn simd_errors_against_exact_stay_within_the_derived_bounds(
+        a in arb_unit(), b in arb_unit(), light in arb_unit(),
+        shininess in 1u32..=1024, w in 0usize..4096,
+        l in prop::sample::select(vec![1usize, 2, 3, 4, 8, 16, 32]),
+        o in arb_variant(),
+    ) {
+        let lit = lighting(light, shininess as f32);
+        let s = span(a, b, w, &lit);
+        for kind in [Kind::Phong(o.rsqrt), Kind::Hybrid(l, o)] {
+            let extra = kind.tolerance(&lit) / 255.0;
+            let (exact, out) = against_exact(kind, lit, &s);
+            let it = out.intensity.as_ref().unwrap();
+            let bound_at = |i: usize, seg: (usize, usize)| match kind {
+                Kind::Hybrid(..) => bounds::hybrid_segment(&lit, &s, seg.0, seg.1),
+                _ => bounds::phong(&lit, &s, i),
+            } + extra;
+            let check = |i: usize, bound: f64| -> Result<(), TestCaseError> {
+                let e = max_diff(it[i].as_dvec3(), exact[i]);
+                prop_assert!(e <= bound, "{:?} pixel {} of {}: {} > {} levels", kind, i, w, e * 255.0, bound * 255.0);
+                let (x, y) = (channels(out.color[i]), channels(quantize_rgb_f64(exact[i])));
+                let d = (0..3).map(|c| (x[c] - y[c]).abs()).max().unwrap();
+                prop_assert!(d as f64 <= (bound * 255.0).floor() + 1.0, "{:?} pixel {}: {} levels", kind, i, d);
+                Ok(())
+            };
+            if w == 0 {
+                continue;
+            }
+            // Segments as the method places them: from 0 in steps of L, the
+            // last one ending at w − 1 (for phong: every pixel its own).
+            let step = match kind { Kind::Hybrid(l, _) => l, _ => 1 };
+            let mut p = 0;
+            if w == 1 {
+                check(0, bound_at(0, (0, 0)))?;
+            }
+            while p + 1 < w {
+                let q = (p + step).min(w - 1);
+                for i in p..=q {
+                    check(i, bound_at(i, (p, q)))?;
+                }
+                p = q;
+            }
+        }
+    }
+
+    /// (b), (c) Any span, NaN and infinite values, zero and opposite normals,
+    /// any shininess: every SIMD method writes nothing outside the span
+    /// (the helper's guards), agrees across its paths, writes opaque pixels
+    /// with finite intensities in [0, 1] — and keeps scalar visibility.
+    #[test]
+    fn any_span_stays_in_bounds_and_finite(
+        n in arb_vec3(), dn in arb_vec3(), c in arb_vec3(), dc in arb_vec3(),
+        z in prop_oneof![Just(0.2f32), Just(f32::NAN), Just(f32::INFINITY), -2.0f32..2.0],
+        dz in prop_oneof![Just(f32::NAN), -0.01f32..0.01],
+        w in 0usize..200, shininess in prop_oneof![1.0f32..1024.0, Just(32.0f32), Just(0.5f32)],
+        l in 1usize..40, o in arb_variant(),
+    ) {
+        let lit = lighting(Vec3::new(1.0, 1.0, 1.0), shininess);
+        let s = Span { y: 0, x0: 0, x1: w as u32, z, dz, n, dn, c, dc };
+        for kind in [Kind::Flat, Kind::Gouraud, Kind::Phong(o.rsqrt), Kind::Hybrid(l, o)] {
+            let simd = run(kind, lit, std::slice::from_ref(&s), masked);
+            let twin = twin(kind, lit, std::slice::from_ref(&s));
+            prop_assert_eq!(bits(&simd[0].depth), bits(&twin[0].depth), "{:?}: visibility", kind);
+        }
+    }
+
+    /// Several spans of one band through the triangle strategy (endpoints of
+    /// all spans lit together) agree with span-by-span shading, and with the
+    /// scalar twin, for random span lengths.
+    #[test]
+    fn collected_spans_match_span_by_span(
+        a in arb_unit(), b in arb_unit(),
+        ws in prop::collection::vec(0usize..300, 1..12),
+        l in prop::sample::select(vec![1usize, 2, 4, 5, 8, 16]),
+        o in arb_variant(),
+    ) {
+        let lit = lighting(Vec3::ONE, 32.0);
+        let spans: Vec<Span> = ws.iter().map(|&w| span(a, b, w, &lit)).collect();
+        compare(Kind::Hybrid(l, o), lit, &spans)?;
+    }
+}
+
+#[test]
+fn the_estimate_is_measurably_worse_than_newton_at_high_shininess() {
+    // Not a bound but a sanity check that the variants differ as derived:
+    // at n_s = 1024 the raw estimate moves some pixel by several levels
+    // from the scalar reference; Newton by at most one.
+    let lit = lighting(Vec3::ONE, 1024.0);
+    let s = span(
+        Vec3::new(0.2, 0.3, 0.9).normalize(),
+        Vec3::new(0.5, 0.4, 0.75).normalize(),
+        600,
+        &lit,
+    );
+    let worst = |r: Rsqrt| {
+        let a = run(Kind::Phong(r), lit, std::slice::from_ref(&s), masked).remove(0);
+        let b = twin(Kind::Phong(r), lit, std::slice::from_ref(&s)).remove(0);
+        a.color
+            .iter()
+            .zip(&b.color)
+            .map(|(&x, &y)| {
+                let (x, y) = (channels(x), channels(y));
+                (0..3).map(|c| (x[c] - y[c]).abs()).max().unwrap()
+            })
+            .max()
+            .unwrap()
+    };
+    assert!(worst(Rsqrt::Newton) <= 1);
+    assert!(worst(Rsqrt::Exact) <= 1);
+    assert!(worst(Rsqrt::Estimate) >= 2, "{}", worst(Rsqrt::Estimate));
+}
