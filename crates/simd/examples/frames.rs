@@ -6,7 +6,8 @@
 //! ```
 //!
 //! Arguments: figure, triangle count, image size, method (`phong`,
-//! `gouraud`, `flat`, `hybrid:L`, optionally `@variant`), frames.
+//! `gouraud`, `flat`, `hybrid:L`, optionally `@variant`; `scalar:` before
+//! the name runs the scalar reference instead), frames.
 use std::time::Instant;
 
 use segshade_raster::{RenderOptions, SpanShader, render};
@@ -45,6 +46,23 @@ fn main() {
     let frames: usize = arg(5, "20").parse().expect("frames");
     let scene = Scene::new(&figure.mesh(n), size, 32.0).expect("scene");
     let lit = scene.lighting;
+    if let Some(m) = method.strip_prefix("scalar:") {
+        use segshade_reference as r;
+        return match m {
+            "phong" => time(&scene, &r::Phong::new(lit), frames),
+            "gouraud" => time(&scene, &r::Gouraud::new(lit), frames),
+            "flat" => time(&scene, &r::Flat::new(lit), frames),
+            "exact" => time(&scene, &r::Exact::new(lit), frames),
+            _ => {
+                let l = m
+                    .strip_prefix("hybrid:")
+                    .expect("method")
+                    .parse()
+                    .expect("L");
+                time(&scene, &r::Hybrid::new(lit, l), frames)
+            }
+        };
+    }
     let (m, v) = method.split_once('@').unwrap_or((&method, ""));
     let o: SimdOptions = v.parse().expect("variant");
     match m {

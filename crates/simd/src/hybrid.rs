@@ -287,14 +287,15 @@ struct Fill<'a> {
     span: &'a Span,
     w: usize,
     seg: Seg,
+    /// Endpoints of the span.
+    ne: usize,
+    /// Endpoint levels from the span's first endpoint on (at least `ne`).
+    levels: [&'a [f32]; 3],
+    /// `1/L` and `1/len` of the last segment.
+    inv: [f32; 2],
+    /// Segment records (only for `L` not a multiple of 8).
     records: &'a [[f32; 8]],
     last: [f32; 3],
-}
-
-/// A record's six values as broadcast vectors: levels, then slopes.
-#[inline(always)]
-fn broadcast(r: &[f32; 8]) -> [F8; 6] {
-    std::array::from_fn(|i| F8::splat(r[i]))
 }
 
 impl Fill<'_> {
@@ -319,7 +320,7 @@ impl Fill<'_> {
         let l = self.seg.l;
         let (k, t) = (self.seg.div(i0), self.seg.rem(i0));
         if l.is_multiple_of(8) {
-            let r = broadcast(&self.records[k]);
+            let r = self.segment(k);
             let t = F8::splat(t as u32 as f32) + <F8 as Lanes>::iota();
             return std::array::from_fn(|c| lerp(r[c], r[c + 3], t));
         }
@@ -337,22 +338,68 @@ impl Fill<'_> {
         Fill::spread(rows, f8(tt))
     }
 
+    /// Segment `k`'s level and slope, broadcast (for `L` a multiple of 8,
+    /// straight from the endpoint levels); past the last segment, the last
+    /// endpoint's level and no slope.
+    #[inline(always)]
+    fn segment(&self, k: usize) -> [F8; 6] {
+        let lv = &self.levels;
+        if k + 1 >= self.ne {
+            let e = self.last;
+            return [e[0], e[1], e[2], 0.0, 0.0, 0.0].map(F8::splat);
+        }
+        let inv = if k + 2 == self.ne {
+            self.inv[1]
+        } else {
+            self.inv[0]
+        };
+        let a = [lv[0][k], lv[1][k], lv[2][k]];
+        let b = [lv[0][k + 1], lv[1][k + 1], lv[2][k + 1]];
+        std::array::from_fn(|i| {
+            F8::splat(if i < 3 {
+                a[i]
+            } else {
+                (b[i - 3] - a[i - 3]) * inv
+            })
+        })
+    }
+
     /// `L` a multiple of 8: every chunk lies in one segment, whose level and
     /// slope are broadcast.
     #[inline(always)]
     fn wide<S: Sink>(&self, px: &mut S, plain: usize) {
-        let (per, end) = (self.seg.l / 8, 8 * plain);
-        if end == 0 {
+        if plain == 0 {
             return;
         }
-        let mut i0 = 0;
-        for r in self.records {
-            let r = broadcast(r);
-            for j in 0..per {
-                let t = F8::splat((8 * j) as u32 as f32) + <F8 as Lanes>::iota();
-                self.emit(px, i0, std::array::from_fn(|c| lerp(r[c], r[c + 3], t)));
-                i0 += 8;
-                if i0 == end {
+        let per = self.seg.l / 8;
+        let (z0, dz) = (F8::splat(self.span.z), F8::splat(self.span.dz));
+        let ne = self.ne;
+        // Pairs of neighbouring endpoints, without index checks.
+        let [lr, lg, lb] = self.levels.map(|v| &v[..ne]);
+        let pairs = lr.windows(2).zip(lg.windows(2)).zip(lb.windows(2));
+        let mut i = <F8 as Lanes>::iota();
+        let mut c = 0;
+        for (k, ((r, g), b)) in pairs.enumerate() {
+            let inv = if k + 2 == ne {
+                self.inv[1]
+            } else {
+                self.inv[0]
+            };
+            let a = [r[0], g[0], b[0]].map(F8::splat);
+            let s = [
+                (r[1] - r[0]) * inv,
+                (g[1] - g[0]) * inv,
+                (b[1] - b[0]) * inv,
+            ]
+            .map(F8::splat);
+            let mut t = <F8 as Lanes>::iota();
+            for _ in 0..per {
+                let lv = std::array::from_fn(|ch| lerp(a[ch], s[ch], t));
+                px.put(8 * c, z0 + dz * i, Color::Levels(lv));
+                i += F8::splat(8.0);
+                t += F8::splat(8.0);
+                c += 1;
+                if c == plain {
                     return;
                 }
             }
@@ -427,15 +474,40 @@ impl Hybrid {
         let geo = (w, self.seg.l, self.seg.endpoints(w));
         sc.reserve(geo.2);
         light_span::<V, R>(&self.light, span, geo, &mut sc.levels, 0);
-        records(&sc.levels, &mut sc.records, 0, geo);
-        let fill = Fill {
+        let fill = self.prepare(span, w, geo.2, sc, 0);
+        with_sink(target, &fill);
+    }
+
+    /// Phase 2 (records, when the fill needs them) and the fill's view of
+    /// one span's endpoints, stored from `o` on.
+    #[inline(always)]
+    fn prepare<'a>(
+        &self,
+        span: &'a Span,
+        w: usize,
+        ne: usize,
+        sc: &'a mut HybridScratch,
+        o: usize,
+    ) -> Fill<'a> {
+        let l = self.seg.l;
+        if !l.is_multiple_of(8) {
+            records(&sc.levels, &mut sc.records, o, (w, l, ne));
+        }
+        let inv_last = match ne {
+            0 | 1 => 0.0,
+            _ => 1.0 / ((w - 1) - (ne - 2) * l) as u32 as f32,
+        };
+        let sc = &*sc;
+        Fill {
             span,
             w,
             seg: self.seg,
-            records: &sc.records,
-            last: std::array::from_fn(|c| sc.levels[c][geo.2 - 1]),
-        };
-        with_sink(target, &fill);
+            ne,
+            levels: std::array::from_fn(|c| &sc.levels[c][o..]),
+            inv: [1.0 / l as f32, inv_last],
+            records: &sc.records[o..],
+            last: std::array::from_fn(|c| sc.levels[c][o + ne - 1]),
+        }
     }
 
     /// The triangle strategy: collect the endpoint normals of up to
@@ -464,20 +536,13 @@ impl Hybrid {
             }
             light_all::<V, R>(&self.light, &sc.normals, &mut sc.levels, total);
             let taken = sc.offsets.len();
-            for (s, &(o, ne)) in rest[..taken].iter().zip(&sc.offsets) {
+            for (j, s) in rest[..taken].iter().enumerate() {
+                let (o, ne) = sc.offsets[j];
                 let w = s.len();
                 if w == 0 {
                     continue;
                 }
-                let geo = (w, l, ne);
-                records(&sc.levels, &mut sc.records, o, geo);
-                let fill = Fill {
-                    span: s,
-                    w,
-                    seg: self.seg,
-                    records: &sc.records[o..],
-                    last: std::array::from_fn(|c| sc.levels[c][o + geo.2 - 1]),
-                };
+                let fill = self.prepare(s, w, ne, sc, o);
                 with_sink(band.span_target(s), &fill);
             }
             rest = &rest[taken..];
