@@ -7,7 +7,8 @@
 //!
 //! Arguments: figure, triangle count, image size, method (`phong`,
 //! `gouraud`, `flat`, `hybrid:L`, optionally `@variant`; `scalar:` before
-//! the name runs the scalar reference instead), frames.
+//! the name runs the scalar reference instead; `null` shades nothing, the
+//! frame's fixed cost), frames.
 use std::time::Instant;
 
 use segshade_raster::{RenderOptions, SpanShader, render};
@@ -36,6 +37,15 @@ fn time<S: SpanShader>(scene: &Scene, s: &S, frames: usize) {
     );
 }
 
+/// Shades nothing: the frame's fixed cost (allocation, projection, setup,
+/// span generation), to subtract from the others.
+struct Null;
+
+impl SpanShader for Null {
+    type Scratch = ();
+    fn shade_span(&self, _: &segshade_raster::Span, _: segshade_raster::SpanTarget<'_>, _: &mut ()) {}
+}
+
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     let arg = |i: usize, d: &str| a.get(i).cloned().unwrap_or_else(|| d.to_string());
@@ -46,6 +56,9 @@ fn main() {
     let frames: usize = arg(5, "20").parse().expect("frames");
     let scene = Scene::new(&figure.mesh(n), size, 32.0).expect("scene");
     let lit = scene.lighting;
+    if method == "null" {
+        return time(&scene, &Null, frames);
+    }
     if let Some(m) = method.strip_prefix("scalar:") {
         use segshade_reference as r;
         return match m {
