@@ -383,7 +383,8 @@ mod tests {
         }
         // Intel documents |rel. err| ≤ 1.5·2^-12 ≈ 3.7e-4 for rsqrtps.
         assert!(worst[0] <= 3.7e-4, "{worst:?}");
-        assert!(worst[1] <= 1e-6, "{worst:?}");
+        assert!(worst[1] <= 5e-7, "{worst:?}");
+        eprintln!("rsqrt relative errors (estimate, newton, exact): {worst:?}");
         assert!(worst[2] <= 1.2e-7, "{worst:?}");
     }
 
