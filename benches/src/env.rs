@@ -38,10 +38,22 @@ pub fn target_features() -> Vec<&'static str> {
     v
 }
 
-/// The git revision of the working tree, with `-dirty` if it has changes.
+/// The git revision of the working tree, with `-dirty` if tracked files
+/// outside `results/` (which the report itself rewrites) have changes.
 pub fn git_revision() -> String {
     let rev = run("git", &["rev-parse", "HEAD"]);
-    let dirty = !run("git", &["status", "--porcelain", "--untracked-files=no"]).is_empty();
+    let status = run(
+        "git",
+        &[
+            "status",
+            "--porcelain",
+            "--untracked-files=no",
+            "--",
+            ".",
+            ":!results",
+        ],
+    );
+    let dirty = !status.is_empty() && !status.starts_with("(git");
     if dirty { format!("{rev}-dirty") } else { rev }
 }
 
