@@ -43,7 +43,13 @@ struct Null;
 
 impl SpanShader for Null {
     type Scratch = ();
-    fn shade_span(&self, _: &segshade_raster::Span, _: segshade_raster::SpanTarget<'_>, _: &mut ()) {}
+    fn shade_span(
+        &self,
+        _: &segshade_raster::Span,
+        _: segshade_raster::SpanTarget<'_>,
+        _: &mut (),
+    ) {
+    }
 }
 
 fn main() {

@@ -21,11 +21,18 @@
 //!    first and lit back to back in full batches — independent work that the
 //!    out-of-order core overlaps, instead of one dependent chain per span
 //!    (rsqrt → Newton → dots → squarings → clamp → store).
-//! 2. **Slopes**: `(I_{k+1} − I_k)·(1/len_k)` for 8 segments per vector.
-//! 3. **Fill** 8 pixels per vector, then one masked tail: each lane's segment
-//!    value and slope are broadcast (`L` a multiple of 8: a chunk lies in one
-//!    segment), gathered by constant shuffles (`L` = 1, 2, 4: a chunk holds
-//!    `8/L` whole segments) or, for any other `L`, assembled lane by lane.
+//! 2. **Fill** 8 pixels per vector, then one masked tail. With `L` a
+//!    multiple of 8 a chunk lies in one segment: its level and slope
+//!    `(I_{k+1} − I_k)·(1/len_k)` are computed from neighbouring endpoint
+//!    levels and broadcast. Otherwise segment records `[I, slope]` are first
+//!    computed for 8 segments per vector and transposed; a chunk then takes
+//!    its lanes' records by a transpose (`L` = 1, 2, 4: `8/L` whole segments
+//!    per chunk) or by counting lanes (any other `L`).
+//!
+//! Measured (docs/method.md §4): the per-span work (targets, the last
+//! chunk and tail, batch set-up) and the memory traffic of the depth and
+//! colour buffers, not the lighting, dominate a frame; collecting a
+//! triangle's endpoints keeps batches full.
 
 use segshade_raster::{Band, Span, SpanShader, SpanTarget};
 use segshade_scene::Lighting;
@@ -313,17 +320,13 @@ impl Fill<'_> {
         std::array::from_fn(|c| lerp(v[c], v[c + 3], t))
     }
 
-    /// The levels of chunk `i0` (a multiple of 8) for any `L`, with checked
-    /// indexing: for the chunk that ends the span.
+    /// The levels of chunk `i0` (a multiple of 8) from the segment records
+    /// (`L` not a multiple of 8), with checked indexing: for the chunk that
+    /// ends the span.
     #[inline(always)]
     fn chunk_at(&self, i0: usize) -> [F8; 3] {
         let l = self.seg.l;
         let (k, t) = (self.seg.div(i0), self.seg.rem(i0));
-        if l.is_multiple_of(8) {
-            let r = self.segment(k);
-            let t = F8::splat(t as u32 as f32) + <F8 as Lanes>::iota();
-            return std::array::from_fn(|c| lerp(r[c], r[c + 3], t));
-        }
         let (mut k, mut t) = (k, t);
         let mut tt = [0f32; 8];
         let rows = std::array::from_fn(|j| {
@@ -338,39 +341,10 @@ impl Fill<'_> {
         Fill::spread(rows, f8(tt))
     }
 
-    /// Segment `k`'s level and slope, broadcast (for `L` a multiple of 8,
-    /// straight from the endpoint levels); past the last segment, the last
-    /// endpoint's level and no slope.
-    #[inline(always)]
-    fn segment(&self, k: usize) -> [F8; 6] {
-        let lv = &self.levels;
-        if k + 1 >= self.ne {
-            let e = self.last;
-            return [e[0], e[1], e[2], 0.0, 0.0, 0.0].map(F8::splat);
-        }
-        let inv = if k + 2 == self.ne {
-            self.inv[1]
-        } else {
-            self.inv[0]
-        };
-        let a = [lv[0][k], lv[1][k], lv[2][k]];
-        let b = [lv[0][k + 1], lv[1][k + 1], lv[2][k + 1]];
-        std::array::from_fn(|i| {
-            F8::splat(if i < 3 {
-                a[i]
-            } else {
-                (b[i - 3] - a[i - 3]) * inv
-            })
-        })
-    }
-
     /// `L` a multiple of 8: every chunk lies in one segment, whose level and
     /// slope are broadcast.
     #[inline(always)]
-    fn wide<S: Sink>(&self, px: &mut S, plain: usize) {
-        if plain == 0 {
-            return;
-        }
+    fn wide<S: Sink>(&self, px: &mut S, plain: usize) -> [F8; 3] {
         let per = self.seg.l / 8;
         let (z0, dz) = (F8::splat(self.span.z), F8::splat(self.span.dz));
         let ne = self.ne;
@@ -395,15 +369,18 @@ impl Fill<'_> {
             let mut t = <F8 as Lanes>::iota();
             for _ in 0..per {
                 let lv = std::array::from_fn(|ch| lerp(a[ch], s[ch], t));
+                if c == plain {
+                    // The last chunk: returned for the caller's blend and tail.
+                    return lv;
+                }
                 px.put(8 * c, z0 + dz * i, Color::Levels(lv));
                 i += F8::splat(8.0);
                 t += F8::splat(8.0);
                 c += 1;
-                if c == plain {
-                    return;
-                }
             }
         }
+        // The last chunk holds only the last endpoint.
+        self.last.map(F8::splat)
     }
 
     /// `L` divides 8: a chunk holds `8/L` whole segments, spread over the
@@ -438,15 +415,27 @@ impl Kernel for Fill<'_> {
         // and plain; that last one is full or the tail, and its last pixel
         // takes the endpoint's own level, as in the reference.
         let plain = (w - 1) / 8;
+        let i0 = 8 * plain;
+        if self.seg.l.is_multiple_of(8) {
+            let lv = self.wide(px, plain);
+            return self.finish(px, w, i0, lv);
+        }
         match self.seg.l {
             1 => self.small::<S, 1>(px, plain),
             2 => self.small::<S, 2>(px, plain),
             4 => self.small::<S, 4>(px, plain),
-            l if l.is_multiple_of(8) => self.wide(px, plain),
             _ => self.any(px, plain),
         }
-        let i0 = 8 * plain;
-        let mut lv = self.chunk_at(i0);
+        let lv = self.chunk_at(i0);
+        self.finish(px, w, i0, lv)
+    }
+}
+
+impl Fill<'_> {
+    /// The chunk holding the span's last pixel: that pixel takes its
+    /// endpoint's own level, as in the reference; then the store, full or tail.
+    #[inline(always)]
+    fn finish<S: Sink>(&self, px: &mut S, w: usize, i0: usize, mut lv: [F8; 3]) {
         let at_last = <F8 as Lanes>::iota().eq(F8::splat((w - 1 - i0) as u32 as f32));
         for (v, &e) in lv.iter_mut().zip(&self.last) {
             *v = at_last.select(F8::splat(e), *v);
