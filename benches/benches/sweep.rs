@@ -45,15 +45,27 @@ fn bench_scene(
                 threads,
                 intensity: false,
             };
+            let mut frame = Frame::new(0, 0);
+            let simd = SimdOptions::default();
             g.bench_function(BenchmarkId::new(format!("{param}/{m}"), b), |bench| {
                 bench.iter(|| {
-                    segshade::render_with(std::hint::black_box(scene), m, b, &opts).expect("valid")
+                    segshade::render_into(
+                        std::hint::black_box(scene),
+                        m,
+                        b,
+                        &simd,
+                        &opts,
+                        &mut frame,
+                    )
+                    .expect("valid")
                 })
             });
         }
     }
+    // The memset floor: clearing the colour and depth buffers of a frame.
+    let mut frame = Frame::new(0, 0);
     g.bench_function(BenchmarkId::new(format!("{param}/memset"), "-"), |bench| {
-        bench.iter(|| Frame::new(scene.width, scene.height))
+        bench.iter(|| frame.reset(scene.width, scene.height, false))
     });
 }
 

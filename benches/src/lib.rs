@@ -32,8 +32,8 @@ pub fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-/// Renders `repeat` times, one thread; returns the last frame and the median
-/// time in milliseconds.
+/// Renders `repeat` times into one reused frame, one thread; returns the
+/// last frame and the median time in milliseconds.
 pub fn time_frames(
     scene: &Scene,
     method: Method,
@@ -46,12 +46,12 @@ pub fn time_frames(
         intensity: false,
     };
     let mut times = Vec::with_capacity(repeat);
-    let mut last = None;
+    let mut frame = Frame::new(0, 0);
     for _ in 0..repeat.max(1) {
         let t = Instant::now();
-        let f = segshade::render_variant(scene, method, backend, simd, &opts).expect("valid scene");
+        segshade::render_into(scene, method, backend, simd, &opts, &mut frame)
+            .expect("valid scene");
         times.push(t.elapsed().as_secs_f64() * 1e3);
-        last = Some(std::hint::black_box(f));
     }
-    (last.expect("repeat ≥ 1"), median(times))
+    (frame, median(times))
 }

@@ -4,7 +4,9 @@
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion};
-use segshade::{Backend, Figure, Method, Scene, SimdOptions};
+use std::hint::black_box;
+
+use segshade::{Backend, Figure, Frame, Method, RenderOptions, Scene, SimdOptions};
 
 use crate::verify::Verifier;
 
@@ -135,15 +137,28 @@ pub fn register(c: &mut Criterion, plan: &Plan) {
                         .check(method, backend, &simd)
                         .unwrap_or_else(|e| panic!("{e}"));
                     let id = BenchmarkId::new(method.to_string(), backend);
+                    let opts = RenderOptions {
+                        threads: 1,
+                        intensity: false,
+                    };
+                    // One frame, cleared by every render: the benchmark times
+                    // frames, not the page faults of fresh buffers.
+                    let mut frame = Frame::new(0, 0);
                     group.bench_function(id, |b| {
                         b.iter(|| {
-                            segshade::render(std::hint::black_box(&scene), method, backend, 1)
-                                .expect("valid")
+                            segshade::render_into(
+                                black_box(&scene),
+                                method,
+                                backend,
+                                &simd,
+                                &opts,
+                                &mut frame,
+                            )
+                            .expect("valid")
                         })
                     });
-                    let again = segshade::render(&scene, method, backend, 1)
-                        .expect("valid")
-                        .checksum();
+                    // The last timed frame itself must be the verified one.
+                    let again = frame.checksum();
                     assert_eq!(
                         again,
                         expected,

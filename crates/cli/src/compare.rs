@@ -101,15 +101,16 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
                 threads,
                 intensity: false,
             };
+            // One frame reused by every repeat: each render clears it, so the
+            // time is that of a frame, not of fresh memory's page faults.
             let mut times = Vec::with_capacity(a.repeat as usize);
-            let mut frame = None;
+            let mut frame = segshade::Frame::new(0, 0);
             for _ in 0..a.repeat {
                 let t = Instant::now();
-                let f = render(&timed)?;
+                segshade::render_into(&scene, method, backend, &variant.simd, &timed, &mut frame)
+                    .map_err(|e| e.to_string())?;
                 times.push(t.elapsed().as_secs_f64() * 1e3);
-                frame = Some(f);
             }
-            let frame = frame.expect("repeat ≥ 1");
             let e: Errors = compare(&frame, &truth);
             // The float figures come from one more, untimed render that keeps intensities.
             let captured = render(&capture)?;

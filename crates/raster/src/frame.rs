@@ -77,6 +77,26 @@ impl Frame {
         }
     }
 
+    /// Clears the frame for a new render of `width × height`, reusing its
+    /// memory where it is large enough; `intensity` keeps (or drops) the
+    /// float intensity buffer.
+    pub fn reset(&mut self, width: u32, height: u32, intensity: bool) {
+        let n = width as usize * height as usize;
+        (self.width, self.height) = (width, height);
+        self.color.clear();
+        self.color.resize(n, BACKGROUND);
+        self.depth.clear();
+        self.depth.resize(n, f32::INFINITY);
+        if intensity {
+            let v = self.intensity.get_or_insert_with(Vec::new);
+            v.clear();
+            v.resize(n, glam::Vec3::ZERO);
+        } else {
+            self.intensity = None;
+        }
+        self.stats = RenderStats::default();
+    }
+
     /// A cleared frame that also captures float intensities.
     pub fn with_intensity(width: u32, height: u32) -> Frame {
         let n = width as usize * height as usize;
@@ -264,6 +284,18 @@ mod tests {
             quantize_levels(glam::Vec3::new(-1e-3, 255.001, 0.0)),
             pack_rgba(0, 255, 0)
         );
+    }
+
+    #[test]
+    fn reset_clears_and_resizes() {
+        let mut f = Frame::with_intensity(4, 4);
+        f.color[3] = 7;
+        f.depth[3] = 0.5;
+        f.stats.drawn = 9;
+        f.reset(2, 3, false);
+        assert_eq!(f, Frame::new(2, 3));
+        f.reset(5, 5, true);
+        assert_eq!(f, Frame::with_intensity(5, 5));
     }
 
     #[test]

@@ -28,7 +28,7 @@ pub use frame::{
     BACKGROUND, Band, Frame, RenderStats, pack_rgba, quantize, quantize_levels, quantize_rgb,
     quantize_rgb_f64,
 };
-pub use pipeline::{Cull, RenderOptions, ScreenVertex, draw, render};
+pub use pipeline::{Cull, RenderOptions, ScreenVertex, draw, render, render_into};
 
 use glam::Vec3;
 

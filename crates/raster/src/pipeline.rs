@@ -52,6 +52,20 @@ pub struct RenderOptions {
 
 /// Renders `scene` with `shader`.
 pub fn render<S: SpanShader>(scene: &Scene, shader: &S, options: &RenderOptions) -> Frame {
+    let mut frame = Frame::new(0, 0);
+    render_into(scene, shader, options, &mut frame);
+    frame
+}
+
+/// [`render`] into an existing frame, which is cleared and resized first:
+/// repeated renders reuse its memory, so that a frame's time is the
+/// clearing of its buffers, not the page faults of fresh ones.
+pub fn render_into<S: SpanShader>(
+    scene: &Scene,
+    shader: &S,
+    options: &RenderOptions,
+    frame: &mut Frame,
+) {
     let (w, h) = (scene.width, scene.height);
     let vp = scene.camera.view_projection(w as f32 / h.max(1) as f32);
     let lighting = &scene.lighting;
@@ -85,7 +99,17 @@ pub fn render<S: SpanShader>(scene: &Scene, shader: &S, options: &RenderOptions)
         .collect();
     let tris = &scene.mesh.triangles;
     let is_near = |t: &[u32; 3]| t.iter().any(|&i| behind[i as usize]);
-    draw_inner(w, h, &verts, tris, Cull::Back, shader, options, &is_near)
+    draw_inner(
+        w,
+        h,
+        &verts,
+        tris,
+        Cull::Back,
+        shader,
+        options,
+        &is_near,
+        frame,
+    );
 }
 
 /// Draws screen-space triangles (indices into `verts`) into a new frame.
@@ -98,9 +122,19 @@ pub fn draw<S: SpanShader>(
     shader: &S,
     options: &RenderOptions,
 ) -> Frame {
-    draw_inner(width, height, verts, tris, cull, shader, options, &|_| {
-        false
-    })
+    let mut frame = Frame::new(0, 0);
+    draw_inner(
+        width,
+        height,
+        verts,
+        tris,
+        cull,
+        shader,
+        options,
+        &|_| false,
+        &mut frame,
+    );
+    frame
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -113,18 +147,16 @@ fn draw_inner<S: SpanShader>(
     shader: &S,
     options: &RenderOptions,
     is_near: &(dyn Fn(&[u32; 3]) -> bool + Sync),
-) -> Frame {
-    let mut frame = if options.intensity {
-        Frame::with_intensity(width, height)
-    } else {
-        Frame::new(width, height)
-    };
+    frame: &mut Frame,
+) {
+    frame.reset(width, height, options.intensity);
     let mut stats = RenderStats {
         triangles: tris.len() as u64,
         ..Default::default()
     };
     if width == 0 || height == 0 {
-        return frame;
+        frame.stats = stats;
+        return;
     }
     let intensity = shader.needs_vertex_intensity();
     let cull = cull == Cull::Back;
@@ -203,7 +235,6 @@ fn draw_inner<S: SpanShader>(
     }
     drop(bands);
     frame.stats = stats;
-    frame
 }
 
 /// A thread pool of `threads` threads, made once per count and kept, so that

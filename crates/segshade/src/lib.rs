@@ -34,7 +34,7 @@ pub use segshade_scene::{
 
 pub use segshade_simd::{Batch, ParseOptionsError, Rsqrt, SimdOptions, Strategy};
 
-use segshade_raster::{SpanShader, render as raster};
+use segshade_raster::{SpanShader, render_into as raster_into};
 use segshade_reference as reference;
 use segshade_simd as simd;
 
@@ -252,6 +252,23 @@ pub fn render_variant(
     simd: &SimdOptions,
     options: &RenderOptions,
 ) -> Result<Frame, RenderError> {
+    let mut frame = Frame::new(0, 0);
+    render_into(scene, method, backend, simd, options, &mut frame)?;
+    Ok(frame)
+}
+
+/// [`render_variant`] into an existing frame, which is cleared and resized
+/// first. Repeated renders (benchmarks, `compare --repeat`) reuse its
+/// memory, so that they time the clearing of the buffers — part of every
+/// frame — rather than the page faults of freshly allocated ones.
+pub fn render_into(
+    scene: &Scene,
+    method: Method,
+    backend: Backend,
+    simd: &SimdOptions,
+    options: &RenderOptions,
+    frame: &mut Frame,
+) -> Result<(), RenderError> {
     let (w, h) = (scene.width, scene.height);
     if !(1..=MAX_SIZE).contains(&w) || !(1..=MAX_SIZE).contains(&h) {
         return Err(RenderError::Size(w, h));
@@ -260,29 +277,39 @@ pub fn render_variant(
         return Err(RenderError::Unsupported(method, backend));
     }
     let lit = scene.lighting;
-    fn go<S: SpanShader>(scene: &Scene, s: S, options: &RenderOptions) -> Frame {
-        raster(scene, &s, options)
+    fn with<S: SpanShader>(scene: &Scene, s: S, options: &RenderOptions, frame: &mut Frame) {
+        raster_into(scene, &s, options, frame)
     }
-    Ok(match (backend, method) {
-        (Backend::Scalar, Method::Exact) => go(scene, reference::Exact::new(lit), options),
-        (Backend::Scalar, Method::Phong) => go(scene, reference::Phong::new(lit), options),
-        (Backend::Scalar, Method::Gouraud) => go(scene, reference::Gouraud::new(lit), options),
-        (Backend::Scalar, Method::Hybrid(l)) => {
-            go(scene, reference::Hybrid::new(lit, l as usize), options)
+    match (backend, method) {
+        (Backend::Scalar, Method::Exact) => with(scene, reference::Exact::new(lit), options, frame),
+        (Backend::Scalar, Method::Phong) => with(scene, reference::Phong::new(lit), options, frame),
+        (Backend::Scalar, Method::Gouraud) => {
+            with(scene, reference::Gouraud::new(lit), options, frame)
         }
-        (Backend::Scalar, Method::Flat) => go(scene, reference::Flat::new(lit), options),
+        (Backend::Scalar, Method::Hybrid(l)) => with(
+            scene,
+            reference::Hybrid::new(lit, l as usize),
+            options,
+            frame,
+        ),
+        (Backend::Scalar, Method::Flat) => with(scene, reference::Flat::new(lit), options, frame),
         (Backend::Simd, Method::Exact) => return Err(RenderError::Unsupported(method, backend)),
-        (Backend::Simd, Method::Phong) => {
-            go(scene, simd::Phong::with_rsqrt(lit, simd.rsqrt), options)
-        }
-        (Backend::Simd, Method::Gouraud) => go(scene, simd::Gouraud::new(lit), options),
-        (Backend::Simd, Method::Hybrid(l)) => go(
+        (Backend::Simd, Method::Phong) => with(
+            scene,
+            simd::Phong::with_rsqrt(lit, simd.rsqrt),
+            options,
+            frame,
+        ),
+        (Backend::Simd, Method::Gouraud) => with(scene, simd::Gouraud::new(lit), options, frame),
+        (Backend::Simd, Method::Hybrid(l)) => with(
             scene,
             simd::Hybrid::with_options(lit, l as usize, *simd),
             options,
+            frame,
         ),
-        (Backend::Simd, Method::Flat) => go(scene, simd::Flat::new(lit), options),
-    })
+        (Backend::Simd, Method::Flat) => with(scene, simd::Flat::new(lit), options, frame),
+    }
+    Ok(())
 }
 
 /// A method with a SIMD variant, spelled `METHOD[@VARIANT]`: `hybrid:8`
