@@ -20,8 +20,11 @@ use std::f32::consts::TAU;
 use std::path::Path;
 
 use glam::{Mat3, Vec3};
-use segshade::shaders::{ShaderVisitor, with_shader};
-use segshade::{Backend, Frame, Lighting, Material, Mesh, Method, RenderOptions, Scene};
+use segshade::shaders::{ShaderVisitor, with_shader_variant};
+use segshade::{
+    Backend, Batch, Frame, Lighting, Material, Mesh, Method, RenderOptions, Rsqrt, Scene,
+    SimdOptions, Strategy,
+};
 use segshade_raster::{Cull, ScreenVertex, Span, SpanShader, SpanTarget, quantize};
 use segshade_scene::normalize_or_zero;
 
@@ -79,6 +82,16 @@ fn lighting(r: &mut Bytes) -> Lighting {
     Lighting::new(dir, Material::with_shininess(s))
 }
 
+/// A SIMD variant (reciprocal square root, batch width, batching strategy)
+/// from one byte: 18 combinations, the default among them.
+pub fn variant(b: u8) -> SimdOptions {
+    SimdOptions {
+        rsqrt: [Rsqrt::Estimate, Rsqrt::Newton, Rsqrt::Exact][b as usize % 3],
+        batch: [Batch::Four, Batch::Eight, Batch::Sixteen][b as usize / 3 % 3],
+        strategy: [Strategy::Span, Strategy::Triangle][b as usize / 9 % 2],
+    }
+}
+
 /// OBJ bytes → `segshade_scene::obj::load_bytes` → a 32×32 render with every
 /// method and backend. A refused file must give a message naming the file
 /// and, if it has one, a line that exists.
@@ -104,13 +117,14 @@ pub fn obj(data: &[u8]) {
     let Ok(scene) = Scene::new(&mesh, 32, 32.0) else {
         return;
     };
-    render_scene(&scene, 1);
+    render_scene(&scene, 1, &SimdOptions::default());
 }
 
-/// Renders `scene` with every method and backend, capturing intensities,
-/// checks each frame and what they share, and checks one frame (chosen by
-/// `pick`) again without capture and on three threads.
-fn render_scene(scene: &Scene, pick: usize) {
+/// Renders `scene` with every method and backend (the SIMD one in
+/// `variant`), capturing intensities, checks each frame and what they
+/// share, and checks one frame (chosen by `pick`) again without capture and
+/// on three threads.
+fn render_scene(scene: &Scene, pick: usize, variant: &SimdOptions) {
     let captured = RenderOptions {
         threads: 1,
         intensity: true,
@@ -119,7 +133,7 @@ fn render_scene(scene: &Scene, pick: usize) {
         .map(|(method, backend)| Rendered {
             method,
             backend,
-            frame: segshade::render_with(scene, method, backend, &captured)
+            frame: segshade::render_variant(scene, method, backend, variant, &captured)
                 .unwrap_or_else(|e| panic!("{method} on {backend}: {e}")),
         })
         .collect();
@@ -128,12 +142,20 @@ fn render_scene(scene: &Scene, pick: usize) {
     }
     check::agree(&frames);
     let r = &frames[pick % frames.len()];
-    let plain = segshade::render(scene, r.method, r.backend, 1).unwrap();
-    check::capture_is_transparent(r, &plain);
-    let threaded = segshade::render_with(
+    let plain = segshade::render_variant(
         scene,
         r.method,
         r.backend,
+        variant,
+        &RenderOptions::default(),
+    )
+    .unwrap();
+    check::capture_is_transparent(r, &plain);
+    let threaded = segshade::render_variant(
+        scene,
+        r.method,
+        r.backend,
+        variant,
         &RenderOptions {
             threads: 3,
             intensity: true,
@@ -178,6 +200,9 @@ impl ShaderVisitor for Draw<'_> {
 /// `segshade_raster::draw` (indices may be out of range), and as a mesh in
 /// a scene (normalised, rotated, projected).
 pub fn triangles(data: &[u8]) {
+    // The SIMD variant comes from the last byte, which leaves the meaning
+    // of every other byte as it was before there were variants.
+    let simd = variant(data.last().copied().unwrap_or(0));
     let mut r = Bytes::new(data);
     let size = (1 + r.below(48) as u32, 1 + r.below(48) as u32);
     let flags = r.u8();
@@ -221,7 +246,7 @@ pub fn triangles(data: &[u8]) {
             Rendered {
                 method,
                 backend,
-                frame: with_shader(method, backend, &lit, draw).unwrap(),
+                frame: with_shader_variant(method, backend, &simd, &lit, draw).unwrap(),
             }
         })
         .collect();
@@ -230,9 +255,10 @@ pub fn triangles(data: &[u8]) {
     }
     check::agree(&frames);
     let r0 = &frames[pick % frames.len()];
-    let plain = with_shader(
+    let plain = with_shader_variant(
         r0.method,
         r0.backend,
+        &simd,
         &lit,
         Draw {
             size,
@@ -266,7 +292,7 @@ pub fn triangles(data: &[u8]) {
         let turn = |r: &mut Bytes| r.u8() as f32 * (TAU / 256.0);
         Mat3::from_rotation_y(turn(&mut r)) * Mat3::from_rotation_x(turn(&mut r))
     };
-    render_scene(&scene, pick);
+    render_scene(&scene, pick, &simd);
 }
 
 /// Guard pixels on each side of the row a span is shaded into.
@@ -321,6 +347,7 @@ impl ShaderVisitor for ShadeSpan<'_> {
 /// `phong`; and that every other backend matches the scalar one
 /// ([`backend_tolerance`]) where the span is tame.
 pub fn span(data: &[u8]) {
+    let simd = variant(data.last().copied().unwrap_or(0));
     let mut r = Bytes::new(data);
     let width = 1 + r.below(256);
     let x0 = r.below(width + 1);
@@ -355,14 +382,14 @@ pub fn span(data: &[u8]) {
 
     let mut rows: Vec<(Method, Backend, Row)> = Vec::new();
     for (method, backend) in pairs() {
-        let what = format!("{method} on {backend}, {span:?}");
+        let what = format!("{method} on {backend} ({simd}), {span:?}");
         let mut row = start.clone();
         let shade = ShadeSpan {
             span: &span,
             row: &mut row,
             capture: true,
         };
-        with_shader(method, backend, &lit, shade).unwrap();
+        with_shader_variant(method, backend, &simd, &lit, shade).unwrap();
         check_span_row(&span, &start, &row, &what);
         let mut plain = start.clone();
         let shade = ShadeSpan {
@@ -370,7 +397,7 @@ pub fn span(data: &[u8]) {
             row: &mut plain,
             capture: false,
         };
-        with_shader(method, backend, &lit, shade).unwrap();
+        with_shader_variant(method, backend, &simd, &lit, shade).unwrap();
         assert!(
             plain.color == row.color,
             "{what}: capture changed the colours"
@@ -405,15 +432,28 @@ pub fn span(data: &[u8]) {
     if tame(&span) {
         for (method, backend, row) in &rows {
             let (Some(tol), Some(scalar)) = (
-                backend_tolerance(*method, *backend, &lit),
+                backend_tolerance(*method, *backend, &simd, &lit),
                 find(*method, Backend::Scalar),
             ) else {
                 continue;
             };
+            // As the SIMD twin tests compare: colours within ⌊tol⌋ + 1 levels
+            // (equal when tol = 0), intensities within max(tol, 1e-3) levels.
+            let levels = if tol == 0.0 {
+                0
+            } else {
+                tol.floor().min(254.0) as u8 + 1
+            };
             for (i, (a, b)) in row.intensity.iter().zip(&scalar.intensity).enumerate() {
+                let (ca, cb) = (row.color[i].to_le_bytes(), scalar.color[i].to_le_bytes());
                 assert!(
-                    (*a - *b).abs().max_element() <= tol,
-                    "{method} on {backend} differs from scalar at pixel {i}: {a} vs {b} (tolerance {tol}), {span:?}"
+                    ca.iter().zip(&cb).all(|(x, y)| x.abs_diff(*y) <= levels),
+                    "{method} on {backend} ({simd}): colour {ca:?} vs scalar {cb:?} at pixel {i} (tolerance {levels}), {span:?}"
+                );
+                let d = ((*a - *b).abs().max_element() * 255.0) as f64;
+                assert!(
+                    d <= tol.max(1e-3),
+                    "{method} on {backend} ({simd}) differs from scalar at pixel {i}: {a} vs {b} ({d} levels, tolerance {tol}), {span:?}"
                 );
             }
         }
@@ -473,10 +513,46 @@ fn tame(span: &Span) -> bool {
 }
 
 /// How far `backend`'s float intensity may be from the scalar one for
-/// `method` on a tame span, or `None` when not compared (the scalar
-/// backend itself).
-pub fn backend_tolerance(_method: Method, backend: Backend, _lighting: &Lighting) -> Option<f32> {
+/// `method` on a tame span, in 8-bit levels, or `None` when not compared
+/// (the scalar backend itself; lightings outside the derivation's range).
+///
+/// The SIMD tolerance is the one its own twin tests use (`crates/simd/tests/
+/// twins.rs`, derived in `docs/method.md`): both sides light the same
+/// normals and differ only in the reciprocal square root (relative error
+/// `ε` = the variant's, plus `4e-7` of rounding), which moves a channel by at
+/// most `kd·C_max·ε + ks·((1 + ε)^s − 1)`, plus `1e-3` level for the power's
+/// and the fill's rounding; Flat and Gouraud are exact.
+pub fn backend_tolerance(
+    method: Method,
+    backend: Backend,
+    variant: &SimdOptions,
+    lighting: &Lighting,
+) -> Option<f64> {
     match backend {
         Backend::Scalar => None,
+        Backend::Simd => {
+            let m = &lighting.material;
+            let s = m.shininess as f64;
+            if !(s.is_finite() && s > 0.0 && lighting.l.is_finite()) {
+                return None;
+            }
+            match method {
+                Method::Flat | Method::Gouraud => Some(0.0),
+                Method::Exact => None,
+                Method::Phong | Method::Hybrid(_) => {
+                    let eps = match variant.rsqrt {
+                        Rsqrt::Estimate => 1.5 / 4096.0,
+                        Rsqrt::Newton => 5e-7,
+                        Rsqrt::Exact => 1.2e-7,
+                    } + 4e-7;
+                    Some(
+                        255.0
+                            * ((m.kd * m.color.max_element()) as f64 * eps
+                                + m.ks as f64 * ((1.0 + eps).powf(s) - 1.0))
+                            + 1e-3,
+                    )
+                }
+            }
+        }
     }
 }

@@ -142,12 +142,11 @@ impl Pixels for Captured<'_> {
         self.color[i] = quantize_rgb_f64(rgb);
         self.intensity[i] = rgb.max(DVec3::ZERO).min(DVec3::ONE).as_vec3();
     }
-    /// The colour exactly as [`DepthTested`] stores it, so that capturing
-    /// intensities never changes the frame: `levels · (1/255)` is not
-    /// always `levels / 255` in `f32`, and on a rounding tie the default's
-    /// `quantize_rgb(levels · (1/255))` may round the other way.
     #[inline]
     fn put_levels(&mut self, i: usize, levels: Vec3) {
+        // Quantised from the levels themselves, as `DepthTested` does:
+        // `levels · (1/255)` then `× 255` is not always `levels` again, and
+        // capturing must not change the frame.
         self.color[i] = quantize_levels(levels);
         self.intensity[i] = (levels * (1.0 / 255.0)).max(Vec3::ZERO).min(Vec3::ONE);
     }

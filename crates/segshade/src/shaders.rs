@@ -5,13 +5,15 @@
 //! [`SpanShader`] has an associated scratch type and generic methods, so it
 //! cannot be a trait object; callers pass a [`ShaderVisitor`] instead, which
 //! is monomorphised for each concrete shader. Adding a backend adds arms to
-//! [`with_shader`]'s match, and every visitor covers it without a change.
+//! [`with_shader_variant`]'s match (as to `render_variant`'s), and every
+//! visitor covers it without a change.
 
 use segshade_raster::SpanShader;
 use segshade_reference as reference;
 use segshade_scene::Lighting;
+use segshade_simd as simd;
 
-use crate::{Backend, Method, RenderError};
+use crate::{Backend, Method, RenderError, SimdOptions};
 
 /// Something to do with a span shader, whatever its concrete type.
 pub trait ShaderVisitor {
@@ -23,9 +25,21 @@ pub trait ShaderVisitor {
 
 /// Builds the shader of `method` on `backend` for `lighting` and hands it to
 /// `visitor`; [`RenderError::Unsupported`] when the backend lacks the method.
+/// The SIMD backend runs its default variant ([`SimdOptions::default`]).
 pub fn with_shader<V: ShaderVisitor>(
     method: Method,
     backend: Backend,
+    lighting: &Lighting,
+    visitor: V,
+) -> Result<V::Output, RenderError> {
+    with_shader_variant(method, backend, &SimdOptions::default(), lighting, visitor)
+}
+
+/// [`with_shader`] with the SIMD variant given (ignored by the scalar backend).
+pub fn with_shader_variant<V: ShaderVisitor>(
+    method: Method,
+    backend: Backend,
+    variant: &SimdOptions,
     lighting: &Lighting,
     visitor: V,
 ) -> Result<V::Output, RenderError> {
@@ -41,6 +55,15 @@ pub fn with_shader<V: ShaderVisitor>(
             visitor.visit(&reference::Hybrid::new(lit, l as usize))
         }
         (Backend::Scalar, Method::Flat) => visitor.visit(&reference::Flat::new(lit)),
+        (Backend::Simd, Method::Exact) => return Err(RenderError::Unsupported(method, backend)),
+        (Backend::Simd, Method::Phong) => {
+            visitor.visit(&simd::Phong::with_rsqrt(lit, variant.rsqrt))
+        }
+        (Backend::Simd, Method::Gouraud) => visitor.visit(&simd::Gouraud::new(lit)),
+        (Backend::Simd, Method::Hybrid(l)) => {
+            visitor.visit(&simd::Hybrid::with_options(lit, l as usize, *variant))
+        }
+        (Backend::Simd, Method::Flat) => visitor.visit(&simd::Flat::new(lit)),
     })
 }
 

@@ -1,0 +1,576 @@
+//! `hybrid(L)`: the paper's method on lanes. Phong at the ends of digital
+//! segments of `L` pixels, linear interpolation between, with the segment
+//! layout of `segshade_reference::hybrid`:
+//!
+//! - segments start at the span's first pixel and step by `L`; the last one
+//!   ends at the span's last pixel `w − 1` and may be shorter; neighbouring
+//!   segments share their endpoint, so a span of `w` pixels has
+//!   [`endpoints`]`(w, L)` endpoints, each lit once;
+//! - endpoint `k`'s normal is `n + dn·(k·L)`, the last one's `n + dn·(w − 1)`
+//!   (unfused, as in the reference);
+//! - pixel `a + t` of the segment `[a, b]` gets `I_a + (I_b − I_a)·(1/(b − a))·t`
+//!   in 8-bit levels; the span's last pixel gets its endpoint's own value.
+//!
+//! Three phases, each on full vectors:
+//!
+//! 1. **Light** the endpoints in SoA batches of 4, 8 or 16 lanes (lane `j` =
+//!    endpoint `j`; [`Batch`]) into per-endpoint level arrays. With
+//!    [`Strategy::Span`] each span's endpoints make their own batches (short
+//!    spans leave lanes idle); with [`Strategy::Triangle`] the endpoint normals
+//!    of all spans of a triangle (up to [`BUDGET`] endpoints) are collected
+//!    first and lit back to back in full batches — independent work that the
+//!    out-of-order core overlaps, instead of one dependent chain per span
+//!    (rsqrt → Newton → dots → squarings → clamp → store).
+//! 2. **Fill** 8 pixels per vector, then one masked tail. With `L` a
+//!    multiple of 8 a chunk lies in one segment: its level and slope
+//!    `(I_{k+1} − I_k)·(1/len_k)` are computed from neighbouring endpoint
+//!    levels and broadcast. Otherwise segment records `[I, slope]` are first
+//!    computed for 8 segments per vector and transposed; a chunk then takes
+//!    its lanes' records by a transpose (`L` = 1, 2, 4: `8/L` whole segments
+//!    per chunk) or by counting lanes (any other `L`).
+//!
+//! Measured (docs/method.md §4): the per-span work (targets, the last
+//! chunk and tail, batch set-up) and the memory traffic of the depth and
+//! colour buffers, not the lighting, dominate a frame; collecting a
+//! triangle's endpoints keeps batches full.
+
+use segshade_raster::{Band, Span, SpanShader, SpanTarget};
+use segshade_scene::Lighting;
+
+use crate::lanes::{
+    Estimate, Exact, F4, F8, F16, Lanes, Newton, RsqrtMode, f8, lerp, pixel_index, transpose8,
+};
+use crate::light::Light;
+use crate::pixels::{Color, Kernel, Sink, depth, with_sink};
+use crate::{Batch, Rsqrt, SimdOptions, Strategy};
+
+/// The hybrid method with segments of `segment` pixels, on lanes.
+#[derive(Clone, Copy, Debug)]
+pub struct Hybrid {
+    /// Light and material.
+    pub lighting: Lighting,
+    /// Segment length `L ≥ 1`.
+    pub segment: usize,
+    seg: Seg,
+    /// Batch width, batching strategy and reciprocal square root.
+    pub options: SimdOptions,
+    light: Light,
+}
+
+/// Most endpoints collected before lighting, with [`Strategy::Triangle`]: the
+/// nine `f32` arrays of a group (normals, levels, slopes; 36 KiB) stay in L1/L2.
+/// A span with more endpoints is a group of its own.
+pub const BUDGET: usize = 1024;
+
+/// Slack after the last endpoint of every array: whole-vector stores of a
+/// batch of up to 16 lanes, and reads of 8 segments past the last one.
+const PAD: usize = 32;
+
+/// Number of segment endpoints of a span of `w` pixels with segments of `l`
+/// pixels: `⌈(w − 1)/l⌉ + 1` for `w ≥ 1`, 0 for an empty span.
+pub fn endpoints(w: usize, l: usize) -> usize {
+    Seg::new(l).endpoints(w)
+}
+
+/// A segment length with its division: a shift when it is a power of two
+/// (the paper's point: `L = 2^k` turns divisions into shifts), so that the
+/// per-span arithmetic has no `div` instruction (tens of cycles each).
+#[derive(Clone, Copy, Debug)]
+struct Seg {
+    l: usize,
+    /// `log2 L` if `L` is a power of two.
+    shift: Option<u32>,
+}
+
+impl Seg {
+    fn new(l: usize) -> Seg {
+        let l = l.max(1);
+        Seg {
+            l,
+            shift: l.is_power_of_two().then(|| l.trailing_zeros()),
+        }
+    }
+
+    #[inline(always)]
+    fn div(self, x: usize) -> usize {
+        match self.shift {
+            Some(s) => x >> s,
+            None => x / self.l,
+        }
+    }
+
+    #[inline(always)]
+    fn rem(self, x: usize) -> usize {
+        match self.shift {
+            Some(_) => x & (self.l - 1),
+            None => x % self.l,
+        }
+    }
+
+    #[inline(always)]
+    fn endpoints(self, w: usize) -> usize {
+        match w {
+            0 | 1 => w,
+            _ => self.div(w - 2 + self.l) + 1,
+        }
+    }
+}
+
+impl Hybrid {
+    /// The hybrid method for `lighting` with segments of `segment` pixels and
+    /// the default [`SimdOptions`].
+    pub fn new(lighting: Lighting, segment: usize) -> Hybrid {
+        Hybrid::with_options(lighting, segment, SimdOptions::default())
+    }
+
+    /// The hybrid method with the given variant.
+    pub fn with_options(lighting: Lighting, segment: usize, options: SimdOptions) -> Hybrid {
+        Hybrid {
+            lighting,
+            segment: segment.max(1),
+            seg: Seg::new(segment),
+            options,
+            light: Light::new(&lighting),
+        }
+    }
+}
+
+/// Per-band buffers of the endpoint phases (grown on demand, never shrunk).
+#[derive(Debug, Default)]
+pub struct HybridScratch {
+    normals: [Vec<f32>; 3],
+    levels: [Vec<f32>; 3],
+    records: Vec<[f32; 8]>,
+    offsets: Vec<(usize, usize)>,
+    /// Endpoints every array has room for (beyond it, [`PAD`] more).
+    room: usize,
+}
+
+impl HybridScratch {
+    /// Room for `n` endpoints and the padding in every array.
+    #[inline(always)]
+    fn reserve(&mut self, n: usize) {
+        // `>=`: an empty scratch (room 0) grows even for no endpoints.
+        if n >= self.room {
+            self.grow(n);
+        }
+    }
+
+    #[cold]
+    fn grow(&mut self, n: usize) {
+        let n = n.max(2 * self.room).max(BUDGET);
+        for v in self.normals.iter_mut().chain(&mut self.levels) {
+            v.resize(n + PAD, 0.0);
+        }
+        self.records.resize(n + PAD, [0.0; 8]);
+        self.room = n;
+    }
+}
+
+/// The (unnormalised) normals of endpoints `k0 .. k0 + N` of a span of `w`
+/// pixels: at pixel `min(k·L, w − 1)`, as `n + dn·p`, unfused. `k·L` is an
+/// integer below 2^24 wherever it is not clamped, so it is exact in `f32`
+/// and equals the reference's `(k·L) as f32`.
+#[inline(always)]
+fn endpoint_normals<V: Lanes>(span: &Span, w: usize, l: usize, k0: usize) -> [V; 3] {
+    let last = V::splat(w.saturating_sub(1) as u32 as f32);
+    let p = ((V::splat(k0 as u32 as f32) + V::iota()) * V::splat(l as u32 as f32)).min(last);
+    let (n, dn) = (span.n.to_array(), span.dn.to_array());
+    std::array::from_fn(|c| V::splat(n[c]) + V::splat(dn[c]) * p)
+}
+
+/// Phase 1 per span: lights the `ne` endpoints into `levels[..][o..]`.
+#[inline(always)]
+fn light_span<V: Lanes, R: RsqrtMode>(
+    light: &Light,
+    span: &Span,
+    (w, l, ne): (usize, usize, usize),
+    levels: &mut [Vec<f32>; 3],
+    o: usize,
+) {
+    let [lr, lg, lb] = levels;
+    let m = ne + V::N;
+    let mut out = [&mut lr[o..o + m], &mut lg[o..o + m], &mut lb[o..o + m]];
+    let mut k = 0;
+    while k < ne {
+        let [nx, ny, nz] = endpoint_normals::<V>(span, w, l, k);
+        let lv = light.levels::<V, R>(nx, ny, nz);
+        for (dst, v) in out.iter_mut().zip(lv) {
+            v.store(&mut dst[k..k + V::N]);
+        }
+        k += V::N;
+    }
+}
+
+/// Phase 1 of the triangle strategy: the span's endpoint normals into
+/// `normals[..][o..]` (whole vectors; the next span overwrites the spill).
+#[inline(always)]
+fn collect_normals<V: Lanes>(
+    span: &Span,
+    (w, l, ne): (usize, usize, usize),
+    normals: &mut [Vec<f32>; 3],
+    o: usize,
+) {
+    if ne == 0 {
+        return;
+    }
+    let [nx, ny, nz] = normals;
+    let m = ne + V::N;
+    let mut out = [&mut nx[o..o + m], &mut ny[o..o + m], &mut nz[o..o + m]];
+    let mut k = 0;
+    while k < ne {
+        let n = endpoint_normals::<V>(span, w, l, k);
+        for (dst, v) in out.iter_mut().zip(n) {
+            v.store(&mut dst[k..k + V::N]);
+        }
+        k += V::N;
+    }
+}
+
+/// Phase 1 of the triangle strategy: lights `total` collected normals.
+#[inline(always)]
+fn light_all<V: Lanes, R: RsqrtMode>(
+    light: &Light,
+    normals: &[Vec<f32>; 3],
+    levels: &mut [Vec<f32>; 3],
+    total: usize,
+) {
+    let m = total + V::N;
+    let src: [&[f32]; 3] = std::array::from_fn(|c| &normals[c][..m]);
+    let [lr, lg, lb] = levels;
+    let mut out = [&mut lr[..m], &mut lg[..m], &mut lb[..m]];
+    let mut k = 0;
+    while k < total {
+        let n: [V; 3] = std::array::from_fn(|c| V::load(&src[c][k..k + V::N]));
+        let lv = light.levels::<V, R>(n[0], n[1], n[2]);
+        for (dst, v) in out.iter_mut().zip(lv) {
+            v.store(&mut dst[k..k + V::N]);
+        }
+        k += V::N;
+    }
+}
+
+/// Phase 2: one record per segment, `[I_r, I_g, I_b, s_r, s_g, s_b, 0, 0]`
+/// with the slope `s = (I_{k+1} − I_k)·(1/len_k)`, for 8 segments per vector
+/// (then transposed into records). Every segment is `l` pixels long but the
+/// last, which ends at `w − 1`. Records past the last segment get finite junk.
+#[inline(always)]
+fn records(
+    levels: &[Vec<f32>; 3],
+    records: &mut [[f32; 8]],
+    o: usize,
+    (w, l, ne): (usize, usize, usize),
+) {
+    if ne < 2 {
+        return;
+    }
+    let segs = ne - 1;
+    let inv_l = F8::splat(1.0 / l as f32);
+    let inv_last = F8::splat(1.0 / ((w - 1) - (segs - 1) * l) as u32 as f32);
+    let last = F8::splat((segs - 1) as u32 as f32);
+    let zero = F8::splat(0.0);
+    // Cut once, so that the loop's indexing needs no checks.
+    let n = segs + 9;
+    let lv: [&[f32]; 3] = std::array::from_fn(|c| &levels[c][o..o + n]);
+    let records = &mut records[o..o + n];
+    let mut k = 0;
+    while k < segs {
+        let inv = pixel_index(k).eq(last).select(inv_last, inv_l);
+        let a: [F8; 3] = std::array::from_fn(|c| F8::load(&lv[c][k..k + 8]));
+        let b: [F8; 3] = std::array::from_fn(|c| F8::load(&lv[c][k + 1..k + 9]));
+        let s: [F8; 3] = std::array::from_fn(|c| (b[c] - a[c]) * inv);
+        let rows = transpose8([a[0], a[1], a[2], s[0], s[1], s[2], zero, zero]);
+        for (r, v) in records[k..k + 8].iter_mut().zip(rows) {
+            v.store(r);
+        }
+        k += 8;
+    }
+}
+
+/// Phase 3: the depth-tested fill of one span from its segment records
+/// (from the span's first segment on, at least `ne + 8` of them) and
+/// endpoint levels.
+struct Fill<'a> {
+    span: &'a Span,
+    w: usize,
+    seg: Seg,
+    /// Endpoints of the span.
+    ne: usize,
+    /// Endpoint levels from the span's first endpoint on (at least `ne`).
+    levels: [&'a [f32]; 3],
+    /// `1/L` and `1/len` of the last segment.
+    inv: [f32; 2],
+    /// Segment records (only for `L` not a multiple of 8).
+    records: &'a [[f32; 8]],
+    last: [f32; 3],
+}
+
+impl Fill<'_> {
+    /// Depth-tests and stores the full chunk from `i0`.
+    #[inline(always)]
+    fn emit<S: Sink>(&self, px: &mut S, i0: usize, lv: [F8; 3]) {
+        px.put(i0, depth(self.span, i0), Color::Levels(lv));
+    }
+
+    /// Levels of the chunk from `i0` whose lanes lie in the segments of
+    /// `rows` (lane `j` in `rows[j]`), at offsets `t` into them.
+    #[inline(always)]
+    fn spread(rows: [F8; 8], t: F8) -> [F8; 3] {
+        let v = transpose8(rows);
+        std::array::from_fn(|c| lerp(v[c], v[c + 3], t))
+    }
+
+    /// The levels of chunk `i0` (a multiple of 8) from the segment records
+    /// (`L` not a multiple of 8), with checked indexing: for the chunk that
+    /// ends the span.
+    #[inline(always)]
+    fn chunk_at(&self, i0: usize) -> [F8; 3] {
+        let l = self.seg.l;
+        let (k, t) = (self.seg.div(i0), self.seg.rem(i0));
+        let (mut k, mut t) = (k, t);
+        let mut tt = [0f32; 8];
+        let rows = std::array::from_fn(|j| {
+            let r = F8::new(self.records[k]);
+            tt[j] = t as u32 as f32;
+            t += 1;
+            if t == l {
+                (k, t) = (k + 1, 0);
+            }
+            r
+        });
+        Fill::spread(rows, f8(tt))
+    }
+
+    /// `L` a multiple of 8: every chunk lies in one segment, whose level and
+    /// slope are broadcast.
+    #[inline(always)]
+    fn wide<S: Sink>(&self, px: &mut S, plain: usize) -> [F8; 3] {
+        let per = self.seg.l / 8;
+        let (z0, dz) = (F8::splat(self.span.z), F8::splat(self.span.dz));
+        let ne = self.ne;
+        // Pairs of neighbouring endpoints, without index checks.
+        let [lr, lg, lb] = self.levels.map(|v| &v[..ne]);
+        let pairs = lr.windows(2).zip(lg.windows(2)).zip(lb.windows(2));
+        let mut i = <F8 as Lanes>::iota();
+        let mut c = 0;
+        for (k, ((r, g), b)) in pairs.enumerate() {
+            let inv = if k + 2 == ne {
+                self.inv[1]
+            } else {
+                self.inv[0]
+            };
+            let a = [r[0], g[0], b[0]].map(F8::splat);
+            let s = [
+                (r[1] - r[0]) * inv,
+                (g[1] - g[0]) * inv,
+                (b[1] - b[0]) * inv,
+            ]
+            .map(F8::splat);
+            let mut t = <F8 as Lanes>::iota();
+            for _ in 0..per {
+                let lv = std::array::from_fn(|ch| lerp(a[ch], s[ch], t));
+                if c == plain {
+                    // The last chunk: returned for the caller's blend and tail.
+                    return lv;
+                }
+                px.put(8 * c, z0 + dz * i, Color::Levels(lv));
+                i += F8::splat(8.0);
+                t += F8::splat(8.0);
+                c += 1;
+            }
+        }
+        // The last chunk holds only the last endpoint.
+        self.last.map(F8::splat)
+    }
+
+    /// `L` divides 8: a chunk holds `8/L` whole segments, spread over the
+    /// lanes by a transpose of their records.
+    #[inline(always)]
+    fn small<S: Sink, const L: usize>(&self, px: &mut S, plain: usize) {
+        let t = f8(std::array::from_fn(|j| (j % L) as f32));
+        let recs = self.records[..plain * (8 / L)].chunks_exact(8 / L);
+        for (c, r) in recs.enumerate() {
+            let rows = std::array::from_fn(|j| F8::new(r[j / L]));
+            self.emit(px, 8 * c, Fill::spread(rows, t));
+        }
+    }
+
+    /// Any other `L`: each lane's segment found by counting.
+    #[inline(always)]
+    fn any<S: Sink>(&self, px: &mut S, plain: usize) {
+        for c in 0..plain {
+            self.emit(px, 8 * c, self.chunk_at(8 * c));
+        }
+    }
+}
+
+impl Kernel for Fill<'_> {
+    #[inline(always)]
+    fn run<S: Sink>(&self, px: &mut S) {
+        let w = self.w.min(px.len());
+        if w == 0 {
+            return;
+        }
+        // The chunks before the one holding the span's last pixel are full
+        // and plain; that last one is full or the tail, and its last pixel
+        // takes the endpoint's own level, as in the reference.
+        let plain = (w - 1) / 8;
+        let i0 = 8 * plain;
+        if self.seg.l.is_multiple_of(8) {
+            let lv = self.wide(px, plain);
+            return self.finish(px, w, i0, lv);
+        }
+        match self.seg.l {
+            1 => self.small::<S, 1>(px, plain),
+            2 => self.small::<S, 2>(px, plain),
+            4 => self.small::<S, 4>(px, plain),
+            _ => self.any(px, plain),
+        }
+        let lv = self.chunk_at(i0);
+        self.finish(px, w, i0, lv)
+    }
+}
+
+impl Fill<'_> {
+    /// The chunk holding the span's last pixel: that pixel takes its
+    /// endpoint's own level, as in the reference; then the store, full or tail.
+    #[inline(always)]
+    fn finish<S: Sink>(&self, px: &mut S, w: usize, i0: usize, mut lv: [F8; 3]) {
+        let at_last = <F8 as Lanes>::iota().eq(F8::splat((w - 1 - i0) as u32 as f32));
+        for (v, &e) in lv.iter_mut().zip(&self.last) {
+            *v = at_last.select(F8::splat(e), *v);
+        }
+        let (z, c) = (depth(self.span, i0), Color::Levels(lv));
+        match w - i0 {
+            8 => px.put(i0, z, c),
+            rem => px.put_tail(i0, rem, z, c),
+        }
+    }
+}
+
+impl Hybrid {
+    /// The span strategy: light, slopes, fill, for one span.
+    fn span<V: Lanes, R: RsqrtMode>(
+        &self,
+        span: &Span,
+        target: SpanTarget<'_>,
+        sc: &mut HybridScratch,
+    ) {
+        let w = span.len().min(target.color.len()).min(target.depth.len());
+        if w == 0 {
+            return;
+        }
+        let geo = (w, self.seg.l, self.seg.endpoints(w));
+        sc.reserve(geo.2);
+        light_span::<V, R>(&self.light, span, geo, &mut sc.levels, 0);
+        let fill = self.prepare(span, w, geo.2, sc, 0);
+        with_sink(target, &fill);
+    }
+
+    /// Phase 2 (records, when the fill needs them) and the fill's view of
+    /// one span's endpoints, stored from `o` on.
+    #[inline(always)]
+    fn prepare<'a>(
+        &self,
+        span: &'a Span,
+        w: usize,
+        ne: usize,
+        sc: &'a mut HybridScratch,
+        o: usize,
+    ) -> Fill<'a> {
+        let l = self.seg.l;
+        if !l.is_multiple_of(8) {
+            records(&sc.levels, &mut sc.records, o, (w, l, ne));
+        }
+        let inv_last = match ne {
+            0 | 1 => 0.0,
+            _ => 1.0 / ((w - 1) - (ne - 2) * l) as u32 as f32,
+        };
+        let sc = &*sc;
+        Fill {
+            span,
+            w,
+            seg: self.seg,
+            ne,
+            levels: std::array::from_fn(|c| &sc.levels[c][o..]),
+            inv: [1.0 / l as f32, inv_last],
+            records: &sc.records[o..],
+            last: std::array::from_fn(|c| sc.levels[c][o + ne - 1]),
+        }
+    }
+
+    /// The triangle strategy: collect the endpoint normals of up to
+    /// [`BUDGET`] endpoints' worth of spans, light them all, then fill each span.
+    fn triangle<V: Lanes, R: RsqrtMode>(
+        &self,
+        spans: &[Span],
+        band: &mut Band<'_>,
+        sc: &mut HybridScratch,
+    ) {
+        let l = self.seg.l;
+        let mut rest = spans;
+        while !rest.is_empty() {
+            sc.offsets.clear();
+            let mut total = 0;
+            for s in rest {
+                let w = s.len();
+                let ne = self.seg.endpoints(w);
+                if !sc.offsets.is_empty() && total + ne > BUDGET {
+                    break;
+                }
+                sc.reserve(total + ne);
+                collect_normals::<V>(s, (w, l, ne), &mut sc.normals, total);
+                sc.offsets.push((total, ne));
+                total += ne;
+            }
+            light_all::<V, R>(&self.light, &sc.normals, &mut sc.levels, total);
+            let taken = sc.offsets.len();
+            for (j, s) in rest[..taken].iter().enumerate() {
+                let (o, ne) = sc.offsets[j];
+                let w = s.len();
+                if w == 0 {
+                    continue;
+                }
+                let fill = self.prepare(s, w, ne, sc, o);
+                with_sink(band.span_target(s), &fill);
+            }
+            rest = &rest[taken..];
+        }
+    }
+}
+
+/// Calls `$self.$f::<V, R>(args)` for the options' batch width and rsqrt.
+macro_rules! dispatch {
+    ($self:ident . $f:ident ( $($arg:expr),* )) => {
+        match ($self.options.batch, $self.options.rsqrt) {
+            (Batch::Four, Rsqrt::Estimate) => $self.$f::<F4, Estimate>($($arg),*),
+            (Batch::Four, Rsqrt::Newton) => $self.$f::<F4, Newton>($($arg),*),
+            (Batch::Four, Rsqrt::Exact) => $self.$f::<F4, Exact>($($arg),*),
+            (Batch::Eight, Rsqrt::Estimate) => $self.$f::<F8, Estimate>($($arg),*),
+            (Batch::Eight, Rsqrt::Newton) => $self.$f::<F8, Newton>($($arg),*),
+            (Batch::Eight, Rsqrt::Exact) => $self.$f::<F8, Exact>($($arg),*),
+            (Batch::Sixteen, Rsqrt::Estimate) => $self.$f::<F16, Estimate>($($arg),*),
+            (Batch::Sixteen, Rsqrt::Newton) => $self.$f::<F16, Newton>($($arg),*),
+            (Batch::Sixteen, Rsqrt::Exact) => $self.$f::<F16, Exact>($($arg),*),
+        }
+    };
+}
+
+impl SpanShader for Hybrid {
+    type Scratch = HybridScratch;
+
+    fn shade_span(&self, span: &Span, target: SpanTarget<'_>, scratch: &mut HybridScratch) {
+        dispatch!(self.span(span, target, scratch))
+    }
+
+    fn shade_spans(&self, spans: &[Span], band: &mut Band<'_>, scratch: &mut HybridScratch) {
+        match self.options.strategy {
+            Strategy::Span => {
+                for s in spans {
+                    self.shade_span(s, band.span_target(s), scratch);
+                }
+            }
+            Strategy::Triangle => dispatch!(self.triangle(spans, band, scratch)),
+        }
+    }
+}
