@@ -199,7 +199,7 @@ pub fn generate(atlas: &mut Atlas) -> Result<(), String> {
     ] {
         let series: Vec<Series> = motion
             .iter()
-            .filter(|m| m.method != Method::Exact)
+            .filter(|m| m.method != Method::Exact && m.backend == Backend::Scalar)
             .enumerate()
             .map(|(i, m)| Series {
                 name: m.method.to_string(),

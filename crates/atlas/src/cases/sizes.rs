@@ -150,6 +150,7 @@ pub fn generate(atlas: &mut Atlas) -> Result<(), String> {
     t += "\n|---:|---:|";
     t += &"---:|".repeat(shown.len());
     t += "\n";
+    // The chart shows the scalar backend (the table has every backend).
     let mut series: Vec<Series> = shown
         .iter()
         .enumerate()
@@ -210,6 +211,7 @@ pub fn generate(atlas: &mut Atlas) -> Result<(), String> {
     atlas.set("case6.sweep", t);
     let falls: Vec<String> = h8.windows(2).map(|w| num(w[0] / w[1], 1)).collect();
     atlas.set("case6.fall8", falls.join(", "));
+    series.retain(|s| !s.points.is_empty());
     if let Some(r) = h8_at_1024 {
         series.push(Series {
             name: "slope −2 (through hybrid:8 at 1024)".into(),
@@ -225,7 +227,7 @@ pub fn generate(atlas: &mut Atlas) -> Result<(), String> {
     plot::line_chart(
         &path,
         Labels {
-            title: "Teapot: float RMSE against exact by image size",
+            title: "Teapot: float RMSE against exact by image size (scalar backend)",
             x: "log2(image side in pixels)",
             y: "log10(RMSE, 8-bit levels)",
         },
