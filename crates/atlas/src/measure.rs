@@ -3,8 +3,8 @@
 
 use glam::Vec3;
 use segshade::metrics::{Errors, compare};
-use segshade::shaders::{ShaderVisitor, with_shader};
-use segshade::{Backend, Frame, Lighting, Method, RenderOptions, Scene};
+use segshade::shaders::{ShaderVisitor, with_shader, with_shader_variant};
+use segshade::{Backend, Frame, Lighting, Method, RenderOptions, Scene, SimdOptions};
 use segshade_raster::{Cull, ScreenVertex, Span, SpanShader, SpanTarget};
 
 /// The methods every case shows: the ground truth, the two classics and the
@@ -205,6 +205,17 @@ pub fn error_table(runs: &[Run]) -> String {
 /// Shades one span (depth test always passing) with `method` on `backend`
 /// and returns the captured intensity of each of its pixels.
 pub fn shade_span(method: Method, backend: Backend, lighting: &Lighting, span: &Span) -> Vec<Vec3> {
+    shade_span_variant(method, backend, &SimdOptions::default(), lighting, span)
+}
+
+/// [`shade_span`] with the SIMD variant given (ignored by the scalar backend).
+pub fn shade_span_variant(
+    method: Method,
+    backend: Backend,
+    variant: &SimdOptions,
+    lighting: &Lighting,
+    span: &Span,
+) -> Vec<Vec3> {
     struct One<'a>(&'a Span);
     impl ShaderVisitor for One<'_> {
         type Output = Vec<Vec3>;
@@ -224,7 +235,7 @@ pub fn shade_span(method: Method, backend: Backend, lighting: &Lighting, span: &
             intensity
         }
     }
-    with_shader(method, backend, lighting, One(span)).unwrap()
+    with_shader_variant(method, backend, variant, lighting, One(span)).unwrap()
 }
 
 /// A span of `width` pixels from normal `n0` at pixel 0 with increment

@@ -50,6 +50,40 @@ fn case1_peak_loss_matches_the_closed_form() {
     }
 }
 
+/// The hardware estimate of the reciprocal square root is amplified `n_s`
+/// times at the peak; every variant of every other backend stays within the
+/// SIMD twin tests' derived tolerance of the scalar loss, and the refined
+/// ones (Newton, exact) within 0.05 level.
+#[test]
+fn case1_backend_variants_stay_within_the_twin_tolerance() {
+    use segshade::{Rsqrt, SimdOptions};
+    let lit = highlight::lighting(1024.0);
+    for b in Backend::ALL.into_iter().filter(|b| *b != Backend::Scalar) {
+        for rsqrt in [Rsqrt::Estimate, Rsqrt::Newton, Rsqrt::Exact] {
+            let v = SimdOptions {
+                rsqrt,
+                ..SimdOptions::default()
+            };
+            for l in SEGMENTS {
+                let m = Method::Hybrid(l);
+                let scalar = highlight::measured_loss(m, Backend::Scalar, 1024.0, l, highlight::R);
+                let got = highlight::measured_loss_variant(m, b, &v, 1024.0, l, highlight::R);
+                let tol = segshade_harness::backend_tolerance(m, b, &v, &lit).expect("compared");
+                assert!(
+                    (got - scalar).abs() <= tol,
+                    "{m} on {b} ({v}): {got} vs scalar {scalar}, tolerance {tol}"
+                );
+                if rsqrt != Rsqrt::Estimate {
+                    assert!(
+                        (got - scalar).abs() <= 0.05,
+                        "{m} on {b} ({v}): {got} vs scalar {scalar}"
+                    );
+                }
+            }
+        }
+    }
+}
+
 /// Gouraud's pixels are convex combinations of its vertices' intensities,
 /// so it can never be brighter than its brightest visible vertex; on the
 /// 48-triangle sphere at n_s = 1024 every vertex misses the lobe, and that

@@ -521,7 +521,8 @@ fn tame(span: &Span) -> bool {
 /// normals and differ only in the reciprocal square root (relative error
 /// `ε` = the variant's, plus `4e-7` of rounding), which moves a channel by at
 /// most `kd·C_max·ε + ks·((1 + ε)^s − 1)`, plus `1e-3` level for the power's
-/// and the fill's rounding; Flat and Gouraud are exact.
+/// and the fill's rounding; Flat and Gouraud are exact. Like the twin
+/// tests, it is for shininess `s ≥ 1`.
 pub fn backend_tolerance(
     method: Method,
     backend: Backend,
@@ -533,7 +534,12 @@ pub fn backend_tolerance(
         Backend::Simd => {
             let m = &lighting.material;
             let s = m.shininess as f64;
-            if !(s.is_finite() && s > 0.0 && lighting.l.is_finite()) {
+            // The derivation needs `s ≥ 1`: below, `x^s` has an infinite
+            // slope at `x = 0`, so where `N·H` crosses 0 an ulp of rounding
+            // in the base (the backends' dot products round differently)
+            // becomes `ks·ulp^s` of intensity — 0.014 level at `s = 0.5`
+            // (fuzz/regressions/span/simd-phong-nonunit-light).
+            if !(s.is_finite() && s >= 1.0 && lighting.l.is_finite()) {
                 return None;
             }
             match method {

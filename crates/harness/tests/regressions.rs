@@ -73,3 +73,66 @@ fn capturing_intensities_does_not_change_hybrid_colours() {
         assert_eq!(differ, 0, "{m}: {differ} pixels changed");
     }
 }
+
+/// Found by the `span` target once the SIMD backend landed: with shininess
+/// 0.5 and `N·H` ≈ 0 (normal `−(1, 1, 1)`, light `−x`), SIMD and scalar
+/// Phong differed by 0.014 level, ten times the SIMD twin tests' tolerance,
+/// which is derived for shininess ≥ 1. Not a bug in either: `x^s` for
+/// `s < 1` has an infinite slope at 0, so the backends' different rounding
+/// of the dot product (an ulp or so, with or without FMA) is amplified to
+/// `ulp^s`. The bound that does hold is Hölder's, `|a^s − b^s| ≤ |a − b|^s`,
+/// with `|a − b| ≤ 8ε` for the two roundings of `N̂·H` (unit vectors): at
+/// most `255·ks·(8ε)^s` levels apart; the harness compares backends only
+/// for `s ≥ 1`.
+#[test]
+fn below_shininess_1_backends_differ_by_a_hoelder_bound() {
+    use segshade::shaders::{ShaderVisitor, with_shader};
+    use segshade_raster::{Span, SpanShader, SpanTarget};
+    struct One<'a>(&'a Span);
+    impl ShaderVisitor for One<'_> {
+        type Output = Vec<(u32, Vec3)>;
+        fn visit<S: SpanShader>(self, shader: &S) -> Self::Output {
+            let n = self.0.len();
+            let (mut c, mut d, mut i) = (vec![0; n], vec![f32::INFINITY; n], vec![Vec3::ZERO; n]);
+            let target = SpanTarget {
+                color: &mut c,
+                depth: &mut d,
+                intensity: Some(&mut i),
+            };
+            shader.shade_span(self.0, target, &mut S::Scratch::default());
+            c.into_iter().zip(i).collect()
+        }
+    }
+    let v = Vec3::splat(-8.0);
+    let span = Span {
+        y: 0,
+        x0: 0,
+        x1: 43,
+        z: -0.25,
+        dz: -8.0,
+        n: v,
+        dn: v,
+        c: v,
+        dc: v,
+    };
+    for s in [0.25f32, 0.5, 0.9] {
+        let lit = segshade::Lighting::new(-Vec3::X, segshade::Material::with_shininess(s));
+        let scalar = with_shader(Method::Phong, Backend::Scalar, &lit, One(&span)).unwrap();
+        let bound = 255.0 * 0.5 * (8.0 * f32::EPSILON as f64).powf(s as f64);
+        for b in Backend::ALL.into_iter().filter(|b| *b != Backend::Scalar) {
+            let other = with_shader(Method::Phong, b, &lit, One(&span)).unwrap();
+            for ((ca, ia), (cb, ib)) in other.iter().zip(&scalar) {
+                let d = ((*ia - *ib).abs().max_element() * 255.0) as f64;
+                assert!(
+                    d <= bound,
+                    "{b}, s = {s}: {d} levels apart, Hölder bound {bound}"
+                );
+                let (x, y) = (ca.to_le_bytes(), cb.to_le_bytes());
+                assert!(
+                    x.iter().zip(&y).all(|(p, q)| p.abs_diff(*q) <= 1),
+                    "{b}, s = {s}: {x:?} vs {y:?}"
+                );
+            }
+        }
+    }
+}

@@ -14,7 +14,7 @@
 //! closed form [`predicted_loss`] that [`measured_loss`] is held to.
 
 use glam::Vec3;
-use segshade::{Backend, Figure, Lighting, Material, Method, Scene};
+use segshade::{Backend, Figure, Lighting, Material, Method, Rsqrt, Scene, SimdOptions};
 use segshade_raster::Span;
 
 use crate::measure::{self, METHODS, SEGMENTS};
@@ -55,11 +55,23 @@ pub fn lighting(n: f32) -> Lighting {
 /// for `method` on `backend`, with the peak placed in the middle of a
 /// segment of `l` pixels. (Blue, because red saturates at the peak.)
 pub fn measured_loss(method: Method, backend: Backend, n: f32, l: u32, r: f32) -> f64 {
+    measured_loss_variant(method, backend, &SimdOptions::default(), n, l, r)
+}
+
+/// [`measured_loss`] with the SIMD variant given.
+pub fn measured_loss_variant(
+    method: Method,
+    backend: Backend,
+    variant: &SimdOptions,
+    n: f32,
+    l: u32,
+    r: f32,
+) -> f64 {
     let lit = lighting(n);
     let p = peak(l);
     let span = peak_span(&lit, 10 * l + 1, p, r);
     let exact = measure::shade_span(Method::Exact, Backend::Scalar, &lit, &span);
-    let got = measure::shade_span(method, backend, &lit, &span);
+    let got = measure::shade_span_variant(method, backend, variant, &lit, &span);
     (exact[p as usize].z as f64 - got[p as usize].z as f64) * 255.0
 }
 
@@ -148,6 +160,48 @@ pub fn generate(atlas: &mut Atlas) -> Result<(), String> {
         );
     }
     atlas.set("case1.r", format!("{R}"));
+
+    // The other backends' variants at n_s = 1024: the reciprocal square
+    // root's error is amplified n_s times by the power.
+    let mut t = String::from("| backend | rsqrt |");
+    for l in SEGMENTS {
+        t += &format!(" hybrid:{l} |");
+    }
+    t += "\n|---|---|";
+    t += &"---:|".repeat(SEGMENTS.len());
+    t += "\n";
+    t += "| (closed form) | — |";
+    for l in SEGMENTS {
+        t += &format!(" {} |", num(predicted_loss(1024.0, l, R), 2));
+    }
+    t += "\n";
+    for b in Backend::ALL
+        .into_iter()
+        .filter(|b| *b != Backend::Scalar && b.supports(Method::Hybrid(2)))
+    {
+        for (name, rsqrt) in [
+            ("estimate", Rsqrt::Estimate),
+            ("newton", Rsqrt::Newton),
+            ("exact", Rsqrt::Exact),
+        ] {
+            let v = SimdOptions {
+                rsqrt,
+                ..SimdOptions::default()
+            };
+            t += &format!("| {b} | {name} |");
+            for l in SEGMENTS {
+                t += &format!(
+                    " {} |",
+                    num(
+                        measured_loss_variant(Method::Hybrid(l), b, &v, 1024.0, l, R),
+                        2
+                    )
+                );
+            }
+            t += "\n";
+        }
+    }
+    atlas.set("case1.variants", t);
 
     // The sphere at n_s = 1024: renders and error maps around the highlight.
     let scene = sphere(1000, 256, 1024.0);
