@@ -182,9 +182,11 @@ pub fn generate(atlas: &mut Atlas) -> Result<(), String> {
         t += &format!("| {size} | {covered} |");
         for (k, (m, b, rmse, max)) in rows.iter().filter(|r| r.0 != Method::Exact).enumerate() {
             t += &format!(" {} ({max}) |", num(*rmse, 3));
-            series[k]
-                .points
-                .push(((size as f64).log2(), rmse.max(1e-6).log10()));
+            if *b == Backend::Scalar {
+                series[k]
+                    .points
+                    .push(((size as f64).log2(), rmse.max(1e-6).log10()));
+            }
             if *m == Method::Hybrid(8) && *b == Backend::Scalar {
                 if size == 1024 {
                     h8_at_1024 = Some(*rmse);
