@@ -37,15 +37,18 @@ pub enum Skip {
 }
 
 /// One edge `a → b` as an integer edge function
-/// `E(p) = (p.x − a.x)·dy − (p.y − a.y)·dx`, positive inside.
+/// `E(p) = (p.x − a.x)·dy − (p.y − a.y)·dx`, positive inside, prepared for
+/// evaluating one row after another.
 #[derive(Clone, Copy, Debug)]
 struct Edge {
-    ax: i64,
-    ay: i64,
     dx: i64,
     dy: i64,
-    /// 0 if the edge is top or left (pixels on it are inside), else 1.
-    bias: i64,
+    /// The row-independent part of `r` below: `bias + a.x·dy − a.y·dx − 128·dy`,
+    /// with `bias` 0 if the edge is top or left (pixels on it are inside), else 1.
+    c: i64,
+    /// `|256·dy|` and its reciprocal, for the quotient per row.
+    d: i64,
+    inv_d: f64,
 }
 
 impl Edge {
@@ -56,40 +59,44 @@ impl Edge {
         // exactly one of these, so two triangles sharing an edge never both
         // claim, nor both drop, a pixel centre lying on it.
         let top_left = dy > 0 || (dy == 0 && dx < 0);
+        let bias = if top_left { 0 } else { 1 };
+        let d = (ONE * dy).abs();
         Edge {
-            ax: a[0],
-            ay: a[1],
             dx,
             dy,
-            bias: if top_left { 0 } else { 1 },
+            c: bias + a[0] * dy - a[1] * dx - HALF * dy,
+            d,
+            inv_d: if d > 0 { 1.0 / d as f64 } else { 0.0 },
         }
     }
 
     /// The pixels `x` of the row with centre `py` (fixed point) that are
     /// inside this edge, as an inclusive range (possibly empty or unbounded).
+    #[inline]
     fn row_range(&self, py: i64) -> (i64, i64) {
-        // E(256x + 128) = dy·(256x + 128) + k ≥ bias  ⟺  256·dy·x ≥ r.
-        let k = -self.ax * self.dy - (py - self.ay) * self.dx;
-        let r = self.bias - k - HALF * self.dy;
-        let d = ONE * self.dy;
+        // E(256x + 128, py) ≥ bias  ⟺  256·dy·x ≥ r,  r = c + py·dx.
+        let r = self.c + py * self.dx;
         match self.dy {
             0 if r <= 0 => (i64::MIN, i64::MAX),
             0 => (1, 0),
-            dy if dy > 0 => (-floor_div(-r, d), i64::MAX),
-            _ => (i64::MIN, floor_div(-r, -d)),
+            // x ≥ ⌈r / 256dy⌉ = −⌊−r / 256dy⌋.
+            dy if dy > 0 => (-floor_div(-r, self.d, self.inv_d), i64::MAX),
+            // x ≤ ⌊r / 256dy⌋ = ⌊−r / |256dy|⌋.
+            _ => (i64::MIN, floor_div(-r, self.d, self.inv_d)),
         }
     }
 }
 
 /// `⌊a / d⌋` for `d ≥ 256` and `|a| < 2^59` (the edge functions' ranges: `d`
-/// is 256 times a non-zero integer): a floating-point estimate, made exact by
-/// integer checks. Integer division costs tens of cycles and every row of
-/// every triangle needs three; this needs a `divsd` and two multiplications.
-/// Converting `a` to `f64` is off by at most 2^6, so the quotient is off by
-/// less than 1 and one step each way corrects it.
+/// is 256 times a non-zero integer), given `inv_d = 1/d`: a floating-point
+/// estimate made exact by integer checks. Integer division costs tens of
+/// cycles and every row of every triangle needs three; this needs one
+/// multiplication in `f64` and two in `i64`. Converting `a` to `f64` is off
+/// by at most 2^6 and the product by a relative 2^-52, so the estimate is off
+/// by less than 1 and one step each way corrects it.
 #[inline]
-fn floor_div(a: i64, d: i64) -> i64 {
-    let mut q = (a as f64 / d as f64).floor() as i64;
+fn floor_div(a: i64, d: i64, inv_d: f64) -> i64 {
+    let mut q = (a as f64 * inv_d).floor() as i64;
     if q * d > a {
         q -= 1;
     }
@@ -349,7 +356,11 @@ mod tests {
             x ^= x << 17;
             let a = (x as i64) >> 5; // |a| < 2^58
             let d = (((x >> 40) as i64 & ((1 << 36) - 1)) >> ((x >> 20) % 28)).max(1) * 256;
-            assert_eq!(floor_div(a, d), a.div_euclid(d), "{a} / {d}");
+            assert_eq!(
+                floor_div(a, d, 1.0 / d as f64),
+                a.div_euclid(d),
+                "{a} / {d}"
+            );
         }
         for (a, d) in [
             (0, 1),
@@ -359,7 +370,7 @@ mod tests {
             (-256, 256),
             (-257, 256),
         ] {
-            assert_eq!(floor_div(a, d), a.div_euclid(d));
+            assert_eq!(floor_div(a, d, 1.0 / d as f64), a.div_euclid(d));
         }
     }
 
