@@ -135,7 +135,9 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
                 method: method.family().to_string(),
                 segment: method.segment(),
                 backend: backend.to_string(),
-                variant: (backend == Backend::Simd).then(|| variant.simd.to_string()),
+                variant: (backend == Backend::Simd
+                    && matches!(method, Method::Phong | Method::Hybrid(_)))
+                .then(|| variant.simd.to_string()),
                 threads: a.threads,
                 median_ms: median(times),
                 pixels: e.pixels,
