@@ -347,37 +347,43 @@ impl Fill<'_> {
     fn wide<S: Sink>(&self, px: &mut S, plain: usize) -> [F8; 3] {
         let per = self.seg.l / 8;
         let (z0, dz) = (F8::splat(self.span.z), F8::splat(self.span.dz));
-        let ne = self.ne;
-        // Pairs of neighbouring endpoints, without index checks.
-        let [lr, lg, lb] = self.levels.map(|v| &v[..ne]);
-        let pairs = lr.windows(2).zip(lg.windows(2)).zip(lb.windows(2));
+        let segs = self.ne.saturating_sub(1);
+        // Cut once: every load below is within `segs + 9` endpoints (the
+        // arrays are padded), so the loop needs no further checks.
+        let lv: [&[f32]; 3] = self.levels.map(|v| &v[..segs + 9]);
+        let last_seg = F8::splat(segs.saturating_sub(1) as u32 as f32);
+        let (inv_l, inv_last) = (F8::splat(self.inv[0]), F8::splat(self.inv[1]));
         let mut i = <F8 as Lanes>::iota();
         let mut c = 0;
-        for (k, ((r, g), b)) in pairs.enumerate() {
-            let inv = if k + 2 == ne {
-                self.inv[1]
-            } else {
-                self.inv[0]
-            };
-            let a = [r[0], g[0], b[0]].map(F8::splat);
-            let s = [
-                (r[1] - r[0]) * inv,
-                (g[1] - g[0]) * inv,
-                (b[1] - b[0]) * inv,
-            ]
-            .map(F8::splat);
-            let mut t = <F8 as Lanes>::iota();
-            for _ in 0..per {
-                let lv = std::array::from_fn(|ch| lerp(a[ch], s[ch], t));
-                if c == plain {
-                    // The last chunk: returned for the caller's blend and tail.
-                    return lv;
-                }
-                px.put(8 * c, z0 + dz * i, Color::Levels(lv));
-                i += F8::splat(8.0);
-                t += F8::splat(8.0);
-                c += 1;
+        let mut k0 = 0;
+        while k0 < segs {
+            // Levels and slopes of 8 segments at once, kept in arrays that
+            // the chunks below broadcast from (one load each).
+            let inv = pixel_index(k0).eq(last_seg).select(inv_last, inv_l);
+            let (mut a, mut s) = ([[0f32; 8]; 3], [[0f32; 8]; 3]);
+            for ch in 0..3 {
+                let x = F8::load(&lv[ch][k0..k0 + 8]);
+                let y = F8::load(&lv[ch][k0 + 1..k0 + 9]);
+                x.store(&mut a[ch]);
+                ((y - x) * inv).store(&mut s[ch]);
             }
+            for j in 0..(segs - k0).min(8) {
+                let av = [a[0][j], a[1][j], a[2][j]].map(F8::splat);
+                let sv = [s[0][j], s[1][j], s[2][j]].map(F8::splat);
+                let mut t = <F8 as Lanes>::iota();
+                for _ in 0..per {
+                    let out = std::array::from_fn(|ch| lerp(av[ch], sv[ch], t));
+                    if c == plain {
+                        // The last chunk: returned for the caller's blend and tail.
+                        return out;
+                    }
+                    px.put(8 * c, z0 + dz * i, Color::Levels(out));
+                    i += F8::splat(8.0);
+                    t += F8::splat(8.0);
+                    c += 1;
+                }
+            }
+            k0 += 8;
         }
         // The last chunk holds only the last endpoint.
         self.last.map(F8::splat)
