@@ -57,9 +57,9 @@ pub struct Hybrid {
     light: Light,
 }
 
-/// Most endpoints collected before lighting, with [`Strategy::Triangle`]: the
-/// nine `f32` arrays of a group (normals, levels, slopes; 36 KiB) stay in L1/L2.
-/// A span with more endpoints is a group of its own.
+/// Most endpoints collected before lighting, with [`Strategy::Triangle`]: a
+/// group's normals, levels and segment records (56 KiB) stay in L1/L2. A span
+/// with more endpoints is a group of its own.
 pub const BUDGET: usize = 1024;
 
 /// Slack after the last endpoint of every array: whole-vector stores of a
@@ -287,9 +287,9 @@ fn records(
     }
 }
 
-/// Phase 3: the depth-tested fill of one span from its segment records
-/// (from the span's first segment on, at least `ne + 8` of them) and
-/// endpoint levels.
+/// Phase 3: the depth-tested fill of one span from its endpoint levels
+/// (`L` a multiple of 8) or its segment records (any other `L`), each slice
+/// starting at the span's first endpoint and padded past its last.
 struct Fill<'a> {
     span: &'a Span,
     w: usize,
