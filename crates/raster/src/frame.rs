@@ -137,6 +137,7 @@ impl Frame {
             .map(|(i, (color, depth))| Band {
                 width: w,
                 y0: i as u32 * rows.max(1),
+                y1: i as u32 * rows.max(1) + (color.len() / w.max(1)) as u32,
                 color,
                 depth,
                 intensity: intensity.as_mut().and_then(|it| it.next()),
@@ -149,6 +150,7 @@ impl Frame {
 pub struct Band<'a> {
     width: usize,
     y0: u32,
+    y1: u32,
     color: &'a mut [u32],
     depth: &'a mut [f32],
     intensity: Option<&'a mut [glam::Vec3]>,
@@ -171,6 +173,7 @@ impl<'a> Band<'a> {
         Band {
             width,
             y0,
+            y1: y0 + (color.len() / width) as u32,
             color,
             depth,
             intensity: None,
@@ -184,7 +187,7 @@ impl<'a> Band<'a> {
 
     /// One past the last row.
     pub fn y1(&self) -> u32 {
-        self.y0 + (self.color.len() / self.width.max(1)) as u32
+        self.y1
     }
 
     /// Width in pixels.
@@ -200,8 +203,10 @@ impl<'a> Band<'a> {
     pub fn span_target(&mut self, s: &Span) -> SpanTarget<'_> {
         let row = (s.y - self.y0) as usize * self.width;
         let (a, b) = (row + s.x0 as usize, row + (s.x1.max(s.x0) as usize));
+        // A span past the band's last row fails the slicing below; one past
+        // the row's end would spill into the next row, so it is checked here.
         assert!(
-            s.x1 as usize <= self.width && s.y < self.y1(),
+            s.x1 as usize <= self.width && s.y >= self.y0,
             "span outside its band"
         );
         SpanTarget {
