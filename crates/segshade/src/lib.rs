@@ -23,6 +23,7 @@
 #![warn(missing_docs)]
 
 pub mod metrics;
+pub mod shaders;
 
 use std::fmt;
 use std::str::FromStr;
