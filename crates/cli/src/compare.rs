@@ -49,7 +49,8 @@ struct Row {
     method: String,
     segment: Option<u32>,
     backend: String,
-    /// The SIMD variant (`b8+triangle+newton`); absent for the scalar backend.
+    /// The SIMD variant (`b8+triangle+estimate`) when one other than the
+    /// default was asked for; absent otherwise.
     #[serde(skip_serializing_if = "Option::is_none")]
     variant: Option<String>,
     threads: u32,
@@ -136,7 +137,10 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
                 method: method.family().to_string(),
                 segment: method.segment(),
                 backend: backend.to_string(),
+                // Only a variant asked for by name (`hybrid:8@estimate`) adds
+                // this key: the default rows keep exactly the published keys.
                 variant: (backend == Backend::Simd
+                    && !variant.is_default()
                     && matches!(method, Method::Phong | Method::Hybrid(_)))
                 .then(|| variant.simd.to_string()),
                 threads: a.threads,
