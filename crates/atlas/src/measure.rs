@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 use segshade::metrics::{Errors, compare};
-use segshade::shaders::{ShaderVisitor, with_shader, with_shader_variant};
+use segshade::shaders::{Draw, ShaderVisitor, with_shader, with_shader_variant};
 use segshade::{Backend, Frame, Lighting, Method, RenderOptions, Scene, SimdOptions};
 use segshade_raster::{Cull, ScreenVertex, Span, SpanShader, SpanTarget};
 
@@ -91,33 +91,6 @@ pub fn render_all(scene: &Scene, methods: &[Method]) -> Vec<Run> {
         .collect()
 }
 
-/// Screen-space triangles drawn into a frame by the visited shader.
-pub struct Draw<'a> {
-    /// Image width and height.
-    pub size: (u32, u32),
-    /// Vertices (for Gouraud, `c` must hold their intensities: [`lit_vertices`]).
-    pub verts: &'a [ScreenVertex],
-    /// Triangles as indices into `verts`.
-    pub tris: &'a [[u32; 3]],
-    /// Facing rule.
-    pub cull: Cull,
-}
-
-impl ShaderVisitor for Draw<'_> {
-    type Output = Frame;
-    fn visit<S: SpanShader>(self, shader: &S) -> Frame {
-        segshade_raster::draw(
-            self.size.0,
-            self.size.1,
-            self.verts,
-            self.tris,
-            self.cull,
-            shader,
-            &CAPTURE,
-        )
-    }
-}
-
 /// `verts` with `c` set to the `f32` lighting of their normals, as the
 /// pipeline does for Gouraud.
 pub fn lit_vertices(verts: &[ScreenVertex], lighting: &Lighting) -> Vec<ScreenVertex> {
@@ -147,6 +120,7 @@ pub fn draw_all(
                 verts: &verts,
                 tris,
                 cull: Cull::None,
+                options: CAPTURE,
             };
             Run {
                 method,

@@ -9,6 +9,7 @@ use segshade_atlas::cases::{
     clipping, creases, flicker, grazing, highlight, mach, normals, opposite, sizes, slivers,
 };
 use segshade_atlas::measure::{self, METHODS, Run, SEGMENTS};
+use segshade_harness::check::in_unit_range;
 
 /// Every run's frame: intensities finite and in `[0, 1]`, the same coverage as exact.
 fn assert_sane(runs: &[Run]) {
@@ -17,7 +18,7 @@ fn assert_sane(runs: &[Run]) {
         let v = r.frame.intensity.as_ref().expect("captured");
         for (i, c) in v.iter().enumerate() {
             assert!(
-                c.is_finite() && c.cmpge(Vec3::ZERO).all() && c.cmple(Vec3::ONE).all(),
+                in_unit_range(*c),
                 "{}: pixel {i} has intensity {c}",
                 r.label()
             );
@@ -132,10 +133,7 @@ fn case2_opposite_normals_err_only_in_the_segment_before_the_flip() {
     let s = opposite::span(&lit, a, -a);
     for (m, b) in measure::pairs(&METHODS) {
         for c in measure::shade_span(m, b, &lit, &s) {
-            assert!(
-                c.is_finite() && c.cmpge(Vec3::ZERO).all() && c.cmple(Vec3::ONE).all(),
-                "{m} on {b}: {c}"
-            );
+            assert!(in_unit_range(c), "{m} on {b}: {c}");
         }
     }
     let shade = |n: Vec3| lit.shade_f64(n.as_dvec3());

@@ -17,6 +17,11 @@ pub struct Rendered {
     pub frame: Frame,
 }
 
+/// Whether an intensity is finite with every channel in `[0, 1]`.
+pub fn in_unit_range(v: Vec3) -> bool {
+    v.is_finite() && v.cmpge(Vec3::ZERO).all() && v.cmple(Vec3::ONE).all()
+}
+
 /// The quantised levels of an intensity, to compare with a colour.
 fn levels(c: Vec3) -> [u8; 3] {
     [quantize(c.x), quantize(c.y), quantize(c.z)]
@@ -64,10 +69,7 @@ pub fn frame(r: &Rendered) {
         }
         assert!(!f.depth[i].is_nan(), "{what}: pixel {i} has a NaN depth");
         assert_eq!(c[3], 255, "{what}: pixel {i} is not opaque");
-        assert!(
-            v.is_finite() && v.cmpge(Vec3::ZERO).all() && v.cmple(Vec3::ONE).all(),
-            "{what}: pixel {i} has intensity {v}"
-        );
+        assert!(in_unit_range(v), "{what}: pixel {i} has intensity {v}");
         assert!(
             close([c[0], c[1], c[2]], levels(v), 1),
             "{what}: pixel {i}: colour {c:?} but intensity {v}"

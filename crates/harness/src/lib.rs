@@ -20,10 +20,10 @@ use std::f32::consts::TAU;
 use std::path::Path;
 
 use glam::{Mat3, Vec3};
-use segshade::shaders::{ShaderVisitor, with_shader_variant};
+use segshade::shaders::{Draw, ShaderVisitor, with_shader_variant};
 use segshade::{
-    Backend, Batch, Frame, Lighting, Material, Mesh, Method, RenderOptions, Rsqrt, Scene,
-    SimdOptions, Strategy,
+    Backend, Batch, Lighting, Material, Mesh, Method, RenderOptions, Rsqrt, Scene, SimdOptions,
+    Strategy,
 };
 use segshade_raster::{Cull, ScreenVertex, Span, SpanShader, SpanTarget, quantize};
 use segshade_scene::normalize_or_zero;
@@ -168,30 +168,6 @@ fn render_scene(scene: &Scene, pick: usize, variant: &SimdOptions) {
         r.method,
         r.backend
     );
-}
-
-/// Draws screen-space triangles into a frame with the visited shader.
-struct Draw<'a> {
-    size: (u32, u32),
-    verts: &'a [ScreenVertex],
-    tris: &'a [[u32; 3]],
-    cull: Cull,
-    options: RenderOptions,
-}
-
-impl ShaderVisitor for Draw<'_> {
-    type Output = Frame;
-    fn visit<S: SpanShader>(self, shader: &S) -> Frame {
-        segshade_raster::draw(
-            self.size.0,
-            self.size.1,
-            self.verts,
-            self.tris,
-            self.cull,
-            shader,
-            &self.options,
-        )
-    }
 }
 
 /// Arbitrary triangles (positions, normals and, sometimes, vertex
@@ -486,7 +462,7 @@ fn check_span_row(span: &Span, start: &Row, row: &Row, what: &str) {
         let v = row.intensity[i];
         assert_eq!(c[3], 255, "{what}: pixel {i} was not written opaque");
         assert!(
-            v.is_finite() && v.cmpge(Vec3::ZERO).all() && v.cmple(Vec3::ONE).all(),
+            check::in_unit_range(v),
             "{what}: pixel {i} has intensity {v}"
         );
         let q = [quantize(v.x), quantize(v.y), quantize(v.z)];

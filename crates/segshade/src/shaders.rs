@@ -8,12 +8,12 @@
 //! [`with_shader_variant`]'s match (as to `render_variant`'s), and every
 //! visitor covers it without a change.
 
-use segshade_raster::SpanShader;
+use segshade_raster::{Cull, ScreenVertex, SpanShader};
 use segshade_reference as reference;
 use segshade_scene::Lighting;
 use segshade_simd as simd;
 
-use crate::{Backend, Method, RenderError, SimdOptions};
+use crate::{Backend, Frame, Method, RenderError, RenderOptions, SimdOptions};
 
 /// Something to do with a span shader, whatever its concrete type.
 pub trait ShaderVisitor {
@@ -21,6 +21,37 @@ pub trait ShaderVisitor {
     type Output;
     /// Runs with the shader of the requested method and backend.
     fn visit<S: SpanShader>(self, shader: &S) -> Self::Output;
+}
+
+/// Draws screen-space triangles into a new frame with the visited shader
+/// ([`segshade_raster::draw`]): for driving the rasterizer without a scene.
+#[derive(Clone, Copy, Debug)]
+pub struct Draw<'a> {
+    /// Image width and height.
+    pub size: (u32, u32),
+    /// Vertices (for Gouraud, `c` must hold their intensities).
+    pub verts: &'a [ScreenVertex],
+    /// Triangles as indices into `verts` (out of range: skipped as invalid).
+    pub tris: &'a [[u32; 3]],
+    /// Facing rule.
+    pub cull: Cull,
+    /// Threads and intensity capture.
+    pub options: RenderOptions,
+}
+
+impl ShaderVisitor for Draw<'_> {
+    type Output = Frame;
+    fn visit<S: SpanShader>(self, shader: &S) -> Frame {
+        segshade_raster::draw(
+            self.size.0,
+            self.size.1,
+            self.verts,
+            self.tris,
+            self.cull,
+            shader,
+            &self.options,
+        )
+    }
 }
 
 /// Builds the shader of `method` on `backend` for `lighting` and hands it to
