@@ -36,8 +36,6 @@ pub use segshade_scene::{
 pub use segshade_simd::{Batch, ParseOptionsError, Rsqrt, SimdOptions, Strategy};
 
 use segshade_raster::{SpanShader, render_into as raster_into};
-use segshade_reference as reference;
-use segshade_simd as simd;
 
 /// A shading method (DESIGN §4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -277,39 +275,24 @@ pub fn render_into(
     if !backend.supports(method) {
         return Err(RenderError::Unsupported(method, backend));
     }
-    let lit = scene.lighting;
-    fn with<S: SpanShader>(scene: &Scene, s: S, options: &RenderOptions, frame: &mut Frame) {
-        raster_into(scene, &s, options, frame)
+    /// Renders the scene with whichever shader the pair names.
+    struct Into<'a> {
+        scene: &'a Scene,
+        options: &'a RenderOptions,
+        frame: &'a mut Frame,
     }
-    match (backend, method) {
-        (Backend::Scalar, Method::Exact) => with(scene, reference::Exact::new(lit), options, frame),
-        (Backend::Scalar, Method::Phong) => with(scene, reference::Phong::new(lit), options, frame),
-        (Backend::Scalar, Method::Gouraud) => {
-            with(scene, reference::Gouraud::new(lit), options, frame)
+    impl shaders::ShaderVisitor for Into<'_> {
+        type Output = ();
+        fn visit<S: SpanShader>(self, shader: &S) {
+            raster_into(self.scene, shader, self.options, self.frame)
         }
-        (Backend::Scalar, Method::Hybrid(l)) => with(
-            scene,
-            reference::Hybrid::new(lit, l as usize),
-            options,
-            frame,
-        ),
-        (Backend::Scalar, Method::Flat) => with(scene, reference::Flat::new(lit), options, frame),
-        (Backend::Simd, Method::Exact) => return Err(RenderError::Unsupported(method, backend)),
-        (Backend::Simd, Method::Phong) => with(
-            scene,
-            simd::Phong::with_rsqrt(lit, simd.rsqrt),
-            options,
-            frame,
-        ),
-        (Backend::Simd, Method::Gouraud) => with(scene, simd::Gouraud::new(lit), options, frame),
-        (Backend::Simd, Method::Hybrid(l)) => with(
-            scene,
-            simd::Hybrid::with_options(lit, l as usize, *simd),
-            options,
-            frame,
-        ),
-        (Backend::Simd, Method::Flat) => with(scene, simd::Flat::new(lit), options, frame),
     }
+    let visitor = Into {
+        scene,
+        options,
+        frame,
+    };
+    shaders::with_shader_variant(method, backend, simd, &scene.lighting, visitor)?;
     Ok(())
 }
 

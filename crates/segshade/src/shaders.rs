@@ -5,7 +5,7 @@
 //! [`SpanShader`] has an associated scratch type and generic methods, so it
 //! cannot be a trait object; callers pass a [`ShaderVisitor`] instead, which
 //! is monomorphised for each concrete shader. Adding a backend adds arms to
-//! [`with_shader_variant`]'s match (as to `render_variant`'s), and every
+//! [`with_shader_variant`]'s match (which `render_into` also goes through), and every
 //! visitor covers it without a change.
 
 use segshade_raster::{Cull, ScreenVertex, SpanShader};
