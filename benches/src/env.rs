@@ -38,23 +38,10 @@ pub fn target_features() -> Vec<&'static str> {
     v
 }
 
-/// The git revision of the working tree, with `-dirty` if tracked files
-/// outside `results/` (which the report itself rewrites) have changes.
-pub fn git_revision() -> String {
-    let rev = run("git", &["rev-parse", "HEAD"]);
-    let status = run(
-        "git",
-        &[
-            "status",
-            "--porcelain",
-            "--untracked-files=no",
-            "--",
-            ".",
-            ":!results",
-        ],
-    );
-    let dirty = !status.is_empty() && !status.starts_with("(git");
-    if dirty { format!("{rev}-dirty") } else { rev }
+/// The git revision the report was compiled from, with `-dirty` if tracked
+/// files outside `results/` had changes then.
+pub fn git_revision() -> &'static str {
+    env!("SEGSHADE_GIT_REVISION")
 }
 
 /// `env.txt`: everything a figure must be reported with.
