@@ -21,7 +21,7 @@ pub struct Flat {
 impl Flat {
     /// Fills with the material's ambient + diffuse colour under full light.
     pub fn new(lighting: Lighting) -> Flat {
-        let rgb = (lighting.ambient + lighting.diffuse).min(Vec3::ONE);
+        let rgb = lighting.flat_color();
         Flat {
             rgb,
             color: quantize_rgb(rgb),

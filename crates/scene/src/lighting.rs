@@ -127,6 +127,12 @@ impl Lighting {
         }
     }
 
+    /// The constant colour of the `flat` floor in every backend: ambient plus
+    /// full diffuse, no specular, clamped to `[0, 1]`.
+    pub fn flat_color(&self) -> Vec3 {
+        (self.ambient + self.diffuse).min(Vec3::ONE)
+    }
+
     /// `max(0, b)^n_s` in `f32`: exponentiation by squaring for integer shininess,
     /// `powf` otherwise; bases below [`Lighting::spec_cutoff`] give 0.
     #[inline]
