@@ -11,12 +11,13 @@
 //!   depth test) and `memset` (clearing the colour and depth buffers).
 //!
 //! Ids read `<group>/<parameter>/<method>/<backend>`. Each frame is verified
-//! once before it is timed, as in `table1`.
+//! once before it is timed and the last frame of every sample after, as in
+//! `table1`.
 
 use std::time::Duration;
 
 use criterion::{BenchmarkGroup, BenchmarkId, Criterion, measurement::WallTime};
-use segshade::{Backend, Figure, Frame, Method, RenderOptions, Scene, SimdOptions};
+use segshade::{Backend, Figure, Frame, Method, Scene, SimdOptions};
 use segshade_benches::verify::Verifier;
 
 fn methods() -> Vec<Method> {
@@ -29,43 +30,46 @@ fn bench_scene(
     scene: &Scene,
     methods: &[Method],
     threads: usize,
-    verify: bool,
 ) {
-    let mut verifier = verify.then(|| Verifier::new(scene));
+    // Built on the first benchmark that runs, so `--list` and filters
+    // render nothing they do not time.
+    let mut verifier: Option<Verifier> = None;
     for &m in methods {
         for b in Backend::ALL {
             if !b.supports(m) {
                 continue;
             }
-            if let Some(v) = verifier.as_mut() {
-                v.check(m, b, &SimdOptions::default())
-                    .unwrap_or_else(|e| panic!("{param}: {e}"));
-            }
-            let opts = RenderOptions {
-                threads,
-                intensity: false,
-            };
-            let mut frame = Frame::new(0, 0);
             let simd = SimdOptions::default();
+            let mut expected = None;
             g.bench_function(BenchmarkId::new(format!("{param}/{m}"), b), |bench| {
-                bench.iter(|| {
-                    segshade::render_into(
-                        std::hint::black_box(scene),
-                        m,
-                        b,
-                        &simd,
-                        &opts,
-                        &mut frame,
-                    )
-                    .expect("valid")
-                })
+                let sum = *expected.get_or_insert_with(|| {
+                    verifier
+                        .get_or_insert_with(|| Verifier::new(scene))
+                        .check(m, b, &simd)
+                        .unwrap_or_else(|e| panic!("{param}: {e}"))
+                });
+                segshade_benches::bench_frames(bench, scene, m, b, &simd, threads, sum)
             });
         }
     }
-    // The memset floor: clearing the colour and depth buffers of a frame.
+    // The memset floor: clearing the colour and depth buffers of a frame
+    // (checked: every pixel is the background again).
     let mut frame = Frame::new(0, 0);
+    let cleared = Frame::new(scene.width, scene.height).checksum();
     g.bench_function(BenchmarkId::new(format!("{param}/memset"), "-"), |bench| {
-        bench.iter(|| frame.reset(scene.width, scene.height, false))
+        bench.iter_custom(|iters| {
+            let t = std::time::Instant::now();
+            for _ in 0..iters {
+                frame.reset(scene.width, scene.height, false);
+            }
+            let e = t.elapsed();
+            assert_eq!(
+                frame.checksum(),
+                cleared,
+                "memset: the frame is not cleared"
+            );
+            e
+        })
     });
 }
 
@@ -79,9 +83,8 @@ fn main() {
     let mut g = c.benchmark_group("sweep/n");
     for n in [50usize, 1000, 10_000, 100_000, 1_000_000] {
         let scene = Scene::new(&Figure::Teapot.mesh(n), 1024, 32.0).expect("valid");
-        // Verifying renders exact once: at 10^6 triangles that is slow but
-        // still seconds.
-        bench_scene(&mut g, &n.to_string(), &scene, &methods(), 1, n <= 100_000);
+        // Verifying renders exact once: at 10^6 triangles that takes seconds.
+        bench_scene(&mut g, &n.to_string(), &scene, &methods(), 1);
     }
     g.finish();
 
@@ -89,21 +92,14 @@ fn main() {
     let mut g = c.benchmark_group("sweep/size");
     for size in [256u32, 1024, 4096] {
         let scene = Scene::new(&sphere, size, 32.0).expect("valid");
-        bench_scene(&mut g, &size.to_string(), &scene, &methods(), 1, true);
+        bench_scene(&mut g, &size.to_string(), &scene, &methods(), 1);
     }
     g.finish();
 
     let scene = Scene::new(&sphere, 1024, 32.0).expect("valid");
     let mut g = c.benchmark_group("sweep/segment");
     for l in [1u32, 2, 4, 8, 16, 32, 64] {
-        bench_scene(
-            &mut g,
-            &l.to_string(),
-            &scene,
-            &[Method::Hybrid(l)],
-            1,
-            true,
-        );
+        bench_scene(&mut g, &l.to_string(), &scene, &[Method::Hybrid(l)], 1);
     }
     g.finish();
 
@@ -116,14 +112,13 @@ fn main() {
             &scene,
             &[Method::Phong, Method::Hybrid(8)],
             1,
-            true,
         );
     }
     g.finish();
 
     let mut g = c.benchmark_group("sweep/threads");
     for t in [1usize, 2] {
-        bench_scene(&mut g, &t.to_string(), &scene, &methods(), t, t == 1);
+        bench_scene(&mut g, &t.to_string(), &scene, &methods(), t);
     }
     g.finish();
     c.final_summary();

@@ -15,8 +15,10 @@ pub mod report;
 pub mod table1;
 pub mod verify;
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
+use criterion::Bencher;
+use criterion::measurement::WallTime;
 use segshade::{Backend, Frame, Method, RenderOptions, Scene, SimdOptions};
 
 /// The median of some timings.
@@ -30,6 +32,48 @@ pub fn median(mut v: Vec<f64>) -> f64 {
     } else {
         (v[m - 1] + v[m]) / 2.0
     }
+}
+
+/// Times whole frames of `method` on `backend` into one reused frame (so
+/// that a sample times frames, clearing included, not the page faults of
+/// fresh buffers) and checks the last frame of every sample against
+/// `expected`, untimed: a fast wrong frame cannot pass as a result. Panics
+/// (failing the bench) on a mismatch.
+pub fn bench_frames(
+    b: &mut Bencher<'_, WallTime>,
+    scene: &Scene,
+    method: Method,
+    backend: Backend,
+    simd: &SimdOptions,
+    threads: usize,
+    expected: u64,
+) {
+    let opts = RenderOptions {
+        threads,
+        intensity: false,
+    };
+    let mut frame = Frame::new(0, 0);
+    b.iter_custom(|iters| {
+        let t = Instant::now();
+        for _ in 0..iters {
+            segshade::render_into(
+                std::hint::black_box(scene),
+                method,
+                backend,
+                simd,
+                &opts,
+                &mut frame,
+            )
+            .expect("a verified scene renders");
+        }
+        let elapsed: Duration = t.elapsed();
+        assert_eq!(
+            frame.checksum(),
+            expected,
+            "{method} on {backend}: a timed frame is not the verified one"
+        );
+        elapsed
+    });
 }
 
 /// Renders `repeat` times into one reused frame, one thread; returns the

@@ -4,9 +4,8 @@
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion};
-use std::hint::black_box;
 
-use segshade::{Backend, Figure, Frame, Method, RenderOptions, Scene, SimdOptions};
+use segshade::{Backend, Figure, Method, Scene, SimdOptions};
 
 use crate::verify::Verifier;
 
@@ -122,49 +121,33 @@ pub fn bench_id(figure: Figure, n: usize, method: Method, backend: Backend) -> S
 }
 
 /// Registers every benchmark of `plan` with `c`. Each frame is verified
-/// (coverage and error against `exact`, the SIMD frame against its scalar
-/// twin) before it is timed, and its checksum is checked again after.
+/// (coverage and error against `exact`, scalar frames against their derived
+/// bounds, the SIMD frame against its scalar twin) before it is timed, and
+/// the last frame of every sample is checked against the verified checksum
+/// ([`crate::bench_frames`]). Benchmarks that a name filter or `--list`
+/// leaves out are neither verified nor timed.
 pub fn register(c: &mut Criterion, plan: &Plan) {
     for &figure in &plan.figures {
         for &n in &plan.ns {
             let scene = plan.scene(figure, n);
-            let mut verifier = Verifier::new(&scene);
+            // Built on the first benchmark that runs: `--list` and filtered
+            // runs render nothing they do not time.
+            let mut verifier: Option<Verifier> = None;
             let mut group = c.benchmark_group(format!("{figure}/{n}"));
             for method in plan.methods() {
                 for &backend in &plan.backends {
                     let simd = SimdOptions::default();
-                    let expected = verifier
-                        .check(method, backend, &simd)
-                        .unwrap_or_else(|e| panic!("{e}"));
+                    let mut expected = None;
                     let id = BenchmarkId::new(method.to_string(), backend);
-                    let opts = RenderOptions {
-                        threads: 1,
-                        intensity: false,
-                    };
-                    // One frame, cleared by every render: the benchmark times
-                    // frames, not the page faults of fresh buffers.
-                    let mut frame = Frame::new(0, 0);
                     group.bench_function(id, |b| {
-                        b.iter(|| {
-                            segshade::render_into(
-                                black_box(&scene),
-                                method,
-                                backend,
-                                &simd,
-                                &opts,
-                                &mut frame,
-                            )
-                            .expect("valid")
-                        })
+                        let sum = *expected.get_or_insert_with(|| {
+                            verifier
+                                .get_or_insert_with(|| Verifier::new(&scene))
+                                .check(method, backend, &simd)
+                                .unwrap_or_else(|e| panic!("{e}"))
+                        });
+                        crate::bench_frames(b, &scene, method, backend, &simd, 1, sum)
                     });
-                    // The last timed frame itself must be the verified one.
-                    let again = frame.checksum();
-                    assert_eq!(
-                        again,
-                        expected,
-                        "{}: the timed frame is not the verified one",
-                        bench_id(figure, n, method, backend)
-                    );
                 }
             }
             group.finish();

@@ -16,8 +16,12 @@ pub struct Verifier<'a> {
 impl<'a> Verifier<'a> {
     /// The verifier of `scene` (renders `exact`).
     pub fn new(scene: &'a Scene) -> Verifier<'a> {
-        let exact =
-            segshade::render(scene, Method::Exact, Backend::Scalar, 1).expect("valid scene");
+        let capture = segshade::RenderOptions {
+            threads: 1,
+            intensity: true,
+        };
+        let exact = segshade::render_with(scene, Method::Exact, Backend::Scalar, &capture)
+            .expect("valid scene");
         Verifier {
             scene,
             exact,
@@ -26,7 +30,9 @@ impl<'a> Verifier<'a> {
     }
 
     /// Renders `method` on `backend` and checks it: the coverage is exact's,
-    /// classic Phong is within 1 level of exact, and a SIMD frame is within
+    /// classic Phong is within 1 level of exact, scalar Phong and hybrid
+    /// frames are within their derived bounds of exact pixel by pixel
+    /// ([`segshade::metrics::check_bounds`]), and a SIMD frame is within
     /// 2 levels of its scalar twin's error against exact (DESIGN §8: one
     /// Newton step leaves the rsqrt's error far below a level at the default
     /// shininess; the slack covers the rounding of a different evaluation
@@ -39,7 +45,7 @@ impl<'a> Verifier<'a> {
     ) -> Result<u64, String> {
         let opts = segshade::RenderOptions {
             threads: 1,
-            intensity: false,
+            intensity: backend == Backend::Scalar,
         };
         let f = segshade::render_variant(self.scene, method, backend, simd, &opts)
             .map_err(|e| e.to_string())?;
@@ -53,6 +59,15 @@ impl<'a> Verifier<'a> {
         }
         if method == Method::Phong && backend == Backend::Scalar && e.max_err > 1 {
             return Err(format!("{name}: {} levels from exact", e.max_err));
+        }
+        if backend == Backend::Scalar && matches!(method, Method::Phong | Method::Hybrid(_)) {
+            let b = segshade::metrics::check_bounds(self.scene, method, &f, &self.exact)?;
+            if b.violations > 0 {
+                return Err(format!(
+                    "{name}: {} of {} pixels beyond their derived bound (worst by {:.4} levels)",
+                    b.violations, b.pixels, b.worst_excess
+                ));
+            }
         }
         if backend != Backend::Scalar && *simd == SimdOptions::default() {
             let scene = self.scene;

@@ -1,16 +1,19 @@
-//! `segshade compare`: the one place that times and scores methods.
+//! `segshade compare`: times and scores methods, with the project's one
+//! timing protocol ([`segshade::timing`], `docs/method.md` §5).
 //!
-//! Each method runs `--repeat` times on each requested backend that has it;
-//! the median frame time is reported beside the error against `exact`
-//! (scalar, rendered once on the same scene and coverage). A method may name
-//! a SIMD variant (`hybrid:8@b4+span+estimate`); such a method runs on the
-//! SIMD backend only, since the scalar backend has no variants.
-
-use std::time::Instant;
+//! Every requested method runs on each requested backend that has it. The
+//! error against `exact` (scalar, rendered once on the same scene and
+//! coverage) comes from an untimed render that keeps the float intensities;
+//! the times come from the protocol: warm-up, interleaved rounds, the
+//! quiet gate, and the ratio `T(first method) / T(this method)` formed
+//! within each round for every later method of the same backend, each with a
+//! 95 % interval. A method may name a SIMD variant (`hybrid:8@b4+estimate`);
+//! such a method runs on the SIMD backend only.
 
 use clap::Args;
 use segshade::metrics::{Errors, compare};
-use segshade::{Backend, Method, Variant};
+use segshade::timing::{Measurement, Protocol, Subject};
+use segshade::{Backend, Method, RenderSubject, Variant};
 use serde::Serialize;
 
 use crate::{SceneArgs, parse_backend};
@@ -21,15 +24,27 @@ pub struct CompareArgs {
     scene: SceneArgs,
     /// Methods, comma-separated, each optionally with a SIMD variant after
     /// `@` (tokens joined by `+`: estimate|newton|exact, b4|b8|b16, span|triangle).
+    /// `null` shades nothing: the frame's fixed cost.
     #[arg(long, value_delimiter = ',', value_parser = parse_variant,
           default_value = "exact,phong,gouraud,hybrid:2,hybrid:4,hybrid:8,hybrid:16")]
     methods: Vec<Variant>,
     /// Backends, comma-separated; each method runs on each backend that has it.
     #[arg(long, value_delimiter = ',', value_parser = parse_backend, default_value = "scalar")]
     backend: Vec<Backend>,
-    /// Renders per method; the median time is reported.
-    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=10_000))]
-    repeat: u32,
+    /// A quick look, not a published figure: exactly this many timed rounds,
+    /// no stopping rule and no quiet gate (the load is still recorded;
+    /// fewer than 6 rounds give no 95 % interval, only the range).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    repeat: Option<u32>,
+    /// Stop when every ratio's 95 % interval is within this share of it.
+    #[arg(long, default_value_t = 0.03, value_parser = parse_share)]
+    target: f64,
+    /// Redo rounds in which other processes used more than this many cores.
+    #[arg(long, default_value_t = 0.25, value_parser = parse_cores)]
+    quiet: f64,
+    /// Give up the stopping rule after this many seconds (the rows say so).
+    #[arg(long, default_value_t = 300.0, value_parser = parse_seconds)]
+    max_time: f64,
     /// Threads (1 = the calling thread).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=256))]
     threads: u32,
@@ -38,7 +53,8 @@ pub struct CompareArgs {
     json: bool,
 }
 
-/// One row of the comparison; the keys are a published format.
+/// One row of the comparison; the keys are a published format
+/// (`docs/method.md` §5 lists them).
 #[derive(Serialize)]
 struct Row {
     figure: String,
@@ -55,11 +71,40 @@ struct Row {
     variant: Option<String>,
     threads: u32,
     median_ms: f64,
+    min_ms: f64,
+    ci_lo_ms: f64,
+    ci_hi_ms: f64,
+    frames_per_round: usize,
+    rounds: usize,
+    redone: usize,
+    /// Mean CPU use of other processes during the kept rounds, in cores.
+    load: Option<f64>,
+    /// The stopping rule was not met before the caps.
+    capped: bool,
+    /// Too few quiet rounds: noisy ones were kept.
+    noisy: bool,
+    /// `T(reference) / T(this)` within rounds, for every method after the
+    /// first one of its backend; `ratio_to` names the reference.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ratio_to: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ratio: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ratio_lo: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ratio_hi: Option<f64>,
     pixels: u64,
-    max_err: u32,
-    mean_err: f64,
-    rmse: f64,
-    psnr_db: f64,
+    /// Errors against `exact` in 8-bit levels (`null` for the `null` method,
+    /// which draws nothing).
+    max_err: Option<u32>,
+    mean_err: Option<f64>,
+    rmse: Option<f64>,
+    psnr_db: Option<f64>,
+    share_over_1: Option<f64>,
+    float_max_err: Option<f64>,
+    float_mean_err: Option<f64>,
+    float_rmse: Option<f64>,
+    float_psnr_db: Option<f64>,
 }
 
 fn parse_variant(s: &str) -> Result<Variant, String> {
@@ -67,17 +112,86 @@ fn parse_variant(s: &str) -> Result<Variant, String> {
         .map_err(|e: segshade::ParseMethodError| e.to_string())
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let m = v.len() / 2;
-    if v.len() % 2 == 1 {
-        v[m]
+fn parse_positive(s: &str, what: &str, max: f64) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 && v <= max => Ok(v),
+        Ok(v) => Err(format!("{what} {v} is outside (0, {max}]")),
+        Err(_) => Err(format!("'{s}' is not a number")),
+    }
+}
+
+fn parse_share(s: &str) -> Result<f64, String> {
+    parse_positive(s, "target", 1.0)
+}
+
+fn parse_cores(s: &str) -> Result<f64, String> {
+    parse_positive(s, "quiet threshold", 1024.0)
+}
+
+fn parse_seconds(s: &str) -> Result<f64, String> {
+    parse_positive(s, "time cap", 86_400.0)
+}
+
+/// The `(variant, backend)` rows asked for, in table order; an error when
+/// none of the combinations exists.
+fn plan(a: &CompareArgs) -> Result<Vec<(Variant, Backend)>, String> {
+    let mut rows = Vec::new();
+    let mut dropped = Vec::new();
+    for &backend in &a.backend {
+        for &variant in &a.methods {
+            let method = variant.method;
+            if !backend.supports(method) {
+                dropped.push(format!(
+                    "{method} on {backend}: the {backend} backend has no {method}"
+                ));
+            } else if backend == Backend::Scalar && !variant.is_default() {
+                dropped.push(format!(
+                    "{variant} on scalar: variants are SIMD options (use --backend simd)"
+                ));
+            } else if !rows.contains(&(variant, backend)) {
+                rows.push((variant, backend));
+            }
+        }
+    }
+    if rows.is_empty() {
+        return Err(format!(
+            "no method and backend combination to run: {}",
+            dropped.join("; ")
+        ));
+    }
+    for d in &dropped {
+        eprintln!("segshade: note: skipped {d}");
+    }
+    Ok(rows)
+}
+
+/// The protocol the arguments ask for.
+fn protocol(a: &CompareArgs) -> Protocol {
+    let mut p = Protocol {
+        target: a.target,
+        quiet: a.quiet,
+        max_time: std::time::Duration::from_secs_f64(a.max_time),
+        ..Protocol::standard()
+    };
+    if let Some(r) = a.repeat {
+        p.min_rounds = r as usize;
+        p.max_rounds = r as usize;
+        p.quiet = f64::INFINITY;
+    }
+    p
+}
+
+/// The row's name in the table: `hybrid:8`, `hybrid:8@b4+estimate`.
+fn display_name(v: &Variant, b: Backend) -> String {
+    if b == Backend::Simd && !v.is_default() {
+        v.to_string()
     } else {
-        (v[m - 1] + v[m]) / 2.0
+        v.method.to_string()
     }
 }
 
 pub fn run(a: &CompareArgs) -> Result<(), String> {
+    let jobs = plan(a)?;
     let (scene, figure, n) = a.scene.build()?;
     let threads = a.threads as usize;
     let capture = segshade::RenderOptions {
@@ -87,134 +201,232 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
     let truth = segshade::render_with(&scene, Method::Exact, Backend::Scalar, &capture)
         .map_err(|e| e.to_string())?;
     crate::warn_skipped(&truth.stats);
-    let mut floats = Vec::new();
-    let mut rows = Vec::new();
-    for &backend in &a.backend {
-        for &variant in &a.methods {
-            let method = variant.method;
-            if !backend.supports(method) || (backend == Backend::Scalar && !variant.is_default()) {
-                continue;
-            }
-            let render = |options: &segshade::RenderOptions| {
-                segshade::render_variant(&scene, method, backend, &variant.simd, options)
-                    .map_err(|e| e.to_string())
-            };
-            let timed = segshade::RenderOptions {
-                threads,
-                intensity: false,
-            };
-            // One frame reused by every repeat: each render clears it, so the
-            // time is that of a frame, not of fresh memory's page faults.
-            let mut times = Vec::with_capacity(a.repeat as usize);
-            let mut frame = segshade::Frame::new(0, 0);
-            for _ in 0..a.repeat {
-                let t = Instant::now();
-                segshade::render_into(&scene, method, backend, &variant.simd, &timed, &mut frame)
-                    .map_err(|e| e.to_string())?;
-                times.push(t.elapsed().as_secs_f64() * 1e3);
-            }
-            let e: Errors = compare(&frame, &truth);
-            // The float figures come from one more, untimed render that keeps intensities.
-            let captured = render(&capture)?;
-            if captured.color != frame.color {
-                return Err(format!(
-                    "{method} on {backend}: capturing intensities changed the frame"
-                ));
-            }
-            floats.push(compare(&captured, &truth).float.unwrap_or_default());
-            if e.coverage_mismatch != 0 {
-                return Err(format!(
-                    "{method} on {backend}: coverage differs from exact in {} pixels",
-                    e.coverage_mismatch
-                ));
-            }
-            rows.push(Row {
+
+    // Accuracy first, from untimed renders that keep the float intensity.
+    let mut scores: Vec<Option<Errors>> = Vec::with_capacity(jobs.len());
+    let mut sums = Vec::with_capacity(jobs.len());
+    for (v, b) in &jobs {
+        let captured = segshade::render_variant(&scene, v.method, *b, &v.simd, &capture)
+            .map_err(|e| e.to_string())?;
+        sums.push(captured.checksum());
+        if v.method == Method::Null {
+            scores.push(None);
+            continue;
+        }
+        let e = compare(&captured, &truth);
+        if e.coverage_mismatch != 0 {
+            return Err(format!(
+                "{v} on {b}: coverage differs from exact in {} pixels",
+                e.coverage_mismatch
+            ));
+        }
+        scores.push(Some(e));
+    }
+
+    // Times: one protocol run over every row, ratios against the first row
+    // of each backend.
+    let mut subjects: Vec<RenderSubject<'_>> = jobs
+        .iter()
+        .map(|&(v, b)| RenderSubject::new(&scene, v, b, threads).map_err(|e| e.to_string()))
+        .collect::<Result<_, _>>()?;
+    let reference: Vec<usize> = jobs
+        .iter()
+        .map(|(_, b)| jobs.iter().position(|(_, c)| c == b).unwrap_or(0))
+        .collect();
+    let pairs: Vec<(usize, usize)> = (0..jobs.len())
+        .filter(|&i| reference[i] != i)
+        .map(|i| (reference[i], i))
+        .collect();
+    let mut dyns: Vec<&mut dyn Subject> =
+        subjects.iter_mut().map(|s| s as &mut dyn Subject).collect();
+    let m: Measurement = protocol(a).measure(&mut dyns, &pairs)?;
+    for (i, t) in m.timings.iter().enumerate() {
+        if t.checksum != sums[i] {
+            let (v, b) = &jobs[i];
+            return Err(format!(
+                "{v} on {b}: the timed frame differs from the scored one (capturing intensities changed the frame)"
+            ));
+        }
+    }
+
+    let rows: Vec<Row> = jobs
+        .iter()
+        .enumerate()
+        .map(|(i, (v, b))| {
+            let t = &m.timings[i];
+            let r = m.ratios.iter().find(|r| r.b == i);
+            let e = scores[i];
+            let fl = e.and_then(|e| e.float);
+            Row {
                 figure: figure.clone(),
                 n,
                 triangles: scene.mesh.triangles.len(),
                 size: scene.width,
                 shininess: scene.lighting.material.shininess,
-                method: method.family().to_string(),
-                segment: method.segment(),
-                backend: backend.to_string(),
+                method: v.method.family().to_string(),
+                segment: v.method.segment(),
+                backend: b.to_string(),
                 // Only a variant asked for by name (`hybrid:8@estimate`) adds
                 // this key: the default rows keep exactly the published keys.
-                variant: (backend == Backend::Simd
-                    && !variant.is_default()
-                    && matches!(method, Method::Phong | Method::Hybrid(_)))
-                .then(|| variant.simd.to_string()),
+                variant: (*b == Backend::Simd
+                    && !v.is_default()
+                    && matches!(v.method, Method::Phong | Method::Hybrid(_)))
+                .then(|| v.simd.to_string()),
                 threads: a.threads,
-                median_ms: median(times),
-                pixels: e.pixels,
-                max_err: e.max_err,
-                mean_err: e.mean_err,
-                rmse: e.rmse,
-                psnr_db: e.psnr_db,
-            });
-        }
-    }
+                median_ms: t.median_ms,
+                min_ms: t.min_ms,
+                ci_lo_ms: t.ci_lo_ms,
+                ci_hi_ms: t.ci_hi_ms,
+                frames_per_round: t.frames_per_round,
+                rounds: m.rounds,
+                redone: m.redone,
+                load: m.load.is_finite().then_some(m.load),
+                capped: m.capped,
+                noisy: m.noisy,
+                ratio_to: r.map(|r| {
+                    let (rv, rb) = &jobs[r.a];
+                    format!("{}/{rb}", display_name(rv, *rb))
+                }),
+                ratio: r.map(|r| r.median),
+                ratio_lo: r.map(|r| r.lo),
+                ratio_hi: r.map(|r| r.hi),
+                pixels: truth.stats.pixels,
+                max_err: e.map(|e| e.max_err),
+                mean_err: e.map(|e| e.mean_err),
+                rmse: e.map(|e| e.rmse),
+                psnr_db: e.map(|e| e.psnr_db),
+                share_over_1: e.map(|e| e.share_over_1),
+                float_max_err: fl.map(|f| f.max_err),
+                float_mean_err: fl.map(|f| f.mean_err),
+                float_rmse: fl.map(|f| f.rmse),
+                float_psnr_db: fl.map(|f| f.psnr_db),
+            }
+        })
+        .collect();
+
     if a.json {
         println!(
             "{}",
             serde_json::to_string_pretty(&rows).map_err(|e| e.to_string())?
         );
-    } else {
-        let s = truth.stats;
-        println!(
-            "{figure}: {} triangles ({} drawn, {} culled, {} skipped), {}×{} px, shininess {}, {} covered pixels, {} thread(s), median of {}",
-            s.triangles,
-            s.drawn,
-            s.culled,
-            s.triangles - s.drawn - s.culled,
-            scene.width,
-            scene.height,
-            scene.lighting.material.shininess,
-            rows.first().map_or(0, |r| r.pixels),
-            a.threads,
-            a.repeat
-        );
-        println!(
-            "{:<28} {:<7} {:>10} {:>8} {:>9} {:>8} {:>9}   {:>9} {:>8} {:>9}",
-            "method",
-            "backend",
-            "median ms",
-            "max err",
-            "mean err",
-            "rmse",
-            "psnr dB",
-            "float max",
-            "rmse",
-            "psnr dB"
-        );
-        for (r, f) in rows.iter().zip(&floats) {
-            let mut m = match r.segment {
-                Some(l) => format!("{}:{l}", r.method),
-                None => r.method.clone(),
-            };
-            if let Some(v) = r
-                .variant
-                .as_ref()
-                .filter(|v| **v != segshade::SimdOptions::default().to_string())
-            {
-                m = format!("{m}@{v}");
-            }
-            println!(
-                "{:<28} {:<7} {:>10.2} {:>8} {:>9.4} {:>8.4} {:>9.2}   {:>9.3} {:>8.4} {:>9.2}",
-                m,
-                r.backend,
-                r.median_ms,
-                r.max_err,
-                r.mean_err,
-                r.rmse,
-                r.psnr_db,
-                f.max_err,
-                f.rmse,
-                f.psnr_db
-            );
-        }
-        println!(
-            "(error in 8-bit levels against exact; float: the intensity before quantisation, ×255)"
-        );
+        return Ok(());
     }
+    let s = truth.stats;
+    println!(
+        "{figure}: {} triangles ({} drawn, {} culled, {} skipped), {}×{} px, shininess {}, {} covered pixels, {} thread(s)",
+        s.triangles,
+        s.drawn,
+        s.culled,
+        s.triangles - s.drawn - s.culled,
+        scene.width,
+        scene.height,
+        scene.lighting.material.shininess,
+        s.pixels,
+        a.threads,
+    );
+    let load = if m.load.is_finite() {
+        format!("{:.2} cores (max {:.2})", m.load, m.load_max)
+    } else {
+        "not measured".into()
+    };
+    println!(
+        "timing: {} rounds ({}), other processes' load {load}{}{}",
+        m.rounds,
+        if a.repeat.is_some() {
+            "--repeat: no stopping rule, no quiet gate".to_string()
+        } else {
+            format!("{} redone by the quiet gate", m.redone)
+        },
+        if m.capped {
+            "; CAPPED: the 95 % intervals did not reach the target"
+        } else {
+            ""
+        },
+        if m.noisy {
+            "; NOISY: too few quiet rounds, noisy ones kept"
+        } else {
+            ""
+        }
+    );
+    print!("{}", table(&jobs, &rows, m.rounds));
+    println!(
+        "(times: median over rounds of each round's median frame, [95 % interval]; ratio: T(first method of the backend) / T(this), within rounds;\n errors in 8-bit levels against exact; float: the intensity before quantisation, ×255)"
+    );
     Ok(())
+}
+
+/// The table, with every column as wide as its widest cell.
+fn table(jobs: &[(Variant, Backend)], rows: &[Row], rounds: usize) -> String {
+    // Fewer than 6 rounds have no 95 % order-statistic interval: the range.
+    let iv = if rounds >= 6 { "95% interval" } else { "range" };
+    let opt = |v: Option<f64>, p: usize| v.map_or("–".to_string(), |x| format!("{x:.p$}"));
+    let header = [
+        "method",
+        "backend",
+        "median ms",
+        "95% interval",
+        "min ms",
+        "ratio",
+        "95% interval",
+        "max err",
+        "mean err",
+        "rmse",
+        "psnr dB",
+        ">1 lvl",
+        "float max",
+        "float rmse",
+        "float psnr",
+    ];
+    let mut cells: Vec<Vec<String>> = vec![header.iter().map(|s| s.to_string()).collect()];
+    for ((v, b), r) in jobs.iter().zip(rows) {
+        cells.push(vec![
+            display_name(v, *b),
+            r.backend.clone(),
+            format!("{:.3}", r.median_ms),
+            format!("[{:.3}, {:.3}]", r.ci_lo_ms, r.ci_hi_ms),
+            format!("{:.3}", r.min_ms),
+            opt(r.ratio, 3),
+            match (r.ratio_lo, r.ratio_hi) {
+                (Some(lo), Some(hi)) => format!("[{lo:.3}, {hi:.3}]"),
+                _ => "–".into(),
+            },
+            r.max_err.map_or("–".into(), |e| e.to_string()),
+            opt(r.mean_err, 4),
+            opt(r.rmse, 4),
+            opt(r.psnr_db, 2),
+            r.share_over_1
+                .map_or("–".into(), |s| format!("{:.2}%", s * 100.0)),
+            opt(r.float_max_err, 3),
+            opt(r.float_rmse, 4),
+            opt(r.float_psnr_db, 2),
+        ]);
+    }
+    let widths: Vec<usize> = (0..header.len())
+        .map(|c| {
+            cells
+                .iter()
+                .map(|r| r[c].chars().count())
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    let mut out = String::new();
+    for row in &cells {
+        let line: Vec<String> = row
+            .iter()
+            .enumerate()
+            .map(|(c, s)| {
+                let pad = widths[c] - s.chars().count();
+                // Names left-aligned, figures right-aligned.
+                if c < 2 {
+                    format!("{s}{}", " ".repeat(pad))
+                } else {
+                    format!("{}{s}", " ".repeat(pad))
+                }
+            })
+            .collect();
+        out.push_str(line.join("  ").trim_end());
+        out.push('\n');
+    }
+    out
 }

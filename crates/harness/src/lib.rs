@@ -519,7 +519,7 @@ pub fn backend_tolerance(
                 return None;
             }
             match method {
-                Method::Flat | Method::Gouraud => Some(0.0),
+                Method::Flat | Method::Gouraud | Method::Null => Some(0.0),
                 Method::Exact => None,
                 Method::Phong | Method::Hybrid(_) => {
                     let eps = match variant.rsqrt {

@@ -94,17 +94,22 @@ fn coord() -> impl Strategy<Value = i64> {
     prop_oneof![(0..=W as i64 * 2).prop_map(|h| h * 128), 0..=W as i64 * 256]
 }
 
-/// A convex polygon: points on an ellipse at sorted random angles, snapped.
+/// A strictly convex polygon, built so that no case is rejected: points on
+/// an ellipse at random angles (three of them a third of a turn apart, so
+/// the polygon always has area), snapped to the fixed-point grid (half of
+/// the time to half pixels), then their strict convex hull — snapping can
+/// make neighbours collinear or equal, and the hull drops those.
 fn convex_polygon() -> impl Strategy<Value = Vec<[i64; 2]>> {
     (
-        prop::collection::vec(0.0f64..1.0, 3..12),
+        prop::collection::vec(0.0f64..1.0, 0..10),
+        0.0f64..1.0,
         4.0f64..22.0,
         4.0f64..22.0,
         any::<bool>(),
     )
-        .prop_map(|(mut a, rx, ry, half)| {
-            a.sort_by(f64::total_cmp);
-            let mut pts: Vec<[i64; 2]> = a
+        .prop_map(|(mut a, a0, rx, ry, half)| {
+            a.extend([a0, a0 + 1.0 / 3.0, a0 + 2.0 / 3.0]);
+            let pts: Vec<[i64; 2]> = a
                 .iter()
                 .map(|t| {
                     let th = t * std::f64::consts::TAU;
@@ -113,9 +118,37 @@ fn convex_polygon() -> impl Strategy<Value = Vec<[i64; 2]>> {
                     [s(24.0 + rx * th.cos()), s(24.0 + ry * th.sin())]
                 })
                 .collect();
-            pts.dedup();
-            pts
+            strict_hull(pts)
         })
+}
+
+/// Andrew's monotone chain, keeping only strict turns: the vertices of the
+/// convex hull in counter-clockwise order (x right, y up), no three collinear.
+fn strict_hull(mut p: Vec<[i64; 2]>) -> Vec<[i64; 2]> {
+    p.sort();
+    p.dedup();
+    if p.len() < 3 {
+        return p;
+    }
+    let mut hull: Vec<[i64; 2]> = Vec::with_capacity(2 * p.len());
+    for pass in 0..2 {
+        let start = hull.len();
+        let it: Box<dyn Iterator<Item = &[i64; 2]>> = if pass == 0 {
+            Box::new(p.iter())
+        } else {
+            Box::new(p.iter().rev())
+        };
+        for &q in it {
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], q) <= 0
+            {
+                hull.pop();
+            }
+            hull.push(q);
+        }
+        hull.pop(); // the last point starts the other chain
+    }
+    hull
 }
 
 /// Splits a convex polygon (indices) into triangles along random diagonals.
@@ -160,7 +193,7 @@ proptest! {
 
     #[test]
     fn fans_are_watertight(poly in convex_polygon(), cx in 0.3f64..0.7, cy in 0.3f64..0.7) {
-        prop_assume!(strictly_convex(&poly));
+        prop_assert!(strictly_convex(&poly), "the generator makes strictly convex polygons: {:?}", poly);
         // A centre inside the polygon: a convex combination of three corners.
         let (a, b, c) = (poly[0], poly[poly.len() / 2], poly[poly.len() - 1]);
         let w = [cx * cy, (1.0 - cx) * cy, 1.0 - cy];
@@ -174,7 +207,7 @@ proptest! {
 
     #[test]
     fn random_triangulations_are_watertight(poly in convex_polygon(), seed in any::<u64>()) {
-        prop_assume!(strictly_convex(&poly));
+        prop_assert!(strictly_convex(&poly), "the generator makes strictly convex polygons: {:?}", poly);
         let idx: Vec<u32> = (0..poly.len() as u32).collect();
         let mut tris = Vec::new();
         triangulate(&idx, &mut seed.clone(), &mut tris);

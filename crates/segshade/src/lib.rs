@@ -24,6 +24,7 @@
 
 pub mod metrics;
 pub mod shaders;
+pub mod timing;
 
 use std::fmt;
 use std::str::FromStr;
@@ -50,6 +51,10 @@ pub enum Method {
     Hybrid(u32),
     /// Constant colour with the same coverage and depth test: the floor.
     Flat,
+    /// The whole pipeline with a shader that writes nothing: the frame's
+    /// fixed cost (clearing, transform, setup, span generation), to set
+    /// every other method against. Its frames stay empty, so it has no error.
+    Null,
 }
 
 impl Method {
@@ -69,6 +74,7 @@ impl Method {
             Method::Gouraud => "gouraud",
             Method::Hybrid(_) => "hybrid",
             Method::Flat => "flat",
+            Method::Null => "null",
         }
     }
 }
@@ -107,6 +113,7 @@ impl FromStr for Method {
             "phong" => Ok(Method::Phong),
             "gouraud" => Ok(Method::Gouraud),
             "flat" => Ok(Method::Flat),
+            "null" => Ok(Method::Null),
             _ => match s.strip_prefix("hybrid:") {
                 Some(l) => match l.parse::<u32>() {
                     Ok(l) if (1..=MAX_SEGMENT).contains(&l) => Ok(Method::Hybrid(l)),
@@ -118,7 +125,7 @@ impl FromStr for Method {
                     )),
                 },
                 None => err(format!(
-                    "unknown method '{s}' (expected exact, phong, gouraud, flat or hybrid:L)"
+                    "unknown method '{s}' (expected exact, phong, gouraud, flat, null or hybrid:L)"
                 )),
             },
         }
@@ -345,5 +352,64 @@ impl FromStr for Variant {
                 .parse()
                 .map_err(|e: ParseOptionsError| ParseMethodError(e.0))?,
         })
+    }
+}
+
+/// A scene rendered by one method on one backend into a reused frame: the
+/// [`timing::Subject`] of every timed figure.
+pub struct RenderSubject<'a> {
+    scene: &'a Scene,
+    variant: Variant,
+    backend: Backend,
+    options: RenderOptions,
+    frame: Frame,
+}
+
+impl<'a> RenderSubject<'a> {
+    /// The subject rendering `scene` with `variant` on `backend` (no
+    /// intensity capture); [`RenderError::Unsupported`] up front when the
+    /// backend lacks the method.
+    pub fn new(
+        scene: &'a Scene,
+        variant: Variant,
+        backend: Backend,
+        threads: usize,
+    ) -> Result<RenderSubject<'a>, RenderError> {
+        if !backend.supports(variant.method) {
+            return Err(RenderError::Unsupported(variant.method, backend));
+        }
+        Ok(RenderSubject {
+            scene,
+            variant,
+            backend,
+            options: RenderOptions {
+                threads,
+                intensity: false,
+            },
+            frame: Frame::new(0, 0),
+        })
+    }
+
+    /// The last frame rendered.
+    pub fn last_frame(&self) -> &Frame {
+        &self.frame
+    }
+}
+
+impl timing::Subject for RenderSubject<'_> {
+    fn frame(&mut self) -> Result<(), String> {
+        render_into(
+            self.scene,
+            self.variant.method,
+            self.backend,
+            &self.variant.simd,
+            &self.options,
+            &mut self.frame,
+        )
+        .map_err(|e| e.to_string())
+    }
+
+    fn checksum(&self) -> u64 {
+        self.frame.checksum()
     }
 }

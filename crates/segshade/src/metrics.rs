@@ -165,3 +165,173 @@ mod tests {
         assert_eq!(compare(&f, &r).coverage_mismatch, 1);
     }
 }
+
+/// The spans of `scene`'s frame by width: `widths[w]` is the number of spans
+/// of `w` pixels (rendered once on one thread, shading nothing). With the
+/// frame's [`RenderStats`](crate::RenderStats) this gives the counts a cost
+/// model needs: spans, pixels and, for `hybrid:L`, lit endpoints
+/// (`⌈(w − 1)/L⌉ + 1` a span of `w ≥ 1` pixels).
+pub fn span_widths(scene: &crate::Scene) -> Vec<u64> {
+    let counter = crate::shaders::SpanCounter::default();
+    let _ = segshade_raster::render(scene, &counter, &crate::RenderOptions::default());
+    counter
+        .widths
+        .into_inner()
+        .unwrap_or_else(|e| e.into_inner())
+}
+
+/// What [`check_bounds`] found.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BoundCheck {
+    /// Visible pixels checked.
+    pub pixels: u64,
+    /// Pixels whose error exceeds their derived bound.
+    pub violations: u64,
+    /// The largest error minus its bound over all pixels (≤ 0 when every
+    /// pixel holds; −∞ when none was checked), in 8-bit levels.
+    pub worst_excess: f64,
+}
+
+/// Checks, pixel by pixel on the float intensities, that a frame of
+/// `method` on the scalar backend is within the derived error bound of
+/// `segshade_reference::bounds` against `exact`: [`bounds::phong`] for
+/// `phong`, [`bounds::hybrid_segment`] for each segment of `hybrid:L`.
+/// Both frames must have captured intensities ([`crate::RenderOptions::intensity`])
+/// of the same scene. A pixel is checked for the span that is visible there
+/// (its depth is the frame's), and the bound is widened by the `f32`
+/// storage of the two intensities (2·2⁻²⁴).
+///
+/// [`bounds::phong`]: segshade_reference::bounds::phong
+/// [`bounds::hybrid_segment`]: segshade_reference::bounds::hybrid_segment
+pub fn check_bounds(
+    scene: &crate::Scene,
+    method: crate::Method,
+    frame: &Frame,
+    exact: &Frame,
+) -> Result<BoundCheck, String> {
+    use segshade_reference::{bounds, depth_at};
+    let l = match method {
+        crate::Method::Phong => None,
+        crate::Method::Hybrid(l) => Some(l.max(1) as usize),
+        m => return Err(format!("{m} has no derived bound")),
+    };
+    let (Some(fi), Some(ei)) = (&frame.intensity, &exact.intensity) else {
+        return Err("both frames must capture intensities".into());
+    };
+    if (frame.width, frame.height) != (scene.width, scene.height)
+        || (exact.width, exact.height) != (scene.width, scene.height)
+    {
+        return Err("the frames are not of this scene's size".into());
+    }
+    struct Checker<'a> {
+        lit: crate::Lighting,
+        l: Option<usize>,
+        width: usize,
+        depth: &'a [f32],
+        fi: &'a [glam::Vec3],
+        ei: &'a [glam::Vec3],
+        out: std::sync::Mutex<BoundCheck>,
+    }
+    impl segshade_raster::SpanShader for Checker<'_> {
+        type Scratch = ();
+        fn shade_span(
+            &self,
+            s: &segshade_raster::Span,
+            _: segshade_raster::SpanTarget<'_>,
+            _: &mut (),
+        ) {
+            let w = s.len();
+            if w == 0 {
+                return;
+            }
+            let row = s.y as usize * self.width + s.x0 as usize;
+            let mut acc = BoundCheck {
+                worst_excess: f64::NEG_INFINITY,
+                ..BoundCheck::default()
+            };
+            let mut visit = |i: usize, bound: f64| {
+                let k = row + i;
+                if self.depth[k] != depth_at(s, i) {
+                    return; // another span is in front here
+                }
+                let e = (self.fi[k] - self.ei[k]).abs().max_element() as f64;
+                let excess = e - (bound + 2.0 * 2f64.powi(-24));
+                acc.pixels += 1;
+                acc.violations += u64::from(excess > 0.0);
+                acc.worst_excess = acc.worst_excess.max(excess * 255.0);
+            };
+            match self.l {
+                None => (0..w).for_each(|i| visit(i, bounds::phong(&self.lit, s, i))),
+                // A one-pixel span is its own endpoint: Phong's value.
+                Some(_) if w == 1 => visit(0, bounds::phong(&self.lit, s, 0)),
+                Some(l) => {
+                    // The hybrid's segments: from x0 in steps of L, the last
+                    // one ending at the span's last pixel.
+                    let mut p = 0;
+                    while p + 1 < w {
+                        let q = (p + l).min(w - 1);
+                        let b = bounds::hybrid_segment(&self.lit, s, p, q);
+                        // Pixel q belongs to the next segment, or is the last.
+                        let end = if q == w - 1 { q + 1 } else { q };
+                        (p..end).for_each(|i| visit(i, b));
+                        p = q;
+                    }
+                }
+            }
+            let mut out = self.out.lock().unwrap_or_else(|e| e.into_inner());
+            out.pixels += acc.pixels;
+            out.violations += acc.violations;
+            out.worst_excess = out.worst_excess.max(acc.worst_excess);
+        }
+    }
+    let checker = Checker {
+        lit: scene.lighting,
+        l,
+        width: scene.width as usize,
+        depth: &frame.depth,
+        fi,
+        ei,
+        out: std::sync::Mutex::new(BoundCheck {
+            worst_excess: f64::NEG_INFINITY,
+            ..BoundCheck::default()
+        }),
+    };
+    let _ = segshade_raster::render(scene, &checker, &crate::RenderOptions::default());
+    Ok(checker.out.into_inner().unwrap_or_else(|e| e.into_inner()))
+}
+
+#[cfg(test)]
+mod bound_tests {
+    use super::*;
+    use crate::{Backend, Figure, Method, RenderOptions, Scene, render_with};
+
+    fn captured(scene: &Scene, m: Method) -> Frame {
+        let o = RenderOptions {
+            threads: 1,
+            intensity: true,
+        };
+        render_with(scene, m, Backend::Scalar, &o).unwrap()
+    }
+
+    #[test]
+    fn scalar_frames_hold_their_bounds_and_a_wrong_one_does_not() {
+        let scene = Scene::new(&Figure::Sphere.mesh(200), 96, 32.0).unwrap();
+        let exact = captured(&scene, Method::Exact);
+        for m in [Method::Phong, Method::Hybrid(4), Method::Hybrid(16)] {
+            let c = check_bounds(&scene, m, &captured(&scene, m), &exact).unwrap();
+            assert!(c.pixels > 1000, "{m}: {c:?}");
+            assert_eq!(c.violations, 0, "{m}: {c:?}");
+        }
+        // Hybrid:16's frame checked as if it were hybrid:2 breaks the
+        // tighter bound: the check can fail.
+        let c = check_bounds(
+            &scene,
+            Method::Hybrid(2),
+            &captured(&scene, Method::Hybrid(16)),
+            &exact,
+        )
+        .unwrap();
+        assert!(c.violations > 0, "{c:?}");
+        assert!(check_bounds(&scene, Method::Flat, &exact, &exact).is_err());
+    }
+}

@@ -95,7 +95,48 @@ pub fn with_shader_variant<V: ShaderVisitor>(
             visitor.visit(&simd::Hybrid::with_options(lit, l as usize, *variant))
         }
         (Backend::Simd, Method::Flat) => visitor.visit(&simd::Flat::new(lit)),
+        // Shades nothing, so both backends share it.
+        (_, Method::Null) => visitor.visit(&Null),
     })
+}
+
+/// The shader of [`Method::Null`]: visits every span and writes nothing.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Null;
+
+impl SpanShader for Null {
+    type Scratch = ();
+    fn shade_span(
+        &self,
+        _: &segshade_raster::Span,
+        _: segshade_raster::SpanTarget<'_>,
+        _: &mut (),
+    ) {
+    }
+}
+
+/// Counts spans by width as it visits them (writes nothing).
+#[derive(Debug, Default)]
+pub(crate) struct SpanCounter {
+    pub(crate) widths: std::sync::Mutex<Vec<u64>>,
+}
+
+impl SpanShader for SpanCounter {
+    type Scratch = ();
+    fn shade_span(
+        &self,
+        s: &segshade_raster::Span,
+        _: segshade_raster::SpanTarget<'_>,
+        _: &mut (),
+    ) {
+        let w = s.len();
+        // A poisoned lock only means another band panicked; counts stay usable.
+        let mut v = self.widths.lock().unwrap_or_else(|e| e.into_inner());
+        if v.len() <= w {
+            v.resize(w + 1, 0);
+        }
+        v[w] += 1;
+    }
 }
 
 #[cfg(test)]

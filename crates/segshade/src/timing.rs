@@ -1,0 +1,647 @@
+//! The timing protocol behind every published figure (`docs/method.md` §5).
+//!
+//! Frame times on a shared machine drift (other processes, frequency
+//! changes, a neighbour's cache traffic), so a figure is only as good as the
+//! way it was taken. The protocol, after paired benchmarking (tango-bench)
+//! and the classic order-statistic interval for a median:
+//!
+//! 1. **Warm-up**: every subject renders untimed frames for
+//!    [`Protocol::warm_up`] (at least two); the warm-up also estimates its
+//!    frame time, which fixes how many frames it renders per round so that
+//!    each subject's block lasts about [`Protocol::block`].
+//! 2. **Rounds**: in each round every subject renders its block, in an order
+//!    that rotates by one place per round (and reverses every other cycle),
+//!    so that drift hits all subjects alike. A subject's value in a round is
+//!    the median of its block's frame times.
+//! 3. **Ratios within a round**: for each requested pair `(a, b)` the round
+//!    gives `t_a / t_b`; the figure is the median of those ratios over the
+//!    rounds, with a 95 % **order-statistic interval** (distribution-free:
+//!    the ranks come from the binomial(rounds, ½) distribution, see
+//!    [`median_interval`]). Times get the same interval over rounds.
+//! 4. **Quiet gate**: around each round the CPU time used by *other*
+//!    processes is read from `/proc/stat` less this process's own
+//!    (`/proc/self/stat`), in cores; a round over [`Protocol::quiet`] is
+//!    discarded and redone, and the load seen is recorded.
+//! 5. **Stopping rule**: rounds continue until every ratio's interval (or,
+//!    with no pairs, every time's) has a half-width of at most
+//!    [`Protocol::target`] of its median, after at least
+//!    [`Protocol::min_rounds`]; or until [`Protocol::max_rounds`] kept
+//!    rounds or [`Protocol::max_time`] — then the figure says it was capped.
+//!
+//! Every timed frame's checksum is compared (untimed) with the first
+//! warm-up frame's, so a subject whose output changes cannot pass as a
+//! result; callers compare [`Timing::checksum`] with a verified frame's.
+
+use std::time::{Duration, Instant};
+
+/// Something whose frames are timed: [`frame`](Subject::frame) renders one
+/// (timed); [`checksum`](Subject::checksum) identifies it (untimed).
+pub trait Subject {
+    /// Renders one frame.
+    fn frame(&mut self) -> Result<(), String>;
+    /// A checksum of the last frame rendered.
+    fn checksum(&self) -> u64;
+}
+
+/// The protocol's settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Protocol {
+    /// Untimed frames per subject before the first round (at least two).
+    pub warm_up: Duration,
+    /// Each subject's share of a round: it renders `⌈block / frame time⌉`
+    /// frames (at least one) per round.
+    pub block: Duration,
+    /// A round lasts at least this long (the blocks grow to reach it), so
+    /// that `/proc/stat`'s 10 ms ticks resolve the quiet gate.
+    pub min_round: Duration,
+    /// Kept rounds before the stopping rule is first applied (at least 6:
+    /// the fewest with a 95 % order-statistic interval).
+    pub min_rounds: usize,
+    /// Kept rounds at most.
+    pub max_rounds: usize,
+    /// Time at most for the whole measurement, warm-up included.
+    pub max_time: Duration,
+    /// Stop when every interval's half-width is at most this share of its median.
+    pub target: f64,
+    /// A round during which other processes used more than this many cores
+    /// (on average) is redone.
+    pub quiet: f64,
+}
+
+impl Protocol {
+    /// The settings of every published figure: 0.3 s warm-up, blocks of
+    /// 15 ms, rounds of at least 0.2 s, 12 to 400 rounds, 3 % half-width, at
+    /// most 0.25 cores used by others, 5 minutes at most.
+    pub fn standard() -> Protocol {
+        Protocol {
+            warm_up: Duration::from_millis(300),
+            block: Duration::from_millis(15),
+            min_round: Duration::from_millis(200),
+            min_rounds: 12,
+            max_rounds: 400,
+            max_time: Duration::from_secs(300),
+            target: 0.03,
+            quiet: 0.25,
+        }
+    }
+
+    /// A fast run that checks the machinery (tests, CI), not the machine.
+    pub fn quick() -> Protocol {
+        Protocol {
+            warm_up: Duration::ZERO,
+            block: Duration::ZERO,
+            min_round: Duration::ZERO,
+            min_rounds: 6,
+            max_rounds: 6,
+            max_time: Duration::from_secs(60),
+            target: 1.0,
+            quiet: f64::INFINITY,
+        }
+    }
+}
+
+/// One subject's frame times.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Timing {
+    /// Frames rendered per round.
+    pub frames_per_round: usize,
+    /// The fastest frame of all kept rounds, ms.
+    pub min_ms: f64,
+    /// The median over kept rounds of the round's median frame, ms.
+    pub median_ms: f64,
+    /// 95 % order-statistic interval of that median, ms.
+    pub ci_lo_ms: f64,
+    /// Upper end of the interval, ms.
+    pub ci_hi_ms: f64,
+    /// The checksum every frame had.
+    pub checksum: u64,
+}
+
+/// The ratio `t_a / t_b` of two subjects' times, formed within each round.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ratio {
+    /// Index of the numerator subject.
+    pub a: usize,
+    /// Index of the denominator subject.
+    pub b: usize,
+    /// Median over kept rounds.
+    pub median: f64,
+    /// 95 % order-statistic interval of the median.
+    pub lo: f64,
+    /// Upper end of the interval.
+    pub hi: f64,
+}
+
+impl Ratio {
+    /// Half the interval's width as a share of the median.
+    pub fn half_width(&self) -> f64 {
+        relative_half_width(self.lo, self.median, self.hi)
+    }
+}
+
+/// What one run of the protocol measured.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Measurement {
+    /// Per subject, in the order given.
+    pub timings: Vec<Timing>,
+    /// Per requested pair, in the order given.
+    pub ratios: Vec<Ratio>,
+    /// Rounds kept.
+    pub rounds: usize,
+    /// Rounds discarded by the quiet gate (and redone).
+    pub redone: usize,
+    /// Mean CPU use of other processes during the kept rounds, in cores
+    /// (NaN where `/proc/stat` cannot be read).
+    pub load: f64,
+    /// The largest such use in a kept round, in cores.
+    pub load_max: f64,
+    /// The stopping rule was not met: the round or time cap ended the run.
+    pub capped: bool,
+    /// Fewer than [`Protocol::min_rounds`] quiet rounds could be had before
+    /// the time cap, so noisy rounds were kept too.
+    pub noisy: bool,
+}
+
+/// Half the width of `lo..hi` as a share of `mid`.
+pub fn relative_half_width(lo: f64, mid: f64, hi: f64) -> f64 {
+    if mid > 0.0 {
+        (hi - lo) / 2.0 / mid
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// The median of `v` (NaN when empty).
+pub fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let n = s.len();
+    match n {
+        0 => f64::NAN,
+        _ if n % 2 == 1 => s[n / 2],
+        _ => (s[n / 2 - 1] + s[n / 2]) / 2.0,
+    }
+}
+
+/// The 95 % distribution-free interval of the median of `v`:
+/// `(x_(l), x_(n+1−l))` of the sorted values, with `l` the largest rank
+/// such that `P(B < l) ≤ 2.5 %` for `B ~ binomial(n, ½)`; its coverage is at
+/// least 95 % whatever the distribution (for continuous ones). With fewer
+/// than 6 values no such rank exists and the whole range is returned.
+pub fn median_interval(v: &[f64]) -> (f64, f64) {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let n = s.len();
+    if n == 0 {
+        return (f64::NAN, f64::NAN);
+    }
+    let l = order_rank(n);
+    if l == 0 {
+        return (s[0], s[n - 1]);
+    }
+    (s[l - 1], s[n - l])
+}
+
+/// The rank `l` of [`median_interval`] for `n` values (0: none exists).
+pub fn order_rank(n: usize) -> usize {
+    // P(B ≤ j) accumulated in log space (no underflow of 2^-n).
+    let ln_half_n = -(n as f64) * std::f64::consts::LN_2;
+    let mut ln_pmf = ln_half_n; // P(B = 0)
+    let mut cdf = 0.0;
+    let mut l = 0;
+    for j in 0..n {
+        cdf += ln_pmf.exp(); // P(B ≤ j)
+        if cdf > 0.025 {
+            break;
+        }
+        l = j + 1; // P(B < j + 1) ≤ 2.5 %
+        ln_pmf += ((n - j) as f64 / (j + 1) as f64).ln();
+    }
+    l.min(n / 2)
+}
+
+/// CPU time of the whole machine and of this process, from `/proc`.
+#[derive(Clone, Copy, Debug)]
+struct CpuSample {
+    /// Non-idle ticks of all CPUs.
+    busy: u64,
+    /// All ticks of all CPUs (idle included).
+    total: u64,
+    /// Ticks of this process (user + system, all threads).
+    own: u64,
+    /// CPUs counted.
+    cpus: u64,
+}
+
+impl CpuSample {
+    fn read() -> Option<CpuSample> {
+        let stat = std::fs::read_to_string("/proc/stat").ok()?;
+        let own = std::fs::read_to_string("/proc/self/stat").ok()?;
+        parse_cpu(&stat, &own)
+    }
+}
+
+/// Parses `/proc/stat` and `/proc/self/stat`.
+fn parse_cpu(stat: &str, own: &str) -> Option<CpuSample> {
+    let mut lines = stat.lines();
+    let head = lines.next()?;
+    let mut f = head.split_whitespace();
+    if f.next()? != "cpu" {
+        return None;
+    }
+    // user nice system idle iowait irq softirq steal (guest time is
+    // already counted in user).
+    let v: Vec<u64> = f.take(8).map(|x| x.parse().ok()).collect::<Option<_>>()?;
+    if v.len() < 5 {
+        return None;
+    }
+    let get = |i: usize| v.get(i).copied().unwrap_or(0);
+    let idle = get(3) + get(4);
+    let total: u64 = v.iter().sum();
+    let cpus = lines
+        .filter(|l| {
+            l.strip_prefix("cpu")
+                .is_some_and(|r| r.starts_with(|c: char| c.is_ascii_digit()))
+        })
+        .count() as u64;
+    // /proc/self/stat: "pid (comm) state ..." — comm may hold spaces, so
+    // count fields after the last ')': utime and stime are fields 14, 15.
+    let rest = &own[own.rfind(')')? + 1..];
+    let g: Vec<&str> = rest.split_whitespace().collect();
+    let utime: u64 = g.get(11)?.parse().ok()?;
+    let stime: u64 = g.get(12)?.parse().ok()?;
+    Some(CpuSample {
+        busy: total - idle,
+        total,
+        own: utime + stime,
+        cpus: cpus.max(1),
+    })
+}
+
+/// Cores used by other processes between two samples.
+fn other_cores(a: &CpuSample, b: &CpuSample) -> f64 {
+    let total = b.total.saturating_sub(a.total);
+    if total == 0 {
+        return 0.0;
+    }
+    let busy = b.busy.saturating_sub(a.busy);
+    let own = b.own.saturating_sub(a.own);
+    let other = busy.saturating_sub(own);
+    other as f64 / total as f64 * b.cpus as f64
+}
+
+impl Protocol {
+    /// Times `subjects` under the protocol and forms the ratio of each pair
+    /// `(a, b)` (`t_a / t_b`) within every round.
+    pub fn measure(
+        &self,
+        subjects: &mut [&mut dyn Subject],
+        pairs: &[(usize, usize)],
+    ) -> Result<Measurement, String> {
+        let m = subjects.len();
+        if m == 0 {
+            return Err("nothing to time".into());
+        }
+        if let Some(&(a, b)) = pairs.iter().find(|&&(a, b)| a >= m || b >= m) {
+            return Err(format!("pair ({a}, {b}) names a subject beyond {m}"));
+        }
+        let start = Instant::now();
+        // Warm-up: untimed frames, which also give each subject's frame time.
+        let mut checksums = Vec::with_capacity(m);
+        let mut estimate = Vec::with_capacity(m);
+        for s in subjects.iter_mut() {
+            let t0 = Instant::now();
+            s.frame()?;
+            let sum = s.checksum();
+            let mut times = Vec::new();
+            loop {
+                let t = Instant::now();
+                s.frame()?;
+                times.push(t.elapsed().as_secs_f64());
+                check(s.checksum(), sum)?;
+                if t0.elapsed() >= self.warm_up {
+                    break;
+                }
+            }
+            checksums.push(sum);
+            estimate.push(median(&times).max(1e-9));
+        }
+        // Blocks: ⌈block / frame⌉ frames, scaled up so a round reaches min_round.
+        let round_est: f64 = estimate
+            .iter()
+            .map(|&t| t * frames_for(self.block.as_secs_f64(), t) as f64)
+            .sum();
+        let stretch = (self.min_round.as_secs_f64() / round_est.max(1e-9)).max(1.0);
+        let frames: Vec<usize> = estimate
+            .iter()
+            .map(|&t| frames_for(self.block.as_secs_f64() * stretch, t))
+            .collect();
+
+        let mut kept: Vec<Vec<f64>> = Vec::new(); // per round, per subject
+        let mut fastest = vec![f64::INFINITY; m];
+        let mut noisy_rounds: Vec<(Vec<f64>, Vec<f64>, f64)> = Vec::new();
+        let mut loads = Vec::new();
+        let (mut redone, mut round, mut capped) = (0usize, 0usize, false);
+        let mut block_times = Vec::new();
+        loop {
+            if kept.len() >= self.max_rounds {
+                capped = true;
+                break;
+            }
+            if start.elapsed() >= self.max_time {
+                capped = true;
+                break;
+            }
+            let order = round_order(m, round);
+            round += 1;
+            let before = CpuSample::read();
+            let mut values = vec![0.0; m];
+            let mut mins = vec![f64::INFINITY; m];
+            for &i in &order {
+                block_times.clear();
+                for _ in 0..frames[i] {
+                    let t = Instant::now();
+                    subjects[i].frame()?;
+                    let dt = t.elapsed().as_secs_f64() * 1e3;
+                    block_times.push(dt);
+                    check(subjects[i].checksum(), checksums[i])?;
+                }
+                values[i] = median(&block_times);
+                mins[i] = block_times.iter().copied().fold(f64::INFINITY, f64::min);
+            }
+            let load = match (before, CpuSample::read()) {
+                (Some(a), Some(b)) => other_cores(&a, &b),
+                _ => f64::NAN,
+            };
+            if load > self.quiet {
+                redone += 1;
+                noisy_rounds.push((values, mins, load));
+                continue;
+            }
+            for i in 0..m {
+                fastest[i] = fastest[i].min(mins[i]);
+            }
+            kept.push(values);
+            loads.push(load);
+            if kept.len() >= self.min_rounds.max(6) && stopping_met(&kept, pairs, self.target) {
+                break;
+            }
+        }
+        // Too few quiet rounds before the cap: keep the noisy ones, and say so.
+        let noisy = kept.len() < self.min_rounds.max(6).min(self.max_rounds) && redone > 0;
+        if noisy {
+            for (values, mins, load) in noisy_rounds {
+                for i in 0..m {
+                    fastest[i] = fastest[i].min(mins[i]);
+                }
+                kept.push(values);
+                loads.push(load);
+            }
+        }
+        if kept.is_empty() {
+            return Err("no round could be timed before the time cap".into());
+        }
+        let timings = (0..m)
+            .map(|i| {
+                let v: Vec<f64> = kept.iter().map(|r| r[i]).collect();
+                let (lo, hi) = median_interval(&v);
+                Timing {
+                    frames_per_round: frames[i],
+                    min_ms: fastest[i],
+                    median_ms: median(&v),
+                    ci_lo_ms: lo,
+                    ci_hi_ms: hi,
+                    checksum: checksums[i],
+                }
+            })
+            .collect();
+        let ratios = pairs
+            .iter()
+            .map(|&(a, b)| {
+                let v = round_ratios(&kept, a, b);
+                let (lo, hi) = median_interval(&v);
+                Ratio {
+                    a,
+                    b,
+                    median: median(&v),
+                    lo,
+                    hi,
+                }
+            })
+            .collect();
+        let finite: Vec<f64> = loads.iter().copied().filter(|x| x.is_finite()).collect();
+        Ok(Measurement {
+            timings,
+            ratios,
+            rounds: kept.len(),
+            redone,
+            load: if finite.is_empty() {
+                f64::NAN
+            } else {
+                finite.iter().sum::<f64>() / finite.len() as f64
+            },
+            load_max: finite.iter().copied().fold(f64::NAN, f64::max),
+            capped,
+            noisy,
+        })
+    }
+}
+
+fn check(got: u64, want: u64) -> Result<(), String> {
+    if got == want {
+        Ok(())
+    } else {
+        Err(format!(
+            "a timed frame's checksum {got:016x} is not the first frame's {want:016x}"
+        ))
+    }
+}
+
+/// Frames of `frame` seconds in a block of `block` seconds: at least one.
+fn frames_for(block: f64, frame: f64) -> usize {
+    ((block / frame).ceil() as usize).clamp(1, 100_000)
+}
+
+/// The order of the subjects in round `r`: rotated by `r`, and reversed in
+/// every other run of `m` rounds, so that each subject follows each other
+/// one as often as it precedes it.
+pub fn round_order(m: usize, r: usize) -> Vec<usize> {
+    let mut v: Vec<usize> = (0..m).map(|i| (i + r) % m).collect();
+    if (r / m.max(1)) % 2 == 1 {
+        v.reverse();
+    }
+    v
+}
+
+fn round_ratios(kept: &[Vec<f64>], a: usize, b: usize) -> Vec<f64> {
+    kept.iter().map(|r| r[a] / r[b]).collect()
+}
+
+fn stopping_met(kept: &[Vec<f64>], pairs: &[(usize, usize)], target: f64) -> bool {
+    let within = |v: &[f64]| {
+        let (lo, hi) = median_interval(v);
+        relative_half_width(lo, median(v), hi) <= target
+    };
+    if pairs.is_empty() {
+        (0..kept[0].len()).all(|i| within(&kept.iter().map(|r| r[i]).collect::<Vec<_>>()))
+    } else {
+        pairs
+            .iter()
+            .all(|&(a, b)| within(&round_ratios(kept, a, b)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn order_ranks_match_the_binomial_tables() {
+        // Classic table of the distribution-free 95 % interval of a median
+        // (e.g. Conover, Practical Nonparametric Statistics): n → rank l.
+        for (n, l) in [
+            (5, 0),
+            (6, 1),
+            (8, 1),
+            (9, 2),
+            (11, 2),
+            (12, 3),
+            (13, 3),
+            (14, 3),
+            (15, 4),
+            (20, 6),
+            (30, 10),
+            (50, 18),
+            (100, 40),
+        ] {
+            assert_eq!(order_rank(n), l, "n = {n}");
+        }
+        // Large n: close to n/2 − 0.98·√n, never past the median.
+        let l = order_rank(1000);
+        assert!((468..=470).contains(&l), "{l}");
+    }
+
+    #[test]
+    fn the_interval_covers_the_median_about_95_percent_of_the_time() {
+        // Deterministic pseudo-random samples of a skewed distribution with a
+        // known median (exponential: ln 2).
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut uniform = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (trials, n) = (4000, 25);
+        let mut covered = 0;
+        for _ in 0..trials {
+            let v: Vec<f64> = (0..n).map(|_| -(1.0 - uniform()).ln()).collect();
+            let (lo, hi) = median_interval(&v);
+            covered += usize::from(lo <= std::f64::consts::LN_2 && std::f64::consts::LN_2 <= hi);
+        }
+        let share = covered as f64 / trials as f64;
+        // The exact coverage for n = 25, l = 8 is 95.7 %.
+        assert!((0.945..0.97).contains(&share), "{share}");
+    }
+
+    #[test]
+    fn rounds_rotate_and_reverse() {
+        assert_eq!(round_order(3, 0), [0, 1, 2]);
+        assert_eq!(round_order(3, 1), [1, 2, 0]);
+        assert_eq!(round_order(3, 2), [2, 0, 1]);
+        assert_eq!(round_order(3, 3), [2, 1, 0]);
+        // Every subject is first in some round of any m consecutive ones.
+        for m in 1..6 {
+            let firsts: std::collections::BTreeSet<usize> =
+                (0..2 * m).map(|r| round_order(m, r)[0]).collect();
+            assert_eq!(firsts.len(), m);
+        }
+    }
+
+    #[test]
+    fn proc_stat_is_parsed_and_other_processes_separated() {
+        let stat = "cpu  100 0 50 800 10 0 5 0 0 0\ncpu0 50 0 25 400 5 0 3 0 0 0\ncpu1 50 0 25 400 5 0 2 0 0 0\nintr 1\n";
+        let own = "1234 (my (odd) name) R 1 2 3 4 5 6 7 8 9 10 40 20 0 0 20 0 1 0\n";
+        let a = parse_cpu(stat, own).unwrap();
+        assert_eq!((a.busy, a.total, a.own, a.cpus), (155, 965, 60, 2));
+        // 100 more ticks of all CPUs: 60 busy, 30 of them ours → 30 others'
+        // of 100 ticks of 2 CPUs = 0.6 cores.
+        let stat2 = "cpu  150 0 60 840 10 0 5 0 0 0\ncpu0 1\ncpu1 1\n";
+        let own2 = "1234 (my (odd) name) R 1 2 3 4 5 6 7 8 9 10 60 30 0 0 20 0 1 0\n";
+        let b = parse_cpu(stat2, own2).unwrap();
+        assert!((other_cores(&a, &b) - 0.6).abs() < 1e-12);
+        assert!(parse_cpu("intr 1\n", own).is_none());
+    }
+
+    /// A subject whose "frames" take a set time and whose output can change.
+    struct Sleeper {
+        ms: f64,
+        sum: u64,
+        flip_after: Option<usize>,
+        frames: usize,
+    }
+
+    impl Subject for Sleeper {
+        fn frame(&mut self) -> Result<(), String> {
+            let t = Instant::now();
+            while t.elapsed().as_secs_f64() * 1e3 < self.ms {
+                std::hint::spin_loop();
+            }
+            self.frames += 1;
+            if self.flip_after.is_some_and(|k| self.frames > k) {
+                self.sum ^= 1;
+            }
+            Ok(())
+        }
+        fn checksum(&self) -> u64 {
+            self.sum
+        }
+    }
+
+    #[test]
+    fn a_changing_frame_fails_the_measurement() {
+        let mut s = Sleeper {
+            ms: 0.0,
+            sum: 7,
+            flip_after: Some(4),
+            frames: 0,
+        };
+        let err = Protocol::quick().measure(&mut [&mut s], &[]).unwrap_err();
+        assert!(err.contains("checksum"), "{err}");
+    }
+
+    #[test]
+    fn ratios_of_spinning_subjects_come_out_with_their_intervals() {
+        // Not a timing test: spinning for 0.4 and 0.1 ms gives a ratio of
+        // about 4 on any machine; only the machinery's output is checked.
+        let mut a = Sleeper {
+            ms: 0.4,
+            sum: 1,
+            flip_after: None,
+            frames: 0,
+        };
+        let mut b = Sleeper {
+            ms: 0.1,
+            sum: 2,
+            flip_after: None,
+            frames: 0,
+        };
+        let m = Protocol::quick()
+            .measure(&mut [&mut a, &mut b], &[(0, 1), (1, 0)])
+            .unwrap();
+        assert_eq!(m.rounds, 6);
+        assert_eq!(m.timings.len(), 2);
+        let r = m.ratios[0];
+        assert!(r.lo <= r.median && r.median <= r.hi);
+        assert!(r.median > 1.5, "{r:?}");
+        assert!(m.ratios[1].median < 1.0);
+        assert_eq!(m.timings[1].checksum, 2);
+        for t in &m.timings {
+            assert!(
+                t.min_ms <= t.median_ms && t.ci_lo_ms <= t.median_ms && t.median_ms <= t.ci_hi_ms
+            );
+        }
+        let bad = Protocol::quick().measure(&mut [&mut a], &[(0, 3)]);
+        assert!(bad.is_err());
+    }
+}
