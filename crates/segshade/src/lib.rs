@@ -22,6 +22,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod image;
 pub mod metrics;
 pub mod shaders;
 
