@@ -1,8 +1,24 @@
-//! SVG line charts (plotters' SVG backend, which needs no fonts: DESIGN §8).
+//! SVG line charts (plotters' SVG backend). Text is measured with the
+//! repository's own font (`assets/fonts/`), never a system font (DESIGN §8).
 
 use std::path::Path;
+use std::sync::OnceLock;
 
 use plotters::prelude::*;
+
+/// DejaVu Sans cut to ASCII and a few symbols (`assets/fonts/`, with its licence).
+static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans-subset.ttf");
+
+/// Registers [`FONT`] as plotters' `sans-serif` (once): plotters measures
+/// the text of SVG charts with the registered font and has no other.
+pub fn register_font() -> Result<(), String> {
+    static DONE: OnceLock<Result<(), String>> = OnceLock::new();
+    DONE.get_or_init(|| {
+        plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+            .map_err(|_| "the chart font (assets/fonts/) is not a valid font".to_string())
+    })
+    .clone()
+}
 
 /// One line of a chart.
 #[derive(Clone, Debug)]
@@ -46,6 +62,7 @@ pub struct Labels<'a> {
 /// Draws `series` as a line chart into the SVG file `path`.
 pub fn line_chart(path: &Path, labels: Labels<'_>, series: &[Series]) -> Result<(), String> {
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    register_font()?;
     let pts = || series.iter().flat_map(|s| s.points.iter().copied());
     let (mut x0, mut x1, mut y0, mut y1) = pts().fold(
         (
