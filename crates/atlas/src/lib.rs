@@ -21,9 +21,11 @@
 #![warn(missing_docs)]
 
 pub mod cases;
-pub mod image;
 pub mod measure;
 pub mod plot;
+
+/// Images, error maps and their colour bars: the facade's, shared with the report.
+pub use segshade::image;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -86,6 +88,7 @@ impl Atlas {
     /// A gallery: for each scalar run, its render and its error map against
     /// `exact` (scale `scale` levels, see [`image::error_map`]), each cut to
     /// `crop` (`x, y, w, h`) and enlarged `zoom` times, as a markdown table.
+    /// Each error map carries its colour bar ([`image::with_colour_bar`]).
     pub fn gallery(
         &mut self,
         case: &str,
@@ -128,7 +131,8 @@ impl Atlas {
             if r.method == Method::Exact {
                 maps += " (reference) |";
             } else {
-                let img = cut(image::error_map(&r.frame, &truth, scale));
+                let img =
+                    image::with_colour_bar(&cut(image::error_map(&r.frame, &truth, scale)), scale);
                 maps += &format!(
                     " {} |",
                     self.png(
