@@ -603,6 +603,8 @@ fn write_chart(cfg: &Config, out: &Path) -> Result<(), String> {
                 series,
                 backend: b.to_string(),
                 ms,
+                ms_lo: ms,
+                ms_hi: ms,
                 rmse: e.rmse,
                 max_err: e.max_err as f64,
                 paper: *b == Backend::Scalar && matches!(v.method, Method::Hybrid(_)),
