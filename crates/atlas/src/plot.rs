@@ -9,8 +9,9 @@ use plotters::prelude::*;
 /// DejaVu Sans cut to ASCII and a few symbols (`assets/fonts/`, with its licence).
 static FONT: &[u8] = include_bytes!("../../../assets/fonts/DejaVuSans-subset.ttf");
 
-/// Registers [`FONT`] as plotters' `sans-serif` (once): plotters measures
-/// the text of SVG charts with the registered font and has no other.
+/// Registers the chart font (DejaVu Sans, `assets/fonts/`) as plotters'
+/// `sans-serif` (once): plotters measures the text of SVG charts with the
+/// registered font and has no other.
 pub fn register_font() -> Result<(), String> {
     static DONE: OnceLock<Result<(), String>> = OnceLock::new();
     DONE.get_or_init(|| {
