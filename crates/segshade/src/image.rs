@@ -585,8 +585,14 @@ mod tests {
             let row: Vec<[u8; 4]> = (0..out.width).map(|x| out.get(x, y)).collect();
             assert!(row.contains(&ramp(0.0)), "{w}");
             assert!(row.contains(&ramp(1.0)), "{w}");
-            assert!(row.contains(&ramp(0.5)) || row.iter().any(|c| lum(*c) > 60.0));
             assert!(row.contains(&ZERO));
+            // Left to right the band only brightens, from ramp(0) to ramp(1).
+            let a = row.iter().position(|c| *c == ramp(0.0)).unwrap();
+            let b = row.iter().rposition(|c| *c == ramp(1.0)).unwrap();
+            assert!(b > a + 100, "{w}: the ramp spans the bar");
+            for x in a..b {
+                assert!(lum(row[x + 1]) >= lum(row[x]) - 1.0, "{w}: {x}");
+            }
             let text = (h + colour_bar_height(w) - (GLYPH_H + 4) * k)..out.height;
             let inked = text
                 .flat_map(|y| (0..out.width).map(move |x| (x, y)))
