@@ -11,6 +11,9 @@
 
 pub mod chart;
 pub mod env;
+pub mod instructions;
+pub mod model;
+pub mod protocol;
 pub mod report;
 pub mod table1;
 pub mod verify;

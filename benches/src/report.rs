@@ -1,18 +1,31 @@
-//! Writes `results/` (DESIGN §7) from one run on one machine:
-//! `table1.md`/`.csv` from criterion's estimates, `accuracy.csv`,
-//! `speed_vs_error.svg`, `images/` and `env.txt`.
+//! Writes `results/` (docs/method.md §5, §7) from one run on one machine.
+//!
+//! Every time comes from the timing protocol ([`segshade::timing`]): one
+//! protocol measurement per scene ([`crate::protocol`]) gives Table 1 under
+//! both readings of `n`, the frame times, and the chart's points. Beside
+//! it: criterion's own estimates of the same Table 1 configurations
+//! (`cargo bench`'s harness, with its intervals), callgrind's instruction
+//! counts ([`crate::instructions`], when `table1-instructions.csv` is
+//! present), a cost model fitted to the cells ([`crate::model`]), the
+//! accuracy sweep (errors only), the teapot's images and error maps, and
+//! `env.txt`. [`reproduce`] runs the protocol's Table 1 again and sets the
+//! two runs side by side.
 
 use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressStyle};
+use segshade::image;
 use segshade::metrics::compare;
-use segshade::{Backend, Figure, Frame, Method, RenderOptions, Scene, SimdOptions, Variant};
+use segshade::timing::{Protocol, Ratio};
+use segshade::{Backend, Figure, Method, RenderOptions, Scene, SimdOptions, Variant};
 
 use crate::chart::{self, Point};
+use crate::env;
+use crate::model;
+use crate::protocol::{self, Config as Cfg, Group, Reading};
 use crate::table1::{self, Plan, SEGMENTS, bench_id};
-use crate::{env, time_frames};
 
 /// The accuracy sweep: every method × backend × figure × n × shininess.
 #[derive(Clone, Debug)]
@@ -25,23 +38,24 @@ pub struct Accuracy {
     pub size: u32,
     /// Shininess values.
     pub shininess: Vec<f32>,
-    /// Timed renders per row (the median is reported).
-    pub repeat: usize,
 }
 
 /// Everything one report run does.
 #[derive(Clone, Debug)]
 pub struct Config {
-    /// Table 1 through criterion.
+    /// Table 1's figures, rows, size, shininess, backends, and criterion's
+    /// settings for its pass over the same configurations.
     pub table1: Plan,
+    /// The readings of `n` Table 1 is measured under.
+    pub readings: Vec<Reading>,
+    /// The timing protocol of every published time.
+    pub protocol: Protocol,
+    /// Run criterion over Table 1 too (its estimates are published beside).
+    pub criterion: bool,
     /// The accuracy sweep.
     pub accuracy: Accuracy,
     /// Image side of the teapot renders and error maps.
     pub image_size: u32,
-    /// The chart's scenes: figures at n = 1000 (or the table's largest n).
-    pub chart_size: u32,
-    /// Timed renders per chart point.
-    pub chart_repeat: usize,
     /// Where criterion keeps its data for this run (emptied first).
     pub criterion_dir: PathBuf,
     /// Draw progress bars.
@@ -53,38 +67,42 @@ impl Config {
     pub fn full(criterion_dir: PathBuf) -> Config {
         Config {
             table1: Plan::full(),
+            readings: Reading::ALL.to_vec(),
+            protocol: Protocol::standard(),
+            criterion: true,
             accuracy: Accuracy {
                 figures: Figure::ALL.to_vec(),
                 ns: table1::NS.to_vec(),
                 size: 1024,
                 shininess: vec![8.0, 32.0, 128.0, 1024.0],
-                repeat: 5,
             },
             image_size: 1024,
-            chart_size: 1024,
-            chart_repeat: 7,
             criterion_dir,
             progress: true,
         }
     }
 
-    /// A quick report for CI: small sizes, few samples; every file is
-    /// produced and well-formed, the timings mean nothing.
+    /// A quick report for CI: small sizes, six rounds, no quiet gate; every
+    /// file is produced and well-formed, the timings mean nothing.
     pub fn quick(criterion_dir: PathBuf) -> Config {
         Config {
             table1: Plan::quick(),
+            protocol: Protocol::quick(),
             accuracy: Accuracy {
                 ns: vec![50],
                 size: 64,
-                repeat: 1,
                 ..Config::full(PathBuf::new()).accuracy
             },
             image_size: 96,
-            chart_size: 96,
-            chart_repeat: 1,
             criterion_dir,
             progress: false,
+            ..Config::full(PathBuf::new())
         }
+    }
+
+    /// The row `n` of the chart's scenes: the table's largest.
+    fn chart_n(&self) -> usize {
+        self.table1.ns.iter().copied().max().unwrap_or(1000)
     }
 }
 
@@ -111,35 +129,171 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> String + '_ {
 /// Runs everything in `cfg` and writes the results into `out`.
 pub fn run(cfg: &Config, out: &Path) -> Result<(), String> {
     std::fs::create_dir_all(out.join("images")).map_err(io(out))?;
-    let medians = run_table1(cfg)?;
-    write_table1(&cfg.table1, &medians, out)?;
+    let instr = read_instructions(&out.join("table1-instructions.csv"))?;
+    let groups = measure_groups(cfg, true)?;
+    write_timings(&groups, &out.join("timings.csv"))?;
+    let crit = if cfg.criterion {
+        run_criterion(cfg)?
+    } else {
+        HashMap::new()
+    };
+    write_table1(cfg, &groups, &crit, &instr, out)?;
     write_accuracy(cfg, out)?;
     write_images(cfg, out)?;
-    write_chart(cfg, out)?;
+    write_chart(cfg, &groups, out)?;
+    let path = out.join("env.txt");
+    std::fs::write(&path, env::describe(1, &settings(cfg, &groups))).map_err(io(&path))?;
+    Ok(())
+}
+
+/// The settings and the load of a run, for `env.txt`.
+fn settings(cfg: &Config, groups: &[Group]) -> String {
     let p = &cfg.table1;
-    let settings = format!(
-        "criterion: warm-up {:?}, measurement {:?}, {} samples per benchmark, median of the samples reported\n\
-         table1: figures {:?}, n {:?}, {}², shininess {}, one thread\n\
-         accuracy: n {:?}, {}², shininess {:?}, median of {} frames\n",
+    let pr = &cfg.protocol;
+    let loads: Vec<f64> = groups
+        .iter()
+        .map(|g| g.m.load)
+        .filter(|x| x.is_finite())
+        .collect();
+    let (rounds, redone): (usize, usize) = groups
+        .iter()
+        .fold((0, 0), |(a, b), g| (a + g.m.rounds, b + g.m.redone));
+    format!(
+        "protocol: warm-up {:?}, blocks of {:?}, rounds of at least {:?}, {}..{} rounds, stop at a 95 % half-width of {} %, quiet gate {} cores, cap {:?} per scene\n\
+         protocol load: {} scenes, {rounds} rounds kept, {redone} redone; other processes' mean CPU use per scene {:.3}..{:.3} cores\n\
+         criterion: {}, warm-up {:?}, measurement {:?}, {} samples per benchmark (median and its interval reported)\n\
+         table1: figures {:?}, n {:?}, readings {:?} (triangles at {}²; pixels: n × n at 1000 triangles), shininess {}, one thread\n\
+         accuracy: n {:?}, {}², shininess {:?} (errors only: untimed)\n",
+        pr.warm_up,
+        pr.block,
+        pr.min_round,
+        pr.min_rounds,
+        pr.max_rounds,
+        pr.target * 100.0,
+        pr.quiet,
+        pr.max_time,
+        groups.len(),
+        loads.iter().copied().fold(f64::INFINITY, f64::min),
+        loads.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        if cfg.criterion { "run" } else { "not run" },
         p.warm_up,
         p.measurement,
         p.samples,
         p.figures.iter().map(|f| f.name()).collect::<Vec<_>>(),
         p.ns,
+        cfg.readings.iter().map(|r| r.name()).collect::<Vec<_>>(),
         p.size,
         p.shininess,
         cfg.accuracy.ns,
         cfg.accuracy.size,
         cfg.accuracy.shininess,
-        cfg.accuracy.repeat
-    );
-    let path = out.join("env.txt");
-    std::fs::write(&path, env::describe(1, &settings)).map_err(io(&path))?;
-    Ok(())
+    )
 }
 
-/// Runs Table 1's benchmarks and returns the median time (ns) of each id.
-fn run_table1(cfg: &Config) -> Result<HashMap<String, f64>, String> {
+/// Measures every Table 1 scene under the protocol; with `chart`, the
+/// chart's variants join the scenes of the chart (triangles, the largest n)
+/// so that their times come from the same rounds as the table's.
+pub fn measure_groups(cfg: &Config, chart: bool) -> Result<Vec<Group>, String> {
+    let p = &cfg.table1;
+    let total = cfg.readings.len() * p.figures.len() * p.ns.len();
+    let progress = bar(total, "protocol: Table 1", cfg.progress);
+    let mut groups = Vec::with_capacity(total);
+    for &reading in &cfg.readings {
+        for &f in &p.figures {
+            for &n in &p.ns {
+                let mut configs = protocol::table1_configs();
+                configs.retain(|(_, b)| p.backends.contains(b));
+                if chart && reading == Reading::Triangles && n == cfg.chart_n() {
+                    for c in chart_variants() {
+                        if !configs.contains(&c) && p.backends.contains(&c.1) {
+                            configs.push(c);
+                        }
+                    }
+                }
+                let g =
+                    protocol::measure(&cfg.protocol, reading, f, n, p.size, p.shininess, &configs)?;
+                progress.println(format!(
+                    "{f}/{}/{n}: {} rounds, {} redone, load {:.2}{}",
+                    reading.name(),
+                    g.m.rounds,
+                    g.m.redone,
+                    g.m.load,
+                    if g.m.capped { ", capped" } else { "" }
+                ));
+                groups.push(g);
+                progress.inc(1);
+            }
+        }
+    }
+    progress.finish();
+    Ok(groups)
+}
+
+/// `timings.csv`: every configuration of every scene, as the protocol timed it.
+fn write_timings(groups: &[Group], path: &Path) -> Result<(), String> {
+    let mut w = csv::Writer::from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    w.write_record([
+        "reading",
+        "figure",
+        "n",
+        "triangles",
+        "size",
+        "method",
+        "backend",
+        "median_ms",
+        "ci_lo_ms",
+        "ci_hi_ms",
+        "min_ms",
+        "frames_per_round",
+        "rounds",
+        "redone",
+        "load",
+        "capped",
+        "noisy",
+        "checksum",
+    ])
+    .map_err(|e| e.to_string())?;
+    for g in groups {
+        for (c, t) in g.configs.iter().zip(&g.m.timings) {
+            w.write_record([
+                g.reading.name().to_string(),
+                g.figure.name().to_string(),
+                g.n.to_string(),
+                g.triangles.to_string(),
+                g.size.to_string(),
+                c.0.to_string(),
+                c.1.to_string(),
+                format!("{:.5}", t.median_ms),
+                format!("{:.5}", t.ci_lo_ms),
+                format!("{:.5}", t.ci_hi_ms),
+                format!("{:.5}", t.min_ms),
+                t.frames_per_round.to_string(),
+                g.m.rounds.to_string(),
+                g.m.redone.to_string(),
+                format!("{:.3}", g.m.load),
+                g.m.capped.to_string(),
+                g.m.noisy.to_string(),
+                format!("{:016x}", t.checksum),
+            ])
+            .map_err(|e| e.to_string())?;
+        }
+    }
+    w.flush().map_err(io(path))
+}
+
+/// Criterion's estimate of a benchmark: median and its interval, ns.
+#[derive(Clone, Copy, Debug)]
+pub struct Estimate {
+    /// Median of the samples' per-iteration times.
+    pub median: f64,
+    /// Lower end of criterion's interval of the median.
+    pub lo: f64,
+    /// Upper end.
+    pub hi: f64,
+}
+
+/// Runs Table 1's benchmarks through criterion.
+fn run_criterion(cfg: &Config) -> Result<HashMap<String, Estimate>, String> {
     let dir = &cfg.criterion_dir;
     if dir.exists() {
         std::fs::remove_dir_all(dir).map_err(io(dir))?;
@@ -150,8 +304,8 @@ fn run_table1(cfg: &Config) -> Result<HashMap<String, f64>, String> {
 }
 
 /// Reads criterion's `new/benchmark.json` and `new/estimates.json` pairs:
-/// full benchmark id → median (ns).
-pub fn read_estimates(dir: &Path) -> Result<HashMap<String, f64>, String> {
+/// full benchmark id → median with its interval (ns).
+pub fn read_estimates(dir: &Path) -> Result<HashMap<String, Estimate>, String> {
     let mut out = HashMap::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
@@ -171,64 +325,105 @@ pub fn read_estimates(dir: &Path) -> Result<HashMap<String, f64>, String> {
                     .ok_or("benchmark.json without full_id")?
                     .to_string();
                 let est = json(&p.with_file_name("estimates.json"))?;
-                let median = est["median"]["point_estimate"]
-                    .as_f64()
-                    .ok_or("estimates.json without a median")?;
-                out.insert(id, median);
+                let m = &est["median"];
+                let get = |v: &serde_json::Value| {
+                    v.as_f64()
+                        .ok_or_else(|| format!("{id}: estimates.json without a median"))
+                };
+                out.insert(
+                    id.clone(),
+                    Estimate {
+                        median: get(&m["point_estimate"])?,
+                        lo: get(&m["confidence_interval"]["lower_bound"])?,
+                        hi: get(&m["confidence_interval"]["upper_bound"])?,
+                    },
+                );
             }
         }
     }
     Ok(out)
 }
 
-fn title(f: Figure) -> &'static str {
-    match f {
-        Figure::Sphere => "Sphere",
-        Figure::Teapot => "Teapot",
-        Figure::Robot => "Robot",
+/// Instruction counts per frame: (reading, figure, n, method, backend) → Ir.
+pub type Instructions = HashMap<(String, String, usize, String, String), f64>;
+
+/// Reads `table1-instructions.csv` if it exists (empty otherwise).
+pub fn read_instructions(path: &Path) -> Result<Instructions, String> {
+    let mut out = HashMap::new();
+    if !path.exists() {
+        return Ok(out);
+    }
+    let mut r = csv::Reader::from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    for (k, rec) in r.records().enumerate() {
+        let rec = rec.map_err(|e| format!("{}: {e}", path.display()))?;
+        let f = |i: usize| rec.get(i).unwrap_or("").to_string();
+        let bad = |what: &str| format!("{}:{}: bad {what}", path.display(), k + 2);
+        out.insert(
+            (f(0), f(1), f(2).parse().map_err(|_| bad("n"))?, f(4), f(5)),
+            f(6).parse().map_err(|_| bad("instruction count"))?,
+        );
+    }
+    Ok(out)
+}
+
+fn instr_of(instr: &Instructions, g: &Group, m: Method, b: Backend) -> Option<f64> {
+    instr
+        .get(&(
+            g.reading.name().to_string(),
+            g.figure.name().to_string(),
+            g.n,
+            m.to_string(),
+            b.to_string(),
+        ))
+        .copied()
+}
+
+fn fmt_ratio(r: Option<Ratio>) -> String {
+    r.map_or("–".into(), |r| {
+        format!("{:.2} [{:.2}, {:.2}]", r.median, r.lo, r.hi)
+    })
+}
+
+fn section_heading(bp: Backend, bh: Backend) -> String {
+    if bp == bh {
+        format!("{bp} phong / {bh} hybrid")
+    } else {
+        format!("end to end: {bp} phong / {bh} hybrid")
     }
 }
 
-fn write_table1(plan: &Plan, ns_of: &HashMap<String, f64>, out: &Path) -> Result<(), String> {
-    let t = |f: Figure, n: usize, m: Method, b: Backend| -> Result<f64, String> {
-        let id = bench_id(f, n, m, b);
-        ns_of
-            .get(&id)
-            .copied()
-            .ok_or_else(|| format!("no criterion estimate for {id}"))
+const SECTIONS: [(Backend, Backend); 3] = [
+    (Backend::Scalar, Backend::Scalar),
+    (Backend::Simd, Backend::Simd),
+    (Backend::Scalar, Backend::Simd),
+];
+
+/// `table1.md` and `table1.csv`.
+fn write_table1(
+    cfg: &Config,
+    groups: &[Group],
+    crit: &HashMap<String, Estimate>,
+    instr: &Instructions,
+    out: &Path,
+) -> Result<(), String> {
+    let plan = &cfg.table1;
+    let find = |r: Reading, f: Figure, n: usize| {
+        groups
+            .iter()
+            .find(|g| g.reading == r && g.figure == f && g.n == n)
     };
-    let csv_path = out.join("table1.csv");
-    let mut w =
-        csv::Writer::from_path(&csv_path).map_err(|e| format!("{}: {e}", csv_path.display()))?;
-    w.write_record([
-        "figure",
-        "n",
-        "triangles",
-        "segment",
-        "backend",
-        "ratio",
-        "paper",
-        "phong_ms",
-        "hybrid_ms",
-        "e2e_ratio",
-    ])
-    .map_err(|e| e.to_string())?;
     let mut md = String::new();
-    let tri: HashMap<(Figure, usize), usize> = plan
-        .figures
-        .iter()
-        .flat_map(|&f| {
-            plan.ns
-                .iter()
-                .map(move |&n| ((f, n), f.mesh(n).triangles.len()))
-        })
-        .collect();
     let _ = writeln!(
         md,
-        "# Table 1, regenerated\n\nRatio of frame times `T(phong) / T(hybrid(L))`, whole frames of {0}×{0}, shininess {1}, one thread; \
-         each cell is ours with the paper's value in parentheses. `n` is the target triangle count (the real counts are in `table1.csv`). \
-         Medians of criterion samples from one run on one machine (`env.txt`).\n",
-        plan.size, plan.shininess
+        "# Table 1, regenerated\n\n\
+         Ratios of frame times `T(phong) / T(hybrid(L))`, whole frames, shininess {}, one thread. \
+         Each cell: the median over the protocol's rounds of the ratio formed within each round, \
+         its 95 % order-statistic interval in brackets, and the paper's value in parentheses. \
+         The protocol (warm-up, rotating interleaved rounds, quiet gate, stop at a half-width of {} %) \
+         is `docs/method.md` §5; the settings, the machine and the revision are in `env.txt`; \
+         every configuration's times are in `timings.csv`.\n",
+        plan.shininess,
+        cfg.protocol.target * 100.0
     );
     let header = |md: &mut String| {
         let mut h = String::from("| n |");
@@ -249,95 +444,577 @@ fn write_table1(plan: &Plan, ns_of: &HashMap<String, f64>, out: &Path) -> Result
         }
         let _ = writeln!(md, "{h}\n{sep}");
     };
-    let sections: Vec<(String, Backend, Backend)> = {
-        let mut s: Vec<(String, Backend, Backend)> = plan
-            .backends
-            .iter()
-            .map(|&b| (format!("## {b} phong / {b} hybrid"), b, b))
-            .collect();
-        if plan.backends.contains(&Backend::Scalar) && plan.backends.contains(&Backend::Simd) {
-            s.push((
-                "## End to end: scalar phong / simd hybrid".into(),
-                Backend::Scalar,
-                Backend::Simd,
-            ));
-        }
-        s
-    };
-    for (heading, bp, bh) in &sections {
-        let _ = writeln!(md, "{heading}\n");
-        header(&mut md);
-        for &n in &plan.ns {
-            let mut row = format!("| {n} |");
-            for &f in &plan.figures {
-                for &l in &SEGMENTS {
-                    let ratio = t(f, n, Method::Phong, *bp)? / t(f, n, Method::Hybrid(l), *bh)?;
-                    let paper = table1::paper(f, n, l).map_or("–".into(), |p| format!("{p:.2}"));
-                    let _ = write!(row, " {ratio:.2} ({paper}) |");
+    let (mut within, mut cells) = (0usize, 0usize);
+    for &reading in &cfg.readings {
+        let _ = writeln!(
+            md,
+            "## n = {}\n\n{}\n",
+            match reading {
+                Reading::Triangles => "triangles",
+                Reading::Pixels => "image side",
+            },
+            match reading {
+                Reading::Triangles => format!(
+                    "`n` is the target triangle count (real counts in `table1.csv`), images of {0}×{0}.",
+                    plan.size
+                ),
+                Reading::Pixels => {
+                    "`n` is the image side: `n × n` pixels, each figure at its 1000-triangle tessellation."
+                        .to_string()
                 }
             }
-            let _ = writeln!(md, "{row}");
+        );
+        for (bp, bh) in SECTIONS {
+            if !plan.backends.contains(&bp) || !plan.backends.contains(&bh) {
+                continue;
+            }
+            let _ = writeln!(md, "### {}\n", section_heading(bp, bh));
+            header(&mut md);
+            for &n in &plan.ns {
+                let mut row = format!("| {n} |");
+                for &f in &plan.figures {
+                    for &l in &SEGMENTS {
+                        let r = find(reading, f, n).and_then(|g| g.cell(l, bp, bh));
+                        if let Some(r) = r {
+                            cells += 1;
+                            within += usize::from(r.half_width() <= cfg.protocol.target);
+                        }
+                        let paper =
+                            table1::paper(f, n, l).map_or("–".into(), |p| format!("{p:.2}"));
+                        let _ = write!(row, " {} ({paper}) |", fmt_ratio(r));
+                    }
+                }
+                let _ = writeln!(md, "{row}");
+            }
+            let _ = writeln!(md);
         }
-        let _ = writeln!(md);
     }
     let _ = writeln!(
         md,
-        "## Median frame times (ms)\n\n| figure | n | triangles | method | {} |\n|---|---|---|---|{}",
-        plan.backends
-            .iter()
-            .map(|b| b.name())
-            .collect::<Vec<_>>()
-            .join(" | "),
-        "---|".repeat(plan.backends.len())
+        "{within} of {cells} cells have a 95 % interval within ±{} % of their ratio.\n",
+        cfg.protocol.target * 100.0
     );
-    for &f in &plan.figures {
-        for &n in &plan.ns {
-            for m in plan.methods() {
-                let cells: Result<Vec<String>, String> = plan
-                    .backends
-                    .iter()
-                    .map(|&b| Ok(format!("{:.3}", t(f, n, m, b)? / 1e6)))
-                    .collect();
-                let _ = writeln!(
-                    md,
-                    "| {f} | {n} | {} | {m} | {} |",
-                    tri[&(f, n)],
-                    cells?.join(" | ")
-                );
-            }
-        }
-    }
-    for &b in &plan.backends {
-        for &f in &plan.figures {
-            for &n in &plan.ns {
-                for &l in &SEGMENTS {
-                    let (p, h) = (t(f, n, Method::Phong, b)?, t(f, n, Method::Hybrid(l), b)?);
-                    let e2e = if plan.backends.contains(&Backend::Scalar) {
-                        t(f, n, Method::Phong, Backend::Scalar)? / h
-                    } else {
-                        f64::NAN
-                    };
-                    let paper = table1::paper(f, n, l).map_or(String::new(), |p| format!("{p:.2}"));
-                    w.write_record([
-                        f.name().to_string(),
-                        n.to_string(),
-                        tri[&(f, n)].to_string(),
-                        l.to_string(),
-                        b.to_string(),
-                        format!("{:.4}", p / h),
-                        paper,
-                        format!("{:.4}", p / 1e6),
-                        format!("{:.4}", h / 1e6),
-                        format!("{e2e:.4}"),
-                    ])
-                    .map_err(|e| e.to_string())?;
-                }
+    trends(&mut md, cfg, groups);
+    instructions_section(&mut md, cfg, groups, instr);
+    times_section(&mut md, groups);
+    criterion_section(&mut md, cfg, groups, crit);
+    model_section(&mut md, cfg, groups);
+
+    // table1.csv: the published columns first, then the protocol's.
+    let csv_path = out.join("table1.csv");
+    let mut w =
+        csv::Writer::from_path(&csv_path).map_err(|e| format!("{}: {e}", csv_path.display()))?;
+    w.write_record([
+        "figure",
+        "n",
+        "triangles",
+        "segment",
+        "backend",
+        "ratio",
+        "paper",
+        "phong_ms",
+        "hybrid_ms",
+        "e2e_ratio",
+        "reading",
+        "size",
+        "ratio_lo",
+        "ratio_hi",
+        "e2e_lo",
+        "e2e_hi",
+        "phong_lo_ms",
+        "phong_hi_ms",
+        "hybrid_lo_ms",
+        "hybrid_hi_ms",
+        "instr_ratio",
+        "rounds",
+        "redone",
+        "load",
+        "capped",
+        "criterion_phong_ms",
+        "criterion_hybrid_ms",
+    ])
+    .map_err(|e| e.to_string())?;
+    for g in groups {
+        for &b in &plan.backends {
+            for &l in &SEGMENTS {
+                let (Some(p), Some(h)) =
+                    (g.timing(Method::Phong, b), g.timing(Method::Hybrid(l), b))
+                else {
+                    continue;
+                };
+                let r = g.cell(l, b, b);
+                let e2e = g.cell(l, Backend::Scalar, b);
+                let f4 = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:.4}"));
+                let instr_ratio = match (
+                    instr_of(instr, g, Method::Phong, b),
+                    instr_of(instr, g, Method::Hybrid(l), b),
+                ) {
+                    (Some(a), Some(c)) => Some(a / c),
+                    _ => None,
+                };
+                let crit_ms = |m: Method| {
+                    (g.reading == Reading::Triangles)
+                        .then(|| crit.get(&bench_id(g.figure, g.n, m, b)))
+                        .flatten()
+                        .map(|e| e.median / 1e6)
+                };
+                let paper = if g.reading == Reading::Triangles {
+                    table1::paper(g.figure, g.n, l)
+                } else {
+                    None
+                };
+                w.write_record([
+                    g.figure.name().to_string(),
+                    g.n.to_string(),
+                    g.triangles.to_string(),
+                    l.to_string(),
+                    b.to_string(),
+                    f4(r.map(|r| r.median)),
+                    paper.map_or(String::new(), |p| format!("{p:.2}")),
+                    format!("{:.4}", p.median_ms),
+                    format!("{:.4}", h.median_ms),
+                    f4(e2e.map(|r| r.median)),
+                    g.reading.name().to_string(),
+                    g.size.to_string(),
+                    f4(r.map(|r| r.lo)),
+                    f4(r.map(|r| r.hi)),
+                    f4(e2e.map(|r| r.lo)),
+                    f4(e2e.map(|r| r.hi)),
+                    format!("{:.4}", p.ci_lo_ms),
+                    format!("{:.4}", p.ci_hi_ms),
+                    format!("{:.4}", h.ci_lo_ms),
+                    format!("{:.4}", h.ci_hi_ms),
+                    f4(instr_ratio),
+                    g.m.rounds.to_string(),
+                    g.m.redone.to_string(),
+                    format!("{:.3}", g.m.load),
+                    g.m.capped.to_string(),
+                    f4(crit_ms(Method::Phong)),
+                    f4(crit_ms(Method::Hybrid(l))),
+                ])
+                .map_err(|e| e.to_string())?;
             }
         }
     }
     w.flush().map_err(io(&csv_path))?;
     let md_path = out.join("table1.md");
     std::fs::write(&md_path, md).map_err(io(&md_path))
+}
+
+/// Which reading shows the paper's trends: ratios rising with L along a
+/// row, and with n down a column.
+fn trends(md: &mut String, cfg: &Config, groups: &[Group]) {
+    let plan = &cfg.table1;
+    let _ = writeln!(
+        md,
+        "## The paper's trends under each reading\n\n\
+         The paper's table rises along every row (with L: 36 of 36 steps) and, but for 4 steps, down every column (with n: 20 of 24). \
+         Here: steps counted as rising when the later ratio is higher; \"clearly\" when the two 95 % intervals do not overlap.\n\n\
+         | reading | backends | rising with L | clearly rising with L | rising with n | clearly rising with n |\n|---|---|---|---|---|---|"
+    );
+    for &reading in &cfg.readings {
+        for (bp, bh) in SECTIONS {
+            if !plan.backends.contains(&bp) || !plan.backends.contains(&bh) {
+                continue;
+            }
+            let cell = |f: Figure, n: usize, l: u32| {
+                groups
+                    .iter()
+                    .find(|g| g.reading == reading && g.figure == f && g.n == n)
+                    .and_then(|g| g.cell(l, bp, bh))
+            };
+            let (mut up_l, mut clear_l, mut steps_l) = (0, 0, 0);
+            let (mut up_n, mut clear_n, mut steps_n) = (0, 0, 0);
+            let step = |a: Option<Ratio>,
+                        b: Option<Ratio>,
+                        up: &mut i32,
+                        clear: &mut i32,
+                        steps: &mut i32| {
+                if let (Some(a), Some(b)) = (a, b) {
+                    *steps += 1;
+                    *up += i32::from(b.median > a.median);
+                    *clear += i32::from(b.lo > a.hi);
+                }
+            };
+            for &f in &plan.figures {
+                for &n in &plan.ns {
+                    for w in SEGMENTS.windows(2) {
+                        step(
+                            cell(f, n, w[0]),
+                            cell(f, n, w[1]),
+                            &mut up_l,
+                            &mut clear_l,
+                            &mut steps_l,
+                        );
+                    }
+                }
+                for w in plan.ns.windows(2) {
+                    for &l in &SEGMENTS {
+                        step(
+                            cell(f, w[0], l),
+                            cell(f, w[1], l),
+                            &mut up_n,
+                            &mut clear_n,
+                            &mut steps_n,
+                        );
+                    }
+                }
+            }
+            let _ = writeln!(
+                md,
+                "| {} | {} | {up_l} of {steps_l} | {clear_l} of {steps_l} | {up_n} of {steps_n} | {clear_n} of {steps_n} |",
+                reading.name(),
+                section_heading(bp, bh)
+            );
+        }
+    }
+    let _ = writeln!(md);
+}
+
+fn instructions_section(md: &mut String, cfg: &Config, groups: &[Group], instr: &Instructions) {
+    let _ = writeln!(
+        md,
+        "## Instructions per frame (callgrind)\n\n\
+         The repeatable companion of every time ratio: instructions of one frame \
+         (`Ir(2 frames) − Ir(1 frame)`, `valgrind --tool=callgrind`, x86-64-v3 build), from \
+         `table1-instructions.csv` ({}). Each cell: `I(phong) / I(hybrid)` of the whole frame; \
+         in brackets the same for shading only (frame minus the `null` frame).\n",
+        if instr.is_empty() {
+            "absent in this run: `report --instructions` writes it"
+        } else {
+            "`report --instructions`"
+        }
+    );
+    if instr.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "| reading | figure | n | null (M) | scalar phong (M) | simd phong (M) | scalar 2 | 4 | 8 | 16 | simd 2 | 4 | 8 | 16 |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    for g in groups {
+        let null = instr_of(instr, g, Method::Null, Backend::Scalar);
+        let mut row = format!(
+            "| {} | {} | {} | {} |",
+            g.reading.name(),
+            g.figure,
+            g.n,
+            null.map_or("–".into(), |v| format!("{:.2}", v / 1e6))
+        );
+        for b in Backend::ALL {
+            let _ = write!(
+                row,
+                " {} |",
+                instr_of(instr, g, Method::Phong, b)
+                    .map_or("–".into(), |v| format!("{:.2}", v / 1e6))
+            );
+        }
+        for b in Backend::ALL {
+            for l in SEGMENTS {
+                let (p, h) = (
+                    instr_of(instr, g, Method::Phong, b),
+                    instr_of(instr, g, Method::Hybrid(l), b),
+                );
+                let _ = write!(
+                    row,
+                    " {} |",
+                    match (p, h, null) {
+                        (Some(p), Some(h), Some(z)) =>
+                            format!("{:.2} [{:.2}]", p / h, (p - z) / (h - z)),
+                        (Some(p), Some(h), None) => format!("{:.2}", p / h),
+                        _ => "–".into(),
+                    }
+                );
+            }
+        }
+        let _ = writeln!(md, "{row}");
+    }
+    let _ = writeln!(md);
+    let _ = cfg;
+}
+
+fn times_section(md: &mut String, groups: &[Group]) {
+    let _ = writeln!(
+        md,
+        "## Frame times (ms): median [95 % interval], min\n\n\
+         | reading | figure | n | size | triangles | rounds (redone) | load | method | scalar | simd |\n|---|---|---|---|---|---|---|---|---|---|"
+    );
+    for g in groups {
+        let mut methods = vec![Method::Null, Method::Phong];
+        methods.extend(SEGMENTS.map(Method::Hybrid));
+        for m in methods {
+            let cell = |b: Backend| {
+                g.timing(m, b).map_or("–".into(), |t| {
+                    format!(
+                        "{:.3} [{:.3}, {:.3}], {:.3}",
+                        t.median_ms, t.ci_lo_ms, t.ci_hi_ms, t.min_ms
+                    )
+                })
+            };
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {}² | {} | {} ({}){} | {:.2} | {m} | {} | {} |",
+                g.reading.name(),
+                g.figure,
+                g.n,
+                g.size,
+                g.triangles,
+                g.m.rounds,
+                g.m.redone,
+                if g.m.capped { ", capped" } else { "" },
+                g.m.load,
+                cell(Backend::Scalar),
+                if m == Method::Null {
+                    "(same shader)".into()
+                } else {
+                    cell(Backend::Simd)
+                },
+            );
+        }
+    }
+    let _ = writeln!(md);
+}
+
+fn criterion_section(
+    md: &mut String,
+    cfg: &Config,
+    groups: &[Group],
+    crit: &HashMap<String, Estimate>,
+) {
+    let _ = writeln!(
+        md,
+        "## criterion beside the protocol (n = triangles)\n\n\
+         `cargo bench -p segshade-benches --bench table1` times the same configurations with criterion \
+         (each benchmark alone, one after another; the median of its samples' mean frame times, with \
+         criterion's bootstrap interval). The table above comes from the protocol only. Here both \
+         medians, ms, and whether their intervals overlap.\n"
+    );
+    if crit.is_empty() {
+        let _ = writeln!(md, "(criterion was not run in this report.)\n");
+        return;
+    }
+    let _ = writeln!(
+        md,
+        "| figure | n | method | backend | protocol | criterion | criterion / protocol | overlap |\n|---|---|---|---|---|---|---|---|"
+    );
+    let (mut agree, mut total) = (0, 0);
+    for g in groups.iter().filter(|g| g.reading == Reading::Triangles) {
+        for m in cfg.table1.methods() {
+            for &b in &cfg.table1.backends {
+                let (Some(t), Some(e)) = (g.timing(m, b), crit.get(&bench_id(g.figure, g.n, m, b)))
+                else {
+                    continue;
+                };
+                let (lo, mid, hi) = (e.lo / 1e6, e.median / 1e6, e.hi / 1e6);
+                let overlap = lo <= t.ci_hi_ms && t.ci_lo_ms <= hi;
+                total += 1;
+                agree += usize::from(overlap);
+                let _ = writeln!(
+                    md,
+                    "| {} | {} | {m} | {b} | {:.3} [{:.3}, {:.3}] | {mid:.3} [{lo:.3}, {hi:.3}] | {:.3} | {} |",
+                    g.figure,
+                    g.n,
+                    t.median_ms,
+                    t.ci_lo_ms,
+                    t.ci_hi_ms,
+                    mid / t.median_ms,
+                    if overlap { "yes" } else { "**no**" }
+                );
+            }
+        }
+    }
+    let _ = writeln!(
+        md,
+        "\n{agree} of {total} configurations: criterion's interval overlaps the protocol's.\n"
+    );
+}
+
+fn model_section(md: &mut String, cfg: &Config, groups: &[Group]) {
+    let _ = writeln!(
+        md,
+        "## A cost model of the frame\n\n\
+         Fitted per figure and backend to every timed cell of both readings (`null`, Phong, hybrid:2…16; \
+         least squares on the relative error; `benches/src/model.rs`): \
+         `T = c₀ + c_A·image pixels + c_T·triangles + c_S·spans + c_P·Phong pixels + c_F·hybrid fill pixels + c_E·lit endpoints`. \
+         Coefficients in ns per unit (c₀ in µs).\n\n\
+         | figure | backend | {} | worst cell | its error |\n|---|---|{}---|---|",
+        model::TERMS.join(" | "),
+        "---|".repeat(model::TERMS.len())
+    );
+    for &f in &cfg.table1.figures {
+        let gs: Vec<Group> = groups.iter().filter(|g| g.figure == f).cloned().collect();
+        for &b in &cfg.table1.backends {
+            let s = model::samples(&gs, b);
+            let Some(fit) = model::fit(&s) else {
+                let _ = writeln!(md, "| {f} | {b} | (too few cells to fit) |");
+                continue;
+            };
+            let (worst, cell) = fit.worst();
+            let cs: Vec<String> = fit
+                .c
+                .iter()
+                .enumerate()
+                .map(|(k, c)| {
+                    if k == 0 {
+                        format!("{:.1}", c * 1e3)
+                    } else {
+                        format!("{:.3}", c * 1e6)
+                    }
+                })
+                .collect();
+            let _ = writeln!(
+                md,
+                "| {f} | {b} | {} | {cell} | {:.1} % |",
+                cs.join(" | "),
+                worst * 100.0
+            );
+        }
+    }
+    let _ = writeln!(
+        md,
+        "\n### What a row's ratios imply\n\n\
+         Reading a row by the simplest model, `1/R(L) = a + b/L`: `b` is lighting one endpoint per `L` pixels \
+         as a share of a Phong frame, `a` the rest of a hybrid frame. Fitted to the paper's rows and to ours \
+         (n = triangles, both backends):\n\n\
+         | figure | n | paper a | paper b | scalar a | scalar b | simd a | simd b |\n|---|---|---|---|---|---|---|---|"
+    );
+    for &f in &cfg.table1.figures {
+        for &n in &cfg.table1.ns {
+            let paper: Option<Vec<f64>> =
+                SEGMENTS.iter().map(|&l| table1::paper(f, n, l)).collect();
+            let ours = |b: Backend| -> Option<(f64, f64)> {
+                let g = groups
+                    .iter()
+                    .find(|g| g.reading == Reading::Triangles && g.figure == f && g.n == n)?;
+                let r: Option<Vec<f64>> = SEGMENTS
+                    .iter()
+                    .map(|&l| g.cell(l, b, b).map(|r| r.median))
+                    .collect();
+                Some(model::inverse_fit(&SEGMENTS, &r?))
+            };
+            let ab = |x: Option<(f64, f64)>| {
+                x.map_or("– | –".into(), |(a, b)| format!("{a:.2} | {b:.2}"))
+            };
+            let _ = writeln!(
+                md,
+                "| {f} | {n} | {} | {} | {} |",
+                ab(paper.map(|p| model::inverse_fit(&SEGMENTS, &p))),
+                ab(ours(Backend::Scalar)),
+                ab(ours(Backend::Simd))
+            );
+        }
+    }
+    let _ = writeln!(md);
+}
+
+/// A Table 1 cell: reading, figure, n, segment, backend.
+type CellKey = (String, String, String, String, String);
+
+/// Runs the protocol's Table 1 again (both readings) and writes
+/// `reproducibility.md` (and the second run's `reproducibility.csv`)
+/// beside the `table1.csv` already in `out`: per cell both ratios and
+/// whether their intervals overlap.
+pub fn reproduce(cfg: &Config, out: &Path) -> Result<(), String> {
+    let path = out.join("table1.csv");
+    let mut r = csv::Reader::from_path(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let head: Vec<String> = r
+        .headers()
+        .map_err(|e| format!("{}: {e}", path.display()))?
+        .iter()
+        .map(String::from)
+        .collect();
+    let col = |name: &str| {
+        head.iter()
+            .position(|h| h == name)
+            .ok_or_else(|| format!("{}: no column {name}", path.display()))
+    };
+    let (cr, cf, cn, cl, cb, cx, clo, chi) = (
+        col("reading")?,
+        col("figure")?,
+        col("n")?,
+        col("segment")?,
+        col("backend")?,
+        col("ratio")?,
+        col("ratio_lo")?,
+        col("ratio_hi")?,
+    );
+    let mut first: HashMap<CellKey, (f64, f64, f64)> = HashMap::new();
+    for rec in r.records() {
+        let rec = rec.map_err(|e| format!("{}: {e}", path.display()))?;
+        let g = |i: usize| rec.get(i).unwrap_or("").to_string();
+        let num = |i: usize| {
+            g(i).parse::<f64>()
+                .map_err(|_| format!("{}: bad number '{}'", path.display(), g(i)))
+        };
+        first.insert(
+            (g(cr), g(cf), g(cn), g(cl), g(cb)),
+            (num(cx)?, num(clo)?, num(chi)?),
+        );
+    }
+    let groups = measure_groups(cfg, false)?;
+    write_timings(&groups, &out.join("reproducibility-timings.csv"))?;
+    let mut md = String::from(
+        "# Two runs of Table 1\n\nThe protocol's Table 1 (both readings, both backends) measured twice on the same \
+         committed code: the first run is `table1.csv`, the second `reproducibility-timings.csv` (its frame times). \
+         Per cell: both ratios with their 95 % intervals, and whether the intervals overlap. Settings and \
+         machine: `env.txt`.\n\n",
+    );
+    let mut rows = String::new();
+    let (mut overlap, mut total, mut worst) = (0usize, 0usize, (0.0f64, String::new()));
+    for g in &groups {
+        for &b in &cfg.table1.backends {
+            for &l in &SEGMENTS {
+                let Some(two) = g.cell(l, b, b) else { continue };
+                let key = (
+                    g.reading.name().to_string(),
+                    g.figure.name().to_string(),
+                    g.n.to_string(),
+                    l.to_string(),
+                    b.to_string(),
+                );
+                let Some(&(m1, lo1, hi1)) = first.get(&key) else {
+                    continue;
+                };
+                let ok = lo1 <= two.hi && two.lo <= hi1;
+                total += 1;
+                overlap += usize::from(ok);
+                let diff = (two.median / m1 - 1.0).abs();
+                let name = format!("{}/{}/{}/hybrid:{l}/{b}", key.0, key.1, key.2);
+                if diff > worst.0 {
+                    worst = (diff, name.clone());
+                }
+                let _ = writeln!(
+                    rows,
+                    "| {} | {} | {} | {l} | {b} | {m1:.3} [{lo1:.3}, {hi1:.3}] | {:.3} [{:.3}, {:.3}] | {:+.1} % | {} |",
+                    key.0,
+                    key.1,
+                    key.2,
+                    two.median,
+                    two.lo,
+                    two.hi,
+                    (two.median / m1 - 1.0) * 100.0,
+                    if ok { "yes" } else { "**no**" }
+                );
+            }
+        }
+    }
+    let _ = writeln!(
+        md,
+        "**{overlap} of {total} cells ({:.1} %) have overlapping intervals**; the largest difference of medians is {:.1} % ({}).\n\n\
+         | reading | figure | n | L | backend | run 1 | run 2 | run 2 / run 1 | overlap |\n|---|---|---|---|---|---|---|---|---|\n{rows}",
+        100.0 * overlap as f64 / total.max(1) as f64,
+        worst.0 * 100.0,
+        worst.1
+    );
+    let p = out.join("reproducibility.md");
+    std::fs::write(&p, md).map_err(io(&p))
+}
+fn title(f: Figure) -> &'static str {
+    match f {
+        Figure::Sphere => "Sphere",
+        Figure::Teapot => "Teapot",
+        Figure::Robot => "Robot",
+    }
 }
 
 /// The methods of the accuracy sweep, on every backend that has them.
@@ -348,6 +1025,9 @@ fn sweep_methods() -> Vec<Method> {
     v
 }
 
+/// `accuracy.csv`: the error of every method × backend × figure × n ×
+/// shininess against exact, from untimed renders (the times are the
+/// protocol's, in `table1.csv`, `timings.csv` and `speed_vs_error.csv`).
 fn write_accuracy(cfg: &Config, out: &Path) -> Result<(), String> {
     let a = &cfg.accuracy;
     let path = out.join("accuracy.csv");
@@ -361,7 +1041,6 @@ fn write_accuracy(cfg: &Config, out: &Path) -> Result<(), String> {
         "method",
         "segment",
         "backend",
-        "median_ms",
         "pixels",
         "max_err",
         "mean_err",
@@ -389,8 +1068,7 @@ fn write_accuracy(cfg: &Config, out: &Path) -> Result<(), String> {
                     .map_err(|e| e.to_string())?;
                 for b in Backend::ALL {
                     for m in sweep_methods().into_iter().filter(|&m| b.supports(m)) {
-                        let (frame, ms) =
-                            time_frames(&scene, m, b, &SimdOptions::default(), a.repeat);
+                        let frame = segshade::render(&scene, m, b, 1).map_err(|e| e.to_string())?;
                         let captured = segshade::render_with(&scene, m, b, &capture)
                             .map_err(|e| e.to_string())?;
                         if captured.color != frame.color {
@@ -409,7 +1087,6 @@ fn write_accuracy(cfg: &Config, out: &Path) -> Result<(), String> {
                             m.family().to_string(),
                             m.segment().map_or(String::new(), |l| l.to_string()),
                             b.to_string(),
-                            format!("{ms:.4}"),
                             e.pixels.to_string(),
                             e.max_err.to_string(),
                             format!("{:.6}", e.mean_err),
@@ -432,64 +1109,8 @@ fn write_accuracy(cfg: &Config, out: &Path) -> Result<(), String> {
     w.flush().map_err(io(&path))
 }
 
-fn write_png(path: &Path, w: u32, h: u32, rgba: &[u8]) -> Result<(), String> {
-    let file = std::fs::File::create(path).map_err(io(path))?;
-    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
-    enc.set_color(png::ColorType::Rgba);
-    enc.set_depth(png::BitDepth::Eight);
-    let mut wr = enc
-        .write_header()
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    wr.write_image_data(rgba)
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    wr.finish().map_err(|e| format!("{}: {e}", path.display()))
-}
-
-/// The heat map of `|frame − reference|` (largest channel, 8-bit levels):
-/// uncovered black, exact dark grey, then a ramp on a log scale from 1 level
-/// (blue) through 4 (magenta) and 16 (orange) to ≥ 64 (white).
-pub fn heat_map(frame: &Frame, reference: &Frame) -> Vec<u8> {
-    const STOPS: [(f64, [f64; 3]); 5] = [
-        (0.0, [20.0, 30.0, 140.0]),
-        (2.0, [200.0, 40.0, 200.0]),
-        (4.0, [255.0, 140.0, 20.0]),
-        (5.0, [255.0, 230.0, 80.0]),
-        (6.0, [255.0, 255.0, 255.0]),
-    ];
-    let mut out = Vec::with_capacity(frame.color.len() * 4);
-    for i in 0..frame.color.len() {
-        let rgb = if !reference.covered(i) {
-            [0u8, 0, 0]
-        } else {
-            let (a, b) = (
-                frame.color[i].to_le_bytes(),
-                reference.color[i].to_le_bytes(),
-            );
-            let d = (0..3)
-                .map(|c| (a[c] as i32 - b[c] as i32).unsigned_abs())
-                .max()
-                .unwrap_or(0);
-            if d == 0 {
-                [48, 48, 48]
-            } else {
-                let x = (d as f64).log2().min(6.0);
-                let k = STOPS
-                    .iter()
-                    .rposition(|s| s.0 <= x)
-                    .unwrap_or(0)
-                    .min(STOPS.len() - 2);
-                let (lo, hi) = (STOPS[k], STOPS[k + 1]);
-                let t = (x - lo.0) / (hi.0 - lo.0);
-                std::array::from_fn(|c| (lo.1[c] + (hi.1[c] - lo.1[c]) * t).round() as u8)
-            }
-        };
-        out.extend_from_slice(&[rgb[0], rgb[1], rgb[2], 255]);
-    }
-    out
-}
-
 fn write_images(cfg: &Config, out: &Path) -> Result<(), String> {
-    let n = cfg.table1.ns.iter().copied().max().unwrap_or(1000);
+    let n = cfg.chart_n();
     let scene =
         Scene::new(&Figure::Teapot.mesh(n), cfg.image_size, 32.0).map_err(|e| e.to_string())?;
     let truth =
@@ -507,29 +1128,24 @@ fn write_images(cfg: &Config, out: &Path) -> Result<(), String> {
     for (m, b) in jobs {
         let f = segshade::render(&scene, m, b, 1).map_err(|e| e.to_string())?;
         let stem = format!("teapot-{}-{b}", m.to_string().replace(':', ""));
-        write_png(
+        image::write_png(
             &out.join("images").join(format!("{stem}.png")),
             f.width,
             f.height,
             &f.rgba8(),
         )?;
         if m != Method::Exact {
-            write_png(
-                &out.join("images").join(format!("{stem}-error.png")),
-                f.width,
-                f.height,
-                &heat_map(&f, &truth),
-            )?;
+            image::error_map_with_bar(&f, &truth, 64.0)
+                .write_png(&out.join("images").join(format!("{stem}-error.png")))?;
         }
         progress.inc(1);
     }
     progress.finish();
     Ok(())
 }
-
 /// Every variant on the chart: all methods and segment lengths on both
 /// backends, and the SIMD backend's rsqrt variants, batch widths and strategies.
-pub fn chart_variants() -> Vec<(Variant, Backend)> {
+pub fn chart_variants() -> Vec<Cfg> {
     let mut v: Vec<(Variant, Backend)> = Vec::new();
     let segments = [2u32, 4, 8, 16, 32, 64];
     for m in [Method::Exact, Method::Phong, Method::Gouraud, Method::Flat]
@@ -580,40 +1196,40 @@ fn short_label(v: &Variant, b: Backend) -> (String, String) {
     (label, series.into())
 }
 
-fn write_chart(cfg: &Config, out: &Path) -> Result<(), String> {
-    let n = cfg.table1.ns.iter().copied().max().unwrap_or(1000);
-    let variants = chart_variants();
-    let progress = bar(
-        variants.len() * cfg.table1.figures.len(),
-        "speed against error",
-        cfg.progress,
-    );
+/// The chart's points: every chart variant of the chart's scenes, timed in
+/// the same protocol rounds as Table 1's row there.
+fn write_chart(cfg: &Config, groups: &[Group], out: &Path) -> Result<(), String> {
+    let n = cfg.chart_n();
     let mut points = Vec::new();
-    for &f in &cfg.table1.figures {
-        let scene = Scene::new(&f.mesh(n), cfg.chart_size, 32.0).map_err(|e| e.to_string())?;
-        let truth = segshade::render(&scene, Method::Exact, Backend::Scalar, 1)
-            .map_err(|e| e.to_string())?;
-        for (v, b) in &variants {
-            let (frame, ms) = time_frames(&scene, v.method, *b, &v.simd, cfg.chart_repeat);
-            let e = compare(&frame, &truth);
+    for g in groups
+        .iter()
+        .filter(|g| g.reading == Reading::Triangles && g.n == n)
+    {
+        for (i, c) in g.configs.iter().enumerate() {
+            let (v, b) = c;
+            let Some((rmse, max_err)) = g.errors[i] else {
+                continue; // null: nothing drawn, no error
+            };
+            if !chart_variants().contains(c) {
+                continue;
+            }
+            let t = &g.m.timings[i];
             let (label, series) = short_label(v, *b);
             points.push(Point {
-                figure: format!("{f} (n = {n}, {}²)", cfg.chart_size),
+                figure: format!("{} (n = {n}, {}²)", g.figure, g.size),
                 label,
                 series,
                 backend: b.to_string(),
-                ms,
-                ms_lo: ms,
-                ms_hi: ms,
-                rmse: e.rmse,
-                max_err: e.max_err as f64,
+                ms: t.median_ms,
+                ms_lo: t.ci_lo_ms,
+                ms_hi: t.ci_hi_ms,
+                rmse,
+                max_err: max_err as f64,
                 paper: *b == Backend::Scalar && matches!(v.method, Method::Hybrid(_)),
             });
-            progress.inc(1);
         }
     }
-    progress.finish();
-    chart::draw(&points, &out.join("speed_vs_error.svg"))?;
+    chart::draw(&points, &out.join("speed_vs_error"))?;
     // The chart's data, so that it can be redrawn or checked.
     let path = out.join("speed_vs_error.csv");
     let mut w = csv::Writer::from_path(&path).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -623,6 +1239,8 @@ fn write_chart(cfg: &Config, out: &Path) -> Result<(), String> {
         "series",
         "backend",
         "median_ms",
+        "ci_lo_ms",
+        "ci_hi_ms",
         "rmse",
         "max_err",
         "paper_method",
@@ -635,6 +1253,8 @@ fn write_chart(cfg: &Config, out: &Path) -> Result<(), String> {
             &p.series,
             &p.backend,
             &format!("{:.4}", p.ms),
+            &format!("{:.4}", p.ms_lo),
+            &format!("{:.4}", p.ms_hi),
             &format!("{:.6}", p.rmse),
             &p.max_err.to_string(),
             &p.paper.to_string(),

@@ -29,7 +29,13 @@ impl<'a> Verifier<'a> {
         }
     }
 
-    /// Renders `method` on `backend` and checks it: the coverage is exact's,
+    /// The ground truth (with its float intensities).
+    pub fn exact(&self) -> &Frame {
+        &self.exact
+    }
+
+    /// Renders `method` on `backend` and checks it (`null` must leave the
+    /// frame empty): the coverage is exact's,
     /// classic Phong is within 1 level of exact, scalar Phong and hybrid
     /// frames are within their derived bounds of exact pixel by pixel
     /// ([`segshade::metrics::check_bounds`]), and a SIMD frame is within
@@ -49,8 +55,15 @@ impl<'a> Verifier<'a> {
         };
         let f = segshade::render_variant(self.scene, method, backend, simd, &opts)
             .map_err(|e| e.to_string())?;
-        let e = compare(&f, &self.exact);
         let name = format!("{method} on {backend}");
+        if method == Method::Null {
+            return if f.depth.iter().all(|d| *d == f32::INFINITY) {
+                Ok(f.checksum())
+            } else {
+                Err(format!("{name}: the null shader drew pixels"))
+            };
+        }
+        let e = compare(&f, &self.exact);
         if e.coverage_mismatch != 0 {
             return Err(format!(
                 "{name}: coverage differs from exact in {} pixels",

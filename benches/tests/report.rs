@@ -32,13 +32,25 @@ fn a_quick_report_writes_every_file_well_formed() {
 
     // table1.csv: one row per cell and backend, positive ratios, the paper beside.
     let (head, rows) = records(&out.join("table1.csv"));
-    for c in ["figure", "n", "segment", "backend", "ratio", "paper"] {
+    for c in [
+        "figure",
+        "n",
+        "segment",
+        "backend",
+        "ratio",
+        "paper",
+        "reading",
+        "ratio_lo",
+        "ratio_hi",
+        "instr_ratio",
+        "e2e_ratio",
+    ] {
         col(&head, c);
     }
     let p = &cfg.table1;
     assert_eq!(
         rows.len(),
-        p.figures.len() * p.ns.len() * SEGMENTS.len() * p.backends.len()
+        cfg.readings.len() * p.figures.len() * p.ns.len() * SEGMENTS.len() * p.backends.len()
     );
     for r in &rows {
         let ratio: f64 = r[col(&head, "ratio")].parse().unwrap();
@@ -48,12 +60,47 @@ fn a_quick_report_writes_every_file_well_formed() {
             r[col(&head, "n")].parse().unwrap(),
             r[col(&head, "segment")].parse().unwrap(),
         );
-        let paper: f64 = r[col(&head, "paper")].parse().unwrap();
-        assert_eq!(Some(paper), table1::paper(fig, n, l));
+        let (lo, hi): (f64, f64) = (
+            r[col(&head, "ratio_lo")].parse().unwrap(),
+            r[col(&head, "ratio_hi")].parse().unwrap(),
+        );
+        assert!(lo <= ratio && ratio <= hi, "{r:?}");
+        // The paper's value sits beside the triangle reading's cells only.
+        let paper = &r[col(&head, "paper")];
+        match r[col(&head, "reading")].as_str() {
+            "triangles" => {
+                assert_eq!(
+                    Some(paper.parse::<f64>().unwrap()),
+                    table1::paper(fig, n, l)
+                )
+            }
+            "pixels" => assert_eq!(paper, ""),
+            other => panic!("reading {other}"),
+        }
         assert!(["scalar", "simd"].contains(&r[col(&head, "backend")].as_str()));
     }
     let md = std::fs::read_to_string(out.join("table1.md")).unwrap();
     assert!(md.contains("| n | Sphere 2 |") && md.contains("(1.70)"));
+    for section in [
+        "## n = triangles",
+        "## n = image side",
+        "## The paper's trends",
+        "## criterion beside the protocol",
+        "## A cost model",
+    ] {
+        assert!(md.contains(section), "table1.md lacks {section}");
+    }
+    // Every configuration's times, with intervals and the verified checksum.
+    let (head, rows) = records(&out.join("timings.csv"));
+    assert!(!rows.is_empty());
+    for r in &rows {
+        let t = |c: &str| r[col(&head, c)].parse::<f64>().unwrap();
+        assert!(
+            t("min_ms") <= t("median_ms") && t("ci_lo_ms") <= t("median_ms"),
+            "{r:?}"
+        );
+        assert!(t("median_ms") <= t("ci_hi_ms"), "{r:?}");
+    }
 
     // accuracy.csv: every method × backend × figure × n × shininess.
     let (head, rows) = records(&out.join("accuracy.csv"));
@@ -74,13 +121,15 @@ fn a_quick_report_writes_every_file_well_formed() {
     }
 
     // The chart and its data.
+    assert!(out.join("speed_vs_error.png").exists());
     let svg = std::fs::read_to_string(out.join("speed_vs_error.svg")).unwrap();
     assert!(svg.trim_start().starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
     assert!(svg.contains("Pareto front") && svg.contains("hybrid:8"));
     let (_, points) = records(&out.join("speed_vs_error.csv"));
     assert!(points.len() >= 30, "{}", points.len());
 
-    // Images: each method's render and error map, decodable, at the size asked.
+    // Images: each method's render at the size asked, and its error map
+    // with the colour bar below (at least as wide, taller).
     let images: Vec<_> = std::fs::read_dir(out.join("images"))
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -89,12 +138,14 @@ fn a_quick_report_writes_every_file_well_formed() {
     for p in &images {
         let d = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(p).unwrap()));
         let info = d.read_info().unwrap();
-        assert_eq!(
-            (info.info().width, info.info().height),
-            (cfg.image_size, cfg.image_size),
-            "{}",
-            p.display()
-        );
+        let (w, h) = (info.info().width, info.info().height);
+        if p.to_string_lossy().ends_with("-error.png") {
+            let bw = segshade::image::colour_bar_width(cfg.image_size);
+            let bh = segshade::image::colour_bar_height(bw);
+            assert_eq!((w, h), (bw, cfg.image_size + bh), "{}", p.display());
+        } else {
+            assert_eq!((w, h), (cfg.image_size, cfg.image_size), "{}", p.display());
+        }
     }
 
     let env = std::fs::read_to_string(out.join("env.txt")).unwrap();
@@ -105,6 +156,8 @@ fn a_quick_report_writes_every_file_well_formed() {
         "threads: 1",
         "git revision:",
         "criterion:",
+        "protocol:",
+        "protocol load:",
     ] {
         assert!(env.contains(key), "env.txt lacks {key}");
     }

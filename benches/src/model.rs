@@ -1,0 +1,236 @@
+//! A cost model of frame time, fitted per figure and backend to the
+//! protocol's Table 1 cells of both readings (docs/report.md):
+//!
+//! `T = c₀ + c_A·A + c_T·tris + c_S·spans + c_P·P_phong + c_F·P_fill + c_E·E`
+//!
+//! with `A` the image's pixels (clearing), `tris` the mesh's triangles
+//! (transform, setup), `spans` the spans drawn, `P_phong` the covered pixels
+//! of a Phong frame (each lit), `P_fill` those of a hybrid frame (each
+//! interpolated) and `E` the points a hybrid frame lights. `null` frames
+//! (shading nothing) have only the first four terms. The fit minimises the
+//! squared *relative* error, so every cell counts alike.
+
+// Index loops read as the linear algebra they are.
+#![allow(clippy::needless_range_loop)]
+
+use segshade::{Backend, Method};
+
+use crate::protocol::Group;
+
+/// Names of the model's terms, in coefficient order.
+pub const TERMS: [&str; 7] = [
+    "fixed",
+    "per image pixel",
+    "per triangle",
+    "per span",
+    "per Phong pixel",
+    "per hybrid fill pixel",
+    "per lit endpoint",
+];
+
+/// One cell the model is fitted to.
+#[derive(Clone, Debug)]
+pub struct Sample {
+    /// `figure/reading/n/method`.
+    pub name: String,
+    /// The terms' counts.
+    pub x: [f64; 7],
+    /// Measured median frame time, ms.
+    pub ms: f64,
+}
+
+/// A fitted model and how well it predicts its cells.
+#[derive(Clone, Debug)]
+pub struct Fit {
+    /// Coefficients, ms per unit of each term.
+    pub c: [f64; 7],
+    /// Per cell: name, measured ms, predicted ms.
+    pub cells: Vec<(String, f64, f64)>,
+}
+
+impl Fit {
+    /// The largest relative error of a prediction, and its cell.
+    pub fn worst(&self) -> (f64, &str) {
+        self.cells
+            .iter()
+            .map(|(n, t, p)| ((p - t).abs() / t, n.as_str()))
+            .fold((0.0, ""), |a, b| if b.0 > a.0 { b } else { a })
+    }
+
+    /// Predicted ms of counts `x`.
+    pub fn predict(&self, x: &[f64; 7]) -> f64 {
+        self.c.iter().zip(x).map(|(c, x)| c * x).sum()
+    }
+}
+
+/// The samples of `backend` in `groups` (null frames included for both
+/// backends: the same shader runs on either).
+pub fn samples(groups: &[Group], backend: Backend) -> Vec<Sample> {
+    let mut out = Vec::new();
+    for g in groups {
+        let area = g.size as f64 * g.size as f64;
+        let spans: f64 = g.widths.iter().skip(1).sum::<u64>() as f64;
+        let pixels = g.stats.pixels as f64;
+        let base = [1.0, area, g.triangles as f64, spans];
+        let mut push = |m: Method, b: Backend, rest: [f64; 3]| {
+            if let Some(t) = g.timing(m, b) {
+                let mut x = [0.0; 7];
+                x[..4].copy_from_slice(&base);
+                x[4..].copy_from_slice(&rest);
+                out.push(Sample {
+                    name: format!("{}/{}/{}/{m}", g.figure, g.reading.name(), g.n),
+                    x,
+                    ms: t.median_ms,
+                });
+            }
+        };
+        push(Method::Null, Backend::Scalar, [0.0; 3]);
+        push(Method::Phong, backend, [pixels, 0.0, 0.0]);
+        for l in crate::table1::SEGMENTS {
+            push(
+                Method::Hybrid(l),
+                backend,
+                [0.0, pixels, g.lit_points(l) as f64],
+            );
+        }
+    }
+    out
+}
+
+/// Least squares on the relative error; `None` when the samples cannot
+/// determine the terms.
+pub fn fit(samples: &[Sample]) -> Option<Fit> {
+    const K: usize = 7;
+    // Columns scaled to unit size so that the normal equations stay well
+    // conditioned; a tiny ridge keeps unobserved terms at zero.
+    let mut scale = [0.0f64; K];
+    for s in samples {
+        for k in 0..K {
+            scale[k] = scale[k].max(s.x[k] / s.ms);
+        }
+    }
+    let mut a = [[0.0f64; K]; K];
+    let mut b = [0.0f64; K];
+    for s in samples {
+        let row: Vec<f64> = (0..K)
+            .map(|k| {
+                if scale[k] > 0.0 {
+                    s.x[k] / s.ms / scale[k]
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        for i in 0..K {
+            for j in 0..K {
+                a[i][j] += row[i] * row[j];
+            }
+            b[i] += row[i];
+        }
+    }
+    for (i, r) in a.iter_mut().enumerate() {
+        r[i] += 1e-9;
+    }
+    let y = solve(a, b)?;
+    let mut c = [0.0; K];
+    for k in 0..K {
+        c[k] = if scale[k] > 0.0 { y[k] / scale[k] } else { 0.0 };
+    }
+    let cells = samples
+        .iter()
+        .map(|s| {
+            let p: f64 = c.iter().zip(&s.x).map(|(c, x)| c * x).sum();
+            (s.name.clone(), s.ms, p)
+        })
+        .collect();
+    Some(Fit { c, cells })
+}
+
+/// Gaussian elimination with partial pivoting.
+fn solve<const K: usize>(mut a: [[f64; K]; K], mut b: [f64; K]) -> Option<[f64; K]> {
+    for col in 0..K {
+        let p = (col..K).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+        if a[p][col].abs() < 1e-300 {
+            return None;
+        }
+        a.swap(col, p);
+        b.swap(col, p);
+        for r in col + 1..K {
+            let f = a[r][col] / a[col][col];
+            for k in col..K {
+                a[r][k] -= f * a[col][k];
+            }
+            b[r] -= f * b[col];
+        }
+    }
+    let mut x = [0.0; K];
+    for r in (0..K).rev() {
+        let s: f64 = (r + 1..K).map(|k| a[r][k] * x[k]).sum();
+        x[r] = (b[r] - s) / a[r][r];
+    }
+    x.iter().all(|v| v.is_finite()).then_some(x)
+}
+
+/// `1/R(L) = a + b/L` fitted by least squares to ratios `R` at segment
+/// lengths `L`: `b` is what lighting one endpoint per `L` pixels costs as a
+/// share of a Phong frame, `a` the rest of a hybrid frame as that share
+/// (fixed costs, fill) — the reading of a Table 1 row by the simplest model.
+pub fn inverse_fit(ls: &[u32], ratios: &[f64]) -> (f64, f64) {
+    let n = ls.len() as f64;
+    let xs: Vec<f64> = ls.iter().map(|&l| 1.0 / l as f64).collect();
+    let ys: Vec<f64> = ratios.iter().map(|r| 1.0 / r).collect();
+    let (mx, my) = (xs.iter().sum::<f64>() / n, ys.iter().sum::<f64>() / n);
+    let sxy: f64 = xs.iter().zip(&ys).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = xs.iter().map(|x| (x - mx).powi(2)).sum();
+    let b = sxy / sxx;
+    (my - b * mx, b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_model_that_generated_the_data_is_recovered() {
+        let truth = [0.5, 2e-7, 1e-4, 5e-5, 1.5e-5, 3e-6, 1.4e-5];
+        let mut samples = Vec::new();
+        let mut k = 0u64;
+        for area in [2500.0f64, 250_000.0, 1_048_576.0] {
+            for tris in [50.0, 500.0, 1000.0] {
+                let spans = tris * 3.0 + area.sqrt();
+                let px = area * 0.6;
+                for kind in 0..6 {
+                    let mut x = [1.0, area, tris, spans, 0.0, 0.0, 0.0];
+                    match kind {
+                        0 => {}
+                        1 => x[4] = px,
+                        l => {
+                            x[5] = px;
+                            x[6] = px / (1 << (l - 1)) as f64 + spans;
+                        }
+                    }
+                    let ms: f64 = truth.iter().zip(&x).map(|(c, x)| c * x).sum();
+                    k += 1;
+                    samples.push(Sample {
+                        name: k.to_string(),
+                        x,
+                        ms,
+                    });
+                }
+            }
+        }
+        let f = fit(&samples).unwrap();
+        for (c, t) in f.c.iter().zip(&truth) {
+            assert!((c - t).abs() <= 1e-6 * t.abs() + 1e-12, "{:?}", f.c);
+        }
+        assert!(f.worst().0 < 1e-9);
+    }
+
+    #[test]
+    fn the_inverse_fit_reads_the_papers_sphere_row() {
+        // The paper's sphere at n = 1000: 1.76, 2.08, 2.38, 2.64.
+        let (a, b) = inverse_fit(&[2, 4, 8, 16], &[1.76, 2.08, 2.38, 2.64]);
+        assert!((b - 0.43).abs() < 0.02, "{b}");
+        assert!((a - 0.35).abs() < 0.03, "{a}");
+    }
+}
