@@ -5,7 +5,7 @@
 //!   `<figure>/<n>/<method>/<backend>`, each verified before it is timed.
 //! - [`report`]: runs Table 1 through criterion, the accuracy sweep, the
 //!   speed-against-error chart and the images, and writes `results/`.
-//! - [`env`]: the environment every figure is reported with.
+//! - [`env`](mod@env): the environment every figure is reported with.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 

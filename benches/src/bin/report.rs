@@ -4,8 +4,12 @@
 //! error maps, and the environment.
 //!
 //!     cargo run --release -p segshade-benches --bin report -- [--quick] [--out DIR]
-//!     … --bin report -- --instructions   # callgrind counts first (table1-instructions.csv)
-//!     … --bin report -- --reproduce      # a second protocol run → reproducibility.md
+//!
+//! does three stages in turn: callgrind's instruction counts
+//! (`table1-instructions.csv`; skipped with a note where valgrind is
+//! missing), the timed report, and a second protocol run of Table 1
+//! (`reproducibility.md`). `--instructions`, `--timed` and `--reproduce` run
+//! one stage alone.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -15,7 +19,8 @@ use segshade_benches::report::{Config, reproduce, run};
 
 fn main() -> ExitCode {
     let mut out = PathBuf::from("results");
-    let (mut quick, mut instr, mut repro) = (false, false, false);
+    let mut quick = false;
+    let mut only: Option<&'static str> = None;
     let all: Vec<String> = std::env::args().skip(1).collect();
     if all.first().map(String::as_str) == Some("--frames") {
         return match instructions::parse_frames_args(&all[1..])
@@ -35,17 +40,19 @@ fn main() -> ExitCode {
     while let Some(a) = args.next() {
         match a.as_str() {
             "--quick" => quick = true,
-            "--instructions" => instr = true,
-            "--reproduce" => repro = true,
+            "--instructions" => only = Some("instructions"),
+            "--timed" => only = Some("timed"),
+            "--reproduce" => only = Some("reproduce"),
             "--out" => match args.next() {
                 Some(d) => out = PathBuf::from(d),
                 None => return usage("--out needs a directory"),
             },
             "-h" | "--help" => {
                 println!(
-                    "report [--quick] [--out DIR]: regenerate DIR (default: results)\n\
+                    "report [--quick] [--out DIR]: regenerate DIR (default: results): instructions, timed report, reproducibility\n\
                      report --instructions [--quick] [--out DIR]: callgrind counts of Table 1's frames → DIR/table1-instructions.csv\n\
-                     report --reproduce [--quick] [--out DIR]: Table 1 again → DIR/reproducibility.md"
+                     report --timed [--quick] [--out DIR]: the timed report alone (reads DIR/table1-instructions.csv if present)\n\
+                     report --reproduce [--quick] [--out DIR]: Table 1 again → DIR/reproducibility.md (after a timed report)"
                 );
                 return ExitCode::SUCCESS;
             }
@@ -58,11 +65,17 @@ fn main() -> ExitCode {
     } else {
         Config::full(crit.clone())
     };
-    let result = if instr {
-        std::env::current_exe()
-            .map_err(|e| e.to_string())
-            .and_then(|exe| {
-                std::fs::create_dir_all(&out).map_err(|e| e.to_string())?;
+    let stage = |name: &str| only.is_none_or(|o| o == name);
+    let result = (|| -> Result<(), String> {
+        std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+        if stage("instructions") {
+            let have_valgrind = std::process::Command::new("valgrind")
+                .arg("--version")
+                .output()
+                .is_ok_and(|o| o.status.success());
+            if have_valgrind || only.is_some() {
+                eprintln!("report: instruction counts (callgrind)");
+                let exe = std::env::current_exe().map_err(|e| e.to_string())?;
                 instructions::write(
                     &exe,
                     &cfg.readings,
@@ -71,13 +84,21 @@ fn main() -> ExitCode {
                     cfg.table1.size,
                     2,
                     &out.join("table1-instructions.csv"),
-                )
-            })
-    } else if repro {
-        reproduce(&cfg, &out)
-    } else {
-        run(&cfg, &out)
-    };
+                )?;
+            } else {
+                eprintln!("report: note: valgrind not found, no instruction counts");
+            }
+        }
+        if stage("timed") {
+            eprintln!("report: the timed report");
+            run(&cfg, &out)?;
+        }
+        if stage("reproduce") {
+            eprintln!("report: Table 1 again, for reproducibility.md");
+            reproduce(&cfg, &out)?;
+        }
+        Ok(())
+    })();
     let _ = std::fs::remove_dir_all(&crit);
     match result {
         Ok(()) => {

@@ -73,7 +73,7 @@ impl std::error::Error for MeshError {}
 
 impl Mesh {
     /// A mesh whose vertex normals are computed by the paper's step 2
-    /// ([`vertex_normals`]).
+    /// (`vertex_normals`).
     pub fn from_triangles(
         positions: Vec<Vec3>,
         triangles: Vec<[u32; 3]>,
