@@ -27,3 +27,69 @@ fn compare_accepts_the_default_teapot_at_1024() {
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("\"method\": \"hybrid\""), "{out}");
 }
+
+/// The protocol's keys: every row has its times with an interval, the
+/// rounds and the load; every row after the first of its backend has the
+/// ratio against it with its interval; the errors sit beside.
+#[test]
+fn compare_json_rows_carry_the_protocols_figures() {
+    let o = Command::new(env!("CARGO_BIN_EXE_segshade"))
+        .args([
+            "compare",
+            "--figure",
+            "sphere",
+            "--n",
+            "200",
+            "--size",
+            "64",
+            "--repeat",
+            "6",
+            "--methods",
+            "phong,hybrid:8,null",
+            "--backend",
+            "scalar,simd",
+            "--json",
+        ])
+        .output()
+        .expect("run the segshade binary");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "stderr: {err}");
+    let rows: Vec<serde_json::Value> = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(rows.len(), 6);
+    for (i, r) in rows.iter().enumerate() {
+        for k in [
+            "median_ms",
+            "min_ms",
+            "ci_lo_ms",
+            "ci_hi_ms",
+            "rounds",
+            "redone",
+            "load",
+            "capped",
+            "pixels",
+            "max_err",
+            "share_over_1",
+            "float_rmse",
+        ] {
+            assert!(r.get(k).is_some(), "row {i} lacks {k}: {r}");
+        }
+        let t = |k: &str| r[k].as_f64().unwrap();
+        assert!(t("min_ms") <= t("median_ms") && t("ci_lo_ms") <= t("median_ms"));
+        assert!(t("median_ms") <= t("ci_hi_ms"));
+        assert_eq!(r["rounds"], 6);
+        let first_of_backend = i % 3 == 0;
+        assert_eq!(r.get("ratio").is_none(), first_of_backend, "{r}");
+        if !first_of_backend {
+            assert!(
+                t("ratio_lo") <= t("ratio") && t("ratio") <= t("ratio_hi"),
+                "{r}"
+            );
+            assert_eq!(
+                r["ratio_to"],
+                format!("phong/{}", r["backend"].as_str().unwrap())
+            );
+        }
+        // null draws nothing, so it has no error against exact.
+        assert_eq!(r["method"] == "null", r["max_err"].is_null(), "{r}");
+    }
+}
