@@ -12,7 +12,7 @@
 //! `speed_vs_error.csv` beside it.
 //!
 //! Text is set in DejaVu Sans shipped in `assets/fonts/` (registered with
-//! plotters from bytes), so that the PNG needs no system font (DESIGN §8).
+//! plotters from bytes), so that the PNG needs no system font (docs/design.md §8).
 
 use std::ops::Range;
 use std::path::Path;

@@ -1,4 +1,4 @@
-//! The environment a result was measured in (DESIGN §6): CPU, compiler,
+//! The environment a result was measured in (docs/design.md §6): CPU, compiler,
 //! flags, threads, revision, date.
 
 use std::process::Command;

@@ -1,4 +1,4 @@
-//! segshade's benchmarks and the generator of `results/` (DESIGN §6, §7).
+//! segshade's benchmarks and the generator of `results/` (docs/design.md §6, §7).
 //!
 //! - [`table1`]: the paper's Table 1 — figures × `n` × methods × backends,
 //!   whole frames, one thread — as criterion benchmarks with ids

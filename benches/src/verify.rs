@@ -39,7 +39,7 @@ impl<'a> Verifier<'a> {
     /// classic Phong is within 1 level of exact, scalar Phong and hybrid
     /// frames are within their derived bounds of exact pixel by pixel
     /// ([`segshade::metrics::check_bounds`]), and a SIMD frame is within
-    /// 2 levels of its scalar twin's error against exact (DESIGN §8: one
+    /// 2 levels of its scalar twin's error against exact (docs/design.md §8: one
     /// Newton step leaves the rsqrt's error far below a level at the default
     /// shininess; the slack covers the rounding of a different evaluation
     /// order). Returns the frame's checksum.

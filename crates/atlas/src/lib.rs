@@ -1,4 +1,4 @@
-//! The stability atlas of segshade (DESIGN §5, "where methods fail"): each
+//! The stability atlas of segshade (docs/design.md §5, "where methods fail"): each
 //! case is a scene built to make one method err — a highlight narrower than
 //! a segment, opposite normals, a light grazing the surface, slivers,
 //! creases, tiny and huge images, motion, Mach bands — rendered with every

@@ -1,5 +1,5 @@
 //! SVG line charts (plotters' SVG backend). Text is measured with the
-//! repository's own font (`assets/fonts/`), never a system font (DESIGN §8).
+//! repository's own font (`assets/fonts/`), never a system font (docs/design.md §8).
 
 use std::path::Path;
 use std::sync::OnceLock;

@@ -139,7 +139,7 @@ fn a_relative_index_before_the_start_names_file_and_line() {
     );
 }
 
-/// `tobj` 4.0.5 overflows on this in debug builds (DESIGN §8).
+/// `tobj` 4.0.5 overflows on this in debug builds (docs/design.md §8).
 #[test]
 fn a_relative_texture_index_before_the_start_is_an_error_not_an_overflow() {
     obj_fails(
@@ -181,7 +181,7 @@ fn lines_tobj_rejects_are_caught_first_with_their_line() {
 }
 
 /// Materials are never loaded (the scene model has none), so an MTL that
-/// `tobj` would panic on (`Kd` with one number, DESIGN §8) is not read at
+/// `tobj` would panic on (`Kd` with one number, docs/design.md §8) is not read at
 /// all: the mesh renders, and stderr says the library was ignored.
 #[test]
 fn an_mtl_that_tobj_would_panic_on_is_never_read() {

@@ -1,5 +1,5 @@
 //! The invariants every frame and every shaded span must satisfy, whatever
-//! the input (DESIGN §3–§4). Each check panics with a message naming the
+//! the input (docs/design.md §3–§4). Each check panics with a message naming the
 //! method, backend and what broke, so that a fuzzer reports it as a crash
 //! and a replayed corpus file fails its test.
 

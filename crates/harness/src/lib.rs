@@ -1,6 +1,6 @@
 //! The robustness harness of segshade: arbitrary bytes become an OBJ file, a
 //! set of triangles or a single span, which then run through every method
-//! on every backend while the invariants of DESIGN §3–§4 are checked — no
+//! on every backend while the invariants of docs/design.md §3–§4 are checked — no
 //! panic, no NaN or infinite intensity, nothing outside `[0, 1]`, no write
 //! outside a span, the same coverage for every method.
 //!

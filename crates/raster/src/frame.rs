@@ -223,7 +223,7 @@ impl<'a> Band<'a> {
 ///
 /// Adding 1.5·2^23 puts the rounded integer in the low mantissa bits, which
 /// avoids `f32 as u8`'s saturating conversion, a per-pixel branch that
-/// compilers do not vectorise (DESIGN §8).
+/// compilers do not vectorise (docs/design.md §8).
 #[inline]
 #[allow(clippy::manual_clamp)] // `clamp` keeps NaN; `max` then `min` maps it to 0.
 pub fn quantize(v: f32) -> u8 {

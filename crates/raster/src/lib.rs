@@ -1,4 +1,4 @@
-//! The shared rasterizer of segshade (DESIGN §3): every shading method plugs
+//! The shared rasterizer of segshade (docs/design.md §3): every shading method plugs
 //! into the same coverage, so comparisons isolate shading.
 //!
 //! ```text
@@ -87,7 +87,7 @@ pub struct SpanTarget<'a> {
 /// Implementations must write only through the [`SpanTarget`] they are given
 /// (which the types enforce), depth-test with `<`, and produce finite, in-range
 /// colours for any span, including empty ones, NaN or infinite values and
-/// zero-length normals (DESIGN §4).
+/// zero-length normals (docs/design.md §4).
 pub trait SpanShader: Sync {
     /// Per-band scratch memory (e.g. endpoint batches), created once per band.
     type Scratch: Default + Send;

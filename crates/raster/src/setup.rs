@@ -3,7 +3,7 @@
 //! Coverage is decided in exact integer arithmetic on vertices snapped to a
 //! 1/256-pixel grid, so the fill rule holds without rounding doubt: a pixel
 //! centre on an edge shared by two triangles belongs to exactly one of them.
-//! Attributes are planes in screen space (DESIGN §3: affine, no perspective
+//! Attributes are planes in screen space (docs/design.md §3: affine, no perspective
 //! correction), so a span's per-pixel increments are the same for every row of
 //! a triangle, as the paper's incremental formulas assume.
 

@@ -1,6 +1,6 @@
 //! `flat`: a constant colour with the same coverage and depth test — not a
 //! shading method but the floor every method is measured against: the cost
-//! of touching the pixels at all (DESIGN §6).
+//! of touching the pixels at all (docs/design.md §6).
 
 use glam::Vec3;
 use segshade_raster::{Span, SpanShader, SpanTarget, quantize_rgb};

@@ -1,4 +1,4 @@
-//! A perspective look-at camera with OpenGL conventions (DESIGN §2).
+//! A perspective look-at camera with OpenGL conventions (docs/design.md §2).
 
 use glam::{Mat4, Vec3, Vec4};
 

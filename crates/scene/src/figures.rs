@@ -226,7 +226,9 @@ impl Builder {
 }
 
 mod teapot {
-    //! Newell's teapot from `teapot.bpt` (a copy of `shared/data/teapot.bpt`).
+    //! Newell's teapot from `teapot.bpt` (its 32 bicubic Bézier patches in the
+    //! classic `.bpt` format: a patch count, then per patch its degrees and 16
+    //! control points).
     use super::*;
 
     const BPT: &str = include_str!("teapot.bpt");

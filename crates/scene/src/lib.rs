@@ -1,4 +1,4 @@
-//! The scene model of segshade (DESIGN §2): no more than a scene needs.
+//! The scene model of segshade (docs/design.md §2): no more than a scene needs.
 //!
 //! - [`Mesh`]: positions, triangles and per-vertex unit normals, with the paper's
 //!   step 2 (vertex normals as the mean of the unit face normals around a vertex,
@@ -35,7 +35,7 @@ pub struct Scene {
     pub mesh: Mesh,
     /// Rotation applied to positions and normals before viewing (identity by default).
     pub model: Mat3,
-    /// The camera (DESIGN §2 defaults from [`Camera::default`]).
+    /// The camera (the defaults of docs/design.md §2: [`Camera::default`]).
     pub camera: Camera,
     /// Light and material.
     pub lighting: Lighting,
@@ -46,7 +46,7 @@ pub struct Scene {
 }
 
 impl Scene {
-    /// The DESIGN §2 scene for `mesh`: normalised to the unit ball, default
+    /// The scene of docs/design.md §2 for `mesh`: normalised to the unit ball, default
     /// camera, default light and material with shininess `shininess`, image
     /// `size × size`.
     pub fn new(mesh: &Mesh, size: u32, shininess: f32) -> Result<Scene, MeshError> {

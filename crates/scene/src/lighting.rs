@@ -1,4 +1,4 @@
-//! The lighting model (DESIGN §2): one directional light, a viewer at infinity
+//! The lighting model (docs/design.md §2): one directional light, a viewer at infinity
 //! along +z, so the halfway vector `H = normalize(L + V)` is constant.
 //!
 //! `I = ka·C + kd·C·max(0, N·L) + ks·max(0, N·H)^n_s`, clamped to `[0, 1]` per
@@ -15,7 +15,7 @@ use glam::{DVec3, Vec3};
 /// pixel receives ambient light only. This is the rule for every backend: an
 /// interpolated normal can pass through zero length (opposite vertex normals,
 /// the paper's closed-form denominator reaching 0), and the result must stay
-/// finite (DESIGN §4).
+/// finite (docs/design.md §4).
 pub const MIN_NORMAL_LEN2: f32 = 1e-24;
 
 /// `n / |n|`, or the zero vector when `|n|²` is below [`MIN_NORMAL_LEN2`] or not
@@ -41,7 +41,7 @@ pub fn normalize_or_zero_f64(n: DVec3) -> DVec3 {
     }
 }
 
-/// Surface reflectance (DESIGN §2).
+/// Surface reflectance (docs/design.md §2).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Material {
     /// Ambient coefficient `ka`.
@@ -63,7 +63,7 @@ impl Default for Material {
 }
 
 impl Material {
-    /// DESIGN §2's material (`ka = 0.1, kd = 0.7, ks = 0.5`, `C = (0.8, 0.3, 0.2)`)
+    /// The material of docs/design.md §2 (`ka = 0.1, kd = 0.7, ks = 0.5`, `C = (0.8, 0.3, 0.2)`)
     /// with the given shininess.
     pub fn with_shininess(shininess: f32) -> Material {
         Material {

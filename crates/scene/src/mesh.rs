@@ -124,7 +124,7 @@ impl Mesh {
     }
 
     /// The mesh centred at its bounding box's centre and scaled so that its
-    /// farthest vertex lies at distance 1 (DESIGN §2). Non-finite vertices are
+    /// farthest vertex lies at distance 1 (docs/design.md §2). Non-finite vertices are
     /// left out of the bounds (their triangles are skipped when drawn).
     pub fn normalized(&self) -> Result<Mesh, MeshError> {
         self.validate()?;

@@ -1,6 +1,6 @@
 //! OBJ loading through `tobj`, made safe for untrusted files.
 //!
-//! `tobj` 4.0.5 panics or overflows on some inputs (DESIGN §8): MTL lines with
+//! `tobj` 4.0.5 panics or overflows on some inputs (docs/design.md §8): MTL lines with
 //! too few numbers, `reorder_data` on plain files, relative indices before the
 //! start. It also fails, with no line number, on statements it cannot use
 //! (`v` with `w = 0`, a one-number `vt`, vertex colours on only some vertices,

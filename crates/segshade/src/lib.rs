@@ -39,7 +39,7 @@ pub use segshade_simd::{Batch, ParseOptionsError, Rsqrt, SimdOptions, Strategy};
 
 use segshade_raster::{SpanShader, render_into as raster_into};
 
-/// A shading method (DESIGN §4).
+/// A shading method (docs/design.md §4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Method {
     /// Per-pixel Phong in `f64`: the ground truth (scalar only).

@@ -1,4 +1,4 @@
-//! Accuracy against the ground truth, on the same coverage (DESIGN §5).
+//! Accuracy against the ground truth, on the same coverage (docs/design.md §5).
 //!
 //! Errors are per colour channel, in 8-bit levels, over the pixels the
 //! reference frame covers. A pixel that one frame covers and the other does

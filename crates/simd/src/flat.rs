@@ -1,5 +1,5 @@
 //! `flat`: a constant colour with the same coverage and depth test — the
-//! floor every method is measured against (DESIGN §6). Eight pixels per
+//! floor every method is measured against (docs/design.md §6). Eight pixels per
 //! vector: depths, one compare, two blends, two stores.
 
 use glam::Vec3;

@@ -17,7 +17,7 @@
 //! The ISA is a build setting: with `-C target-cpu=x86-64-v3` (the workspace's
 //! `.cargo/config.toml`) an `f32x8` is one ymm register, `mul_add` is one FMA
 //! and `recip_sqrt` is `vrsqrtps`; with the plain x86-64 target the same code
-//! compiles to pairs of SSE operations without FMA (DESIGN §8).
+//! compiles to pairs of SSE operations without FMA (docs/design.md §8).
 
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Sub};
 
@@ -162,7 +162,7 @@ pub(crate) type F4 = f32x4;
 /// Sixteen lanes: one zmm register on AVX-512 builds, two ymm halves
 /// otherwise. Its `recip_sqrt` in `wide` 1.7 is the *exact* `1/sqrt` on
 /// AVX-512 (there is no safe `vrsqrt14ps`), so every [`RsqrtMode`] costs a
-/// square root and a division on that build (DESIGN §8).
+/// square root and a division on that build (docs/design.md §8).
 pub(crate) type F16 = f32x16;
 
 /// How a reciprocal square root is computed (see [`crate::Rsqrt`]).

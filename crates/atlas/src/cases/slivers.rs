@@ -6,7 +6,7 @@
 //! shrink to a pixel or two. The vertex normals are a dome's: `+z` at the
 //! centre, tilted 60° outward at the rim.
 //!
-//! What must hold (DESIGN §3–§4): the top-left rule keeps the fan
+//! What must hold (docs/design.md §3–§4): the top-left rule keeps the fan
 //! watertight — every pixel centre inside the polygon covered exactly once,
 //! whatever the slivers; a covered pixel centre lies in its (snapped)
 //! triangle, so its interpolated normal is a convex combination of unit
