@@ -52,7 +52,7 @@ pub const SERIES: [(&str, RGBColor); 4] = [
     ("scalar", RGBColor(30, 80, 200)),
     ("simd newton", RGBColor(210, 30, 30)),
     ("simd estimate", RGBColor(230, 130, 0)),
-    ("simd exact rsqrt", RGBColor(130, 40, 170)),
+    ("simd sqrt rsqrt", RGBColor(130, 40, 170)),
 ];
 
 /// The colour of points whose series is not in [`SERIES`].
@@ -767,7 +767,7 @@ mod tests {
                 );
                 add(
                     &format!("hybrid:{l}"),
-                    "simd exact rsqrt",
+                    "simd sqrt rsqrt",
                     2.2 / (1.0 + 0.3 * k),
                     0.05 * 2f64.powf(k),
                     2.0 + 4.0 * k,
@@ -775,7 +775,7 @@ mod tests {
             }
             add("phong", "simd newton", 1.9, 0.02, 1.0);
             add("phong", "simd estimate", 1.7, 0.4, 3.0);
-            add("phong", "simd exact rsqrt", 2.6, 0.0, 0.0);
+            add("phong", "simd sqrt rsqrt", 2.6, 0.0, 0.0);
             add("gouraud", "simd newton", 0.8, 2.5, 40.0);
             add("flat", "simd newton", 0.5, 30.0, 120.0);
             add("hybrid:8 b4", "simd newton", 1.45, 0.2, 10.0);

@@ -24,19 +24,6 @@ use criterion::Bencher;
 use criterion::measurement::WallTime;
 use segshade::{Backend, Frame, Method, RenderOptions, Scene, SimdOptions};
 
-/// The median of some timings.
-pub fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let m = v.len() / 2;
-    if v.is_empty() {
-        f64::NAN
-    } else if v.len() % 2 == 1 {
-        v[m]
-    } else {
-        (v[m - 1] + v[m]) / 2.0
-    }
-}
-
 /// Times whole frames of `method` on `backend` into one reused frame (so
 /// that a sample times frames, clearing included, not the page faults of
 /// fresh buffers) and checks the last frame of every sample against
@@ -77,28 +64,4 @@ pub fn bench_frames(
         );
         elapsed
     });
-}
-
-/// Renders `repeat` times into one reused frame, one thread; returns the
-/// last frame and the median time in milliseconds.
-pub fn time_frames(
-    scene: &Scene,
-    method: Method,
-    backend: Backend,
-    simd: &SimdOptions,
-    repeat: usize,
-) -> (Frame, f64) {
-    let opts = RenderOptions {
-        threads: 1,
-        intensity: false,
-    };
-    let mut times = Vec::with_capacity(repeat);
-    let mut frame = Frame::new(0, 0);
-    for _ in 0..repeat.max(1) {
-        let t = Instant::now();
-        segshade::render_into(scene, method, backend, simd, &opts, &mut frame)
-            .expect("valid scene");
-        times.push(t.elapsed().as_secs_f64() * 1e3);
-    }
-    (frame, median(times))
 }

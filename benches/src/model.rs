@@ -56,11 +56,6 @@ impl Fit {
             .map(|(n, t, p)| ((p - t).abs() / t, n.as_str()))
             .fold((0.0, ""), |a, b| if b.0 > a.0 { b } else { a })
     }
-
-    /// Predicted ms of counts `x`.
-    pub fn predict(&self, x: &[f64; 7]) -> f64 {
-        self.c.iter().zip(x).map(|(c, x)| c * x).sum()
-    }
 }
 
 /// The samples of `backend` in `groups` (null frames included for both

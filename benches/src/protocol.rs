@@ -108,11 +108,6 @@ impl Group {
             .map(|i| &self.m.timings[i])
     }
 
-    /// The timing of any configuration.
-    pub fn timing_of(&self, c: &Config) -> Option<&Timing> {
-        self.index(c).map(|i| &self.m.timings[i])
-    }
-
     /// `T(a) / T(b)` within rounds, if that pair was measured.
     pub fn ratio(&self, a: &Config, b: &Config) -> Option<Ratio> {
         let (ia, ib) = (self.index(a)?, self.index(b)?);
@@ -209,7 +204,7 @@ pub fn measure(
                 &segshade::RenderOptions::default(),
             )
             .map_err(|e| e.to_string())?;
-            let e = compare(&f, verifier.exact());
+            let e = compare(&f, verifier.exact()).map_err(|e| e.to_string())?;
             Some((e.rmse, e.max_err))
         });
     }

@@ -1076,7 +1076,7 @@ fn write_accuracy(cfg: &Config, out: &Path) -> Result<(), String> {
                                 "{f}/{n}/{m}/{b}: capturing intensities changed the frame"
                             ));
                         }
-                        let e = compare(&captured, &truth);
+                        let e = compare(&captured, &truth).map_err(|e| e.to_string())?;
                         let fl = e.float.unwrap_or_default();
                         w.write_record([
                             f.name().to_string(),
@@ -1155,7 +1155,7 @@ pub fn chart_variants() -> Vec<Cfg> {
         v.push((m.into(), Backend::Scalar));
     }
     let parse = |s: &str| s.parse::<Variant>().expect("known variant");
-    for r in ["estimate", "newton", "exact"] {
+    for r in ["estimate", "newton", "sqrt"] {
         v.push((parse(&format!("phong@{r}")), Backend::Simd));
         for l in segments {
             v.push((parse(&format!("hybrid:{l}@{r}")), Backend::Simd));
@@ -1191,7 +1191,7 @@ fn short_label(v: &Variant, b: Backend) -> (String, String) {
     let series = match v.simd.rsqrt {
         segshade::Rsqrt::Newton => "simd newton",
         segshade::Rsqrt::Estimate => "simd estimate",
-        segshade::Rsqrt::Exact => "simd exact rsqrt",
+        segshade::Rsqrt::Sqrt => "simd sqrt rsqrt",
     };
     (label, series.into())
 }

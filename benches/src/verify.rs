@@ -63,7 +63,7 @@ impl<'a> Verifier<'a> {
                 Err(format!("{name}: the null shader drew pixels"))
             };
         }
-        let e = compare(&f, &self.exact);
+        let e = compare(&f, &self.exact).map_err(|e| e.to_string())?;
         if e.coverage_mismatch != 0 {
             return Err(format!(
                 "{name}: coverage differs from exact in {} pixels",
@@ -87,7 +87,7 @@ impl<'a> Verifier<'a> {
             let twin = self.scalar.entry(method).or_insert_with(|| {
                 segshade::render(scene, method, Backend::Scalar, 1).expect("valid")
             });
-            let t = compare(twin, &self.exact);
+            let t = compare(twin, &self.exact).map_err(|e| e.to_string())?;
             if e.max_err > t.max_err + 2 {
                 return Err(format!(
                     "{name}: {} levels from exact, its scalar twin {}",

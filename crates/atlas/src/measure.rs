@@ -142,7 +142,7 @@ pub fn truth(runs: &[Run]) -> &Frame {
 
 /// Errors of `run` against `truth`, checked to be on the same coverage.
 pub fn score(run: &Run, truth: &Frame) -> Errors {
-    let e = compare(&run.frame, truth);
+    let e = compare(&run.frame, truth).expect("runs and truth share the scene's size");
     assert_eq!(
         e.coverage_mismatch,
         0,

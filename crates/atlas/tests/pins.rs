@@ -60,7 +60,7 @@ fn case1_backend_variants_stay_within_the_twin_tolerance() {
     use segshade::{Rsqrt, SimdOptions};
     let lit = highlight::lighting(1024.0);
     for b in Backend::ALL.into_iter().filter(|b| *b != Backend::Scalar) {
-        for rsqrt in [Rsqrt::Estimate, Rsqrt::Newton, Rsqrt::Exact] {
+        for rsqrt in [Rsqrt::Estimate, Rsqrt::Newton, Rsqrt::Sqrt] {
             let v = SimdOptions {
                 rsqrt,
                 ..SimdOptions::default()
@@ -129,7 +129,7 @@ fn case1_gouraud_cannot_exceed_its_brightest_vertex() {
 #[test]
 fn case2_opposite_normals_err_only_in_the_segment_before_the_flip() {
     let lit = highlight::lighting(32.0);
-    let a = lit.h;
+    let a = lit.h();
     let s = opposite::span(&lit, a, -a);
     for (m, b) in measure::pairs(&METHODS) {
         for c in measure::shade_span(m, b, &lit, &s) {
@@ -161,7 +161,7 @@ fn case2_opposite_normals_err_only_in_the_segment_before_the_flip() {
 #[test]
 fn case2_closed_form_breaks_where_direct_normalisation_does_not() {
     let lit = highlight::lighting(32.0);
-    let (a, p) = (lit.h, highlight::tangent(&lit));
+    let (a, p) = (lit.h(), highlight::tangent(&lit));
     let (x1, x2, i) = (0.0, (2 * opposite::C) as f32, opposite::C as f32);
     assert!(opposite::closed_form_unit(a, -a, x1, x2, i).is_nan());
     let n_mid = opposite::span(&lit, a, -a).n + opposite::span(&lit, a, -a).dn * i;

@@ -23,7 +23,8 @@ pub struct CompareArgs {
     #[command(flatten)]
     scene: SceneArgs,
     /// Methods, comma-separated, each optionally with a SIMD variant after
-    /// `@` (tokens joined by `+`: estimate|newton|exact, b4|b8|b16, span|triangle).
+    /// `@` (tokens joined by `+`: estimate|newton|sqrt, b4|b8|b16, span|triangle;
+    /// `exact`, the former spelling of `sqrt`, is read with a note).
     /// `null` shades nothing: the frame's fixed cost.
     #[arg(long, value_delimiter = ',', value_parser = parse_variant,
           default_value = "exact,phong,gouraud,hybrid:2,hybrid:4,hybrid:8,hybrid:16")]
@@ -107,9 +108,18 @@ struct Row {
     float_psnr_db: Option<f64>,
 }
 
+/// Parses `METHOD[@VARIANT]`; a renamed variant token (`exact`, now `sqrt`)
+/// is still read, with a note on stderr naming its new spelling.
 fn parse_variant(s: &str) -> Result<Variant, String> {
-    s.parse()
-        .map_err(|e: segshade::ParseMethodError| e.to_string())
+    let v = s
+        .parse()
+        .map_err(|e: segshade::ParseMethodError| e.to_string())?;
+    if let Some((_, tokens)) = s.split_once('@') {
+        for (old, new) in segshade::renamed_tokens(tokens) {
+            eprintln!("note: the SIMD variant '{old}' in '{s}' is now spelled '{new}'");
+        }
+    }
+    Ok(v)
 }
 
 fn parse_positive(s: &str, what: &str, max: f64) -> Result<f64, String> {
@@ -213,7 +223,7 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
             scores.push(None);
             continue;
         }
-        let e = compare(&captured, &truth);
+        let e = compare(&captured, &truth).map_err(|e| e.to_string())?;
         if e.coverage_mismatch != 0 {
             return Err(format!(
                 "{v} on {b}: coverage differs from exact in {} pixels",
@@ -262,7 +272,7 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
                 n,
                 triangles: scene.mesh.triangles.len(),
                 size: scene.width,
-                shininess: scene.lighting.material.shininess,
+                shininess: scene.lighting.material().shininess,
                 method: v.method.family().to_string(),
                 segment: v.method.segment(),
                 backend: b.to_string(),
@@ -320,7 +330,7 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
         s.triangles - s.drawn - s.culled,
         scene.width,
         scene.height,
-        scene.lighting.material.shininess,
+        scene.lighting.material().shininess,
         s.pixels,
         a.threads,
     );

@@ -69,11 +69,6 @@ impl<'a> Bytes<'a> {
         self.u8() as usize % n.max(1)
     }
 
-    /// A boolean from the low bit of the next byte.
-    pub fn flag(&mut self) -> bool {
-        self.u8() & 1 == 1
-    }
-
     /// A tagged `f32` (see the module docs): special, grid (−8 to 48 in
     /// quarter steps) or raw.
     pub fn f32(&mut self) -> f32 {

@@ -86,7 +86,7 @@ fn lighting(r: &mut Bytes) -> Lighting {
 /// from one byte: 18 combinations, the default among them.
 pub fn variant(b: u8) -> SimdOptions {
     SimdOptions {
-        rsqrt: [Rsqrt::Estimate, Rsqrt::Newton, Rsqrt::Exact][b as usize % 3],
+        rsqrt: [Rsqrt::Estimate, Rsqrt::Newton, Rsqrt::Sqrt][b as usize % 3],
         batch: [Batch::Four, Batch::Eight, Batch::Sixteen][b as usize / 3 % 3],
         strategy: [Strategy::Span, Strategy::Triangle][b as usize / 9 % 2],
     }
@@ -508,14 +508,14 @@ pub fn backend_tolerance(
     match backend {
         Backend::Scalar => None,
         Backend::Simd => {
-            let m = &lighting.material;
+            let m = lighting.material();
             let s = m.shininess as f64;
             // The derivation needs `s ≥ 1`: below, `x^s` has an infinite
             // slope at `x = 0`, so where `N·H` crosses 0 an ulp of rounding
             // in the base (the backends' dot products round differently)
             // becomes `ks·ulp^s` of intensity — 0.014 level at `s = 0.5`
             // (fuzz/regressions/span/simd-phong-nonunit-light).
-            if !(s.is_finite() && s >= 1.0 && lighting.l.is_finite()) {
+            if !(s.is_finite() && s >= 1.0 && lighting.l().is_finite()) {
                 return None;
             }
             match method {
@@ -525,7 +525,7 @@ pub fn backend_tolerance(
                     let eps = match variant.rsqrt {
                         Rsqrt::Estimate => 1.5 / 4096.0,
                         Rsqrt::Newton => 5e-7,
-                        Rsqrt::Exact => 1.2e-7,
+                        Rsqrt::Sqrt => 1.2e-7,
                     } + 4e-7;
                     Some(
                         255.0

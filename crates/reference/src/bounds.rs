@@ -51,7 +51,7 @@ fn interval(lit: &Lighting, span: &Span, a: f64, b: f64) -> Interval {
         .iter()
         .map(|&t| (n + dn * t).length())
         .fold(f64::INFINITY, f64::min);
-    let (l, h) = (lit.l.as_dvec3(), lit.h.as_dvec3());
+    let (l, h) = (lit.l().as_dvec3(), lit.h().as_dvec3());
     let unit = |t: f64| {
         let v = n + dn * t;
         let len = v.length();
@@ -70,7 +70,7 @@ fn interval(lit: &Lighting, span: &Span, a: f64, b: f64) -> Interval {
 /// interval (rounding of `n + dn·t`, of the normalisation, of the dots and
 /// of the power), plus the specular cut-off.
 fn phong_rounding(lit: &Lighting, iv: &Interval, x_max: f64) -> f64 {
-    let m = &lit.material;
+    let m = lit.material();
     let (d, s, ks) = (
         (m.kd * m.color.max_element()) as f64,
         m.shininess as f64,
@@ -87,7 +87,7 @@ fn phong_rounding(lit: &Lighting, iv: &Interval, x_max: f64) -> f64 {
 /// Whether `I` may have a kink on the interval, and the range of `u·H`,
 /// given that `u·L` and `u·H` stay within `slack` of their endpoints' range.
 fn kinks(lit: &Lighting, iv: &Interval, slack: f64) -> (bool, f64, f64) {
-    let m = &lit.material;
+    let m = lit.material();
     let range = |k: usize| {
         let (a, b) = (iv.ends[0][k], iv.ends[1][k]);
         (a.min(b) - slack, a.max(b) + slack)
@@ -135,7 +135,7 @@ pub fn hybrid_segment(lit: &Lighting, span: &Span, a: usize, b: usize) -> f64 {
     if iv.r_min.is_nan() || iv.r_min <= 1e-6 {
         return 1.0;
     }
-    let m = &lit.material;
+    let m = lit.material();
     let (d, s, ks) = (
         (m.kd * m.color.max_element()) as f64,
         m.shininess as f64,

@@ -12,14 +12,18 @@ use crate::pixels::{Pixels, Shade, span_shader};
 /// Per-pixel Phong in `f64` (scalar only).
 #[derive(Clone, Copy, Debug)]
 pub struct Exact {
-    /// Light and material.
-    pub lighting: Lighting,
+    lighting: Lighting,
 }
 
 impl Exact {
     /// The exact method for `lighting`.
     pub fn new(lighting: Lighting) -> Exact {
         Exact { lighting }
+    }
+
+    /// Light and material.
+    pub fn lighting(&self) -> &Lighting {
+        &self.lighting
     }
 }
 

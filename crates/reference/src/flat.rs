@@ -12,10 +12,8 @@ use crate::pixels::{Pixels, Shade, shade_target};
 /// Constant-colour fill with depth test.
 #[derive(Clone, Copy, Debug)]
 pub struct Flat {
-    /// The colour written to every visible pixel.
-    pub rgb: Vec3,
-    /// The same, packed.
-    pub color: u32,
+    rgb: Vec3,
+    color: u32,
 }
 
 impl Flat {
@@ -26,6 +24,16 @@ impl Flat {
             rgb,
             color: quantize_rgb(rgb),
         }
+    }
+
+    /// The colour written to every visible pixel.
+    pub fn rgb(&self) -> Vec3 {
+        self.rgb
+    }
+
+    /// The same, packed.
+    pub fn color(&self) -> u32 {
+        self.color
     }
 }
 

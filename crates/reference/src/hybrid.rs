@@ -27,10 +27,8 @@ use crate::{depth_at, normal_at};
 /// The hybrid method with segments of `segment` pixels.
 #[derive(Clone, Copy, Debug)]
 pub struct Hybrid {
-    /// Light and material.
-    pub lighting: Lighting,
-    /// Segment length `L ≥ 1` (the paper uses powers of two, 2 to 16).
-    pub segment: usize,
+    lighting: Lighting,
+    segment: usize,
 }
 
 impl Hybrid {
@@ -41,6 +39,16 @@ impl Hybrid {
             lighting,
             segment: segment.max(1),
         }
+    }
+
+    /// Light and material.
+    pub fn lighting(&self) -> &Lighting {
+        &self.lighting
+    }
+
+    /// Segment length `L ≥ 1` (the paper uses powers of two, 2 to 16).
+    pub fn segment(&self) -> usize {
+        self.segment
     }
 
     /// Phong at pixel `i` of the span (step 5).

@@ -10,14 +10,18 @@ use crate::{depth_at, normal_at};
 /// Per-pixel Phong in `f32`.
 #[derive(Clone, Copy, Debug)]
 pub struct Phong {
-    /// Light and material.
-    pub lighting: Lighting,
+    lighting: Lighting,
 }
 
 impl Phong {
     /// Classic Phong for `lighting`.
     pub fn new(lighting: Lighting) -> Phong {
         Phong { lighting }
+    }
+
+    /// Light and material.
+    pub fn lighting(&self) -> &Lighting {
+        &self.lighting
     }
 }
 

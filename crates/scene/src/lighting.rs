@@ -77,25 +77,19 @@ impl Material {
 }
 
 /// A light and a material, with the constants every shader needs precomputed.
+///
+/// The fields are private because all but the light direction and the
+/// material are derived from them by [`Lighting::new`]: changing one alone
+/// would leave the others stale. Build a new `Lighting` instead.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Lighting {
-    /// Unit direction toward the light, `L`.
-    pub l: Vec3,
-    /// Unit halfway vector `H = normalize(L + V)`, `V = +z`.
-    pub h: Vec3,
-    /// The material.
-    pub material: Material,
-    /// `ka·C`: the colour of a pixel whose normal faces away from everything.
-    pub ambient: Vec3,
-    /// `kd·C`.
-    pub diffuse: Vec3,
-    /// The integer exponent when the shininess is a whole number in `1..=65536`,
-    /// so that shaders can use exponentiation by squaring; `None` means `powf`.
-    pub int_shininess: Option<u32>,
-    /// Bases of `(N·H)` below this give `(N·H)^n_s < 1e-7`, far below half an
-    /// 8-bit level: the `f32` shaders set such terms to 0, which keeps the
-    /// squarings out of the (slow) denormal range. [`Lighting::shade_f64`] does not.
-    pub spec_cutoff: f32,
+    l: Vec3,
+    h: Vec3,
+    material: Material,
+    ambient: Vec3,
+    diffuse: Vec3,
+    int_shininess: Option<u32>,
+    spec_cutoff: f32,
 }
 
 impl Default for Lighting {
@@ -125,6 +119,52 @@ impl Lighting {
             int_shininess,
             spec_cutoff,
         }
+    }
+
+    /// Unit direction toward the light, `L`.
+    #[inline]
+    pub fn l(&self) -> Vec3 {
+        self.l
+    }
+
+    /// Unit halfway vector `H = normalize(L + V)`, `V = +z`.
+    #[inline]
+    pub fn h(&self) -> Vec3 {
+        self.h
+    }
+
+    /// The material.
+    #[inline]
+    pub fn material(&self) -> &Material {
+        &self.material
+    }
+
+    /// `ka·C`: the colour of a pixel whose normal faces away from everything.
+    #[inline]
+    pub fn ambient(&self) -> Vec3 {
+        self.ambient
+    }
+
+    /// `kd·C`.
+    #[inline]
+    pub fn diffuse(&self) -> Vec3 {
+        self.diffuse
+    }
+
+    /// The integer exponent when the shininess is a whole number in
+    /// `1..=65536`, so that shaders can use exponentiation by squaring;
+    /// `None` means `powf`.
+    #[inline]
+    pub fn int_shininess(&self) -> Option<u32> {
+        self.int_shininess
+    }
+
+    /// Bases of `(N·H)` below this give `(N·H)^n_s < 1e-7`, far below half an
+    /// 8-bit level: the `f32` shaders set such terms to 0, which keeps the
+    /// squarings out of the (slow) denormal range. [`Lighting::shade_f64`] does not.
+    #[inline]
+    pub fn spec_cutoff(&self) -> f32 {
+        self.spec_cutoff
     }
 
     /// The constant colour of the `flat` floor in every backend: ambient plus

@@ -17,7 +17,9 @@
 //! let hybrid = render(&scene, Method::Hybrid(8), Backend::Scalar, 1).unwrap();
 //! let gouraud = render(&scene, Method::Gouraud, Backend::Scalar, 1).unwrap();
 //! // The paper's claim: more realistic than Gouraud.
-//! assert!(metrics::compare(&hybrid, &exact).rmse < metrics::compare(&gouraud, &exact).rmse);
+//! let (h, g) = (metrics::compare(&hybrid, &exact)?, metrics::compare(&gouraud, &exact)?);
+//! assert!(h.rmse < g.rmse);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -35,7 +37,9 @@ pub use segshade_scene::{
     Camera, Figure, Lighting, Material, Mesh, MeshError, ParseFigureError, Scene, obj,
 };
 
-pub use segshade_simd::{Batch, ParseOptionsError, Rsqrt, SimdOptions, Strategy};
+pub use segshade_simd::{
+    Batch, ParseOptionsError, RENAMED_TOKENS, Rsqrt, SimdOptions, Strategy, renamed_tokens,
+};
 
 use segshade_raster::{SpanShader, render_into as raster_into};
 
@@ -305,9 +309,10 @@ pub fn render_into(
 }
 
 /// A method with a SIMD variant, spelled `METHOD[@VARIANT]`: `hybrid:8`
-/// (the default variant), `hybrid:8@b4+span+estimate`, `phong@exact`. The
-/// variant's tokens are [`SimdOptions`]'s (`estimate|newton|exact`,
-/// `b4|b8|b16`, `span|triangle`, any order, `+`-separated).
+/// (the default variant), `hybrid:8@b4+span+estimate`, `phong@sqrt`. The
+/// variant's tokens are [`SimdOptions`]'s (`estimate|newton|sqrt`,
+/// `b4|b8|b16`, `span|triangle`, any order, `+`-separated; `exact`, the
+/// former spelling of `sqrt`, is still read: [`RENAMED_TOKENS`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Variant {
     /// The method.

@@ -54,13 +54,36 @@ fn psnr(rmse: f64) -> f64 {
 /// The PSNR reported for identical frames (where it is infinite).
 pub const PSNR_IDENTICAL: f64 = 999.0;
 
-/// Compares `frame` against `reference` over the reference's coverage.
-pub fn compare(frame: &Frame, reference: &Frame) -> Errors {
-    assert_eq!(
-        (frame.width, frame.height),
-        (reference.width, reference.height),
-        "frames of different sizes"
-    );
+/// Two frames of different sizes, which [`compare`] cannot score.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SizeMismatch {
+    /// The frame's width and height.
+    pub frame: (u32, u32),
+    /// The reference's width and height.
+    pub reference: (u32, u32),
+}
+
+impl std::fmt::Display for SizeMismatch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let ((w, h), (rw, rh)) = (self.frame, self.reference);
+        write!(
+            f,
+            "cannot compare a {w}×{h} frame with a {rw}×{rh} reference"
+        )
+    }
+}
+
+impl std::error::Error for SizeMismatch {}
+
+/// Compares `frame` against `reference` over the reference's coverage;
+/// [`SizeMismatch`] when their sizes differ.
+pub fn compare(frame: &Frame, reference: &Frame) -> Result<Errors, SizeMismatch> {
+    if (frame.width, frame.height) != (reference.width, reference.height) {
+        return Err(SizeMismatch {
+            frame: (frame.width, frame.height),
+            reference: (reference.width, reference.height),
+        });
+    }
     let mut e = Errors::default();
     let (mut sum, mut sum2, mut over) = (0u64, 0u64, 0u64);
     let floats = frame
@@ -110,7 +133,7 @@ pub fn compare(frame: &Frame, reference: &Frame) -> Errors {
     e.psnr_db = psnr(e.rmse);
     f.psnr_db = psnr(f.rmse);
     e.float = floats.map(|_| f);
-    e
+    Ok(e)
 }
 
 #[cfg(test)]
@@ -132,7 +155,7 @@ mod tests {
     #[test]
     fn identical_frames_score_zero_and_999_db() {
         let a = frame(&[pack_rgba(10, 20, 30); 4], &[true; 4]);
-        let e = compare(&a, &a);
+        let e = compare(&a, &a).unwrap();
         assert_eq!(
             (e.max_err, e.rmse, e.psnr_db, e.pixels),
             (0, 0.0, PSNR_IDENTICAL, 4)
@@ -149,7 +172,7 @@ mod tests {
             &[pack_rgba(3, 0, 0), pack_rgba(1, 1, 1), 0],
             &[true, true, false],
         );
-        let e = compare(&f, &r);
+        let e = compare(&f, &r).unwrap();
         assert_eq!(e.pixels, 2);
         assert_eq!(e.max_err, 3);
         assert!((e.mean_err - 6.0 / 6.0).abs() < 1e-12);
@@ -162,7 +185,18 @@ mod tests {
     fn coverage_mismatches_are_counted_not_scored() {
         let r = frame(&[0, 0], &[true, false]);
         let f = frame(&[0, pack_rgba(9, 9, 9)], &[true, true]);
-        assert_eq!(compare(&f, &r).coverage_mismatch, 1);
+        assert_eq!(compare(&f, &r).unwrap().coverage_mismatch, 1);
+    }
+
+    #[test]
+    fn frames_of_different_sizes_are_an_error() {
+        let (a, b) = (Frame::new(3, 2), Frame::new(2, 3));
+        let e = compare(&a, &b).unwrap_err();
+        assert_eq!((e.frame, e.reference), ((3, 2), (2, 3)));
+        assert_eq!(
+            e.to_string(),
+            "cannot compare a 3×2 frame with a 2×3 reference"
+        );
     }
 }
 

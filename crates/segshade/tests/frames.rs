@@ -89,12 +89,13 @@ fn exact_is_zero_against_itself_and_phong_within_one_level() {
     for fig in Figure::ALL {
         let s = scene(fig, 1000, 200);
         let exact = render(&s, Method::Exact, Backend::Scalar, 1).unwrap();
-        let e = compare(&exact, &exact);
+        let e = compare(&exact, &exact).unwrap();
         assert_eq!((e.max_err, e.rmse), (0, 0.0));
         let p = compare(
             &render(&s, Method::Phong, Backend::Scalar, 1).unwrap(),
             &exact,
-        );
+        )
+        .unwrap();
         assert!(p.max_err <= 1, "{fig}: {}", p.max_err);
         assert_eq!(p.coverage_mismatch, 0);
     }
@@ -110,6 +111,7 @@ fn error_grows_with_the_segment_and_gouraud_is_worst_on_the_teapot() {
     let exact = render_with(&s, Method::Exact, Backend::Scalar, &opts).unwrap();
     let rmse = |m| {
         compare(&render_with(&s, m, Backend::Scalar, &opts).unwrap(), &exact)
+            .unwrap()
             .float
             .unwrap()
             .rmse

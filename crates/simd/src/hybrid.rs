@@ -38,7 +38,7 @@ use segshade_raster::{Band, Span, SpanShader, SpanTarget};
 use segshade_scene::Lighting;
 
 use crate::lanes::{
-    Estimate, Exact, F4, F8, F16, Lanes, Newton, RsqrtMode, f8, lerp, pixel_index, transpose8,
+    Estimate, F4, F8, F16, Lanes, Newton, RsqrtMode, Sqrt, f8, lerp, pixel_index, transpose8,
 };
 use crate::light::Light;
 use crate::pixels::{Color, Kernel, Sink, depth, with_sink};
@@ -47,13 +47,11 @@ use crate::{Batch, Rsqrt, SimdOptions, Strategy};
 /// The hybrid method with segments of `segment` pixels, on lanes.
 #[derive(Clone, Copy, Debug)]
 pub struct Hybrid {
-    /// Light and material.
-    pub lighting: Lighting,
-    /// Segment length `L ≥ 1`.
-    pub segment: usize,
+    lighting: Lighting,
+    /// The segment length `L ≥ 1` with its division.
     seg: Seg,
-    /// Batch width, batching strategy and reciprocal square root.
-    pub options: SimdOptions,
+    options: SimdOptions,
+    /// The lanes' view of `lighting`, derived from it.
     light: Light,
 }
 
@@ -127,11 +125,25 @@ impl Hybrid {
     pub fn with_options(lighting: Lighting, segment: usize, options: SimdOptions) -> Hybrid {
         Hybrid {
             lighting,
-            segment: segment.max(1),
             seg: Seg::new(segment),
             options,
             light: Light::new(&lighting),
         }
+    }
+
+    /// Light and material.
+    pub fn lighting(&self) -> &Lighting {
+        &self.lighting
+    }
+
+    /// Segment length `L ≥ 1`.
+    pub fn segment(&self) -> usize {
+        self.seg.l
+    }
+
+    /// Batch width, batching strategy and reciprocal square root.
+    pub fn options(&self) -> SimdOptions {
+        self.options
     }
 }
 
@@ -551,13 +563,13 @@ macro_rules! dispatch {
         match ($self.options.batch, $self.options.rsqrt) {
             (Batch::Four, Rsqrt::Estimate) => $self.$f::<F4, Estimate>($($arg),*),
             (Batch::Four, Rsqrt::Newton) => $self.$f::<F4, Newton>($($arg),*),
-            (Batch::Four, Rsqrt::Exact) => $self.$f::<F4, Exact>($($arg),*),
+            (Batch::Four, Rsqrt::Sqrt) => $self.$f::<F4, Sqrt>($($arg),*),
             (Batch::Eight, Rsqrt::Estimate) => $self.$f::<F8, Estimate>($($arg),*),
             (Batch::Eight, Rsqrt::Newton) => $self.$f::<F8, Newton>($($arg),*),
-            (Batch::Eight, Rsqrt::Exact) => $self.$f::<F8, Exact>($($arg),*),
+            (Batch::Eight, Rsqrt::Sqrt) => $self.$f::<F8, Sqrt>($($arg),*),
             (Batch::Sixteen, Rsqrt::Estimate) => $self.$f::<F16, Estimate>($($arg),*),
             (Batch::Sixteen, Rsqrt::Newton) => $self.$f::<F16, Newton>($($arg),*),
-            (Batch::Sixteen, Rsqrt::Exact) => $self.$f::<F16, Exact>($($arg),*),
+            (Batch::Sixteen, Rsqrt::Sqrt) => $self.$f::<F16, Sqrt>($($arg),*),
         }
     };
 }

@@ -176,7 +176,7 @@ pub(crate) struct Estimate;
 /// The estimate refined by one Newton–Raphson step.
 pub(crate) struct Newton;
 /// `1 / sqrt(x)`, correctly rounded twice.
-pub(crate) struct Exact;
+pub(crate) struct Sqrt;
 
 impl RsqrtMode for Estimate {
     #[inline(always)]
@@ -195,7 +195,7 @@ impl RsqrtMode for Newton {
     }
 }
 
-impl RsqrtMode for Exact {
+impl RsqrtMode for Sqrt {
     #[inline(always)]
     fn rsqrt<V: Lanes>(x: V) -> V {
         V::splat(1.0) / x.sqrt()
@@ -372,7 +372,7 @@ mod tests {
             let got = [
                 Estimate::rsqrt(v).to_array(),
                 Newton::rsqrt(v).to_array(),
-                Exact::rsqrt(v).to_array(),
+                Sqrt::rsqrt(v).to_array(),
             ];
             for (w, g) in worst.iter_mut().zip(got) {
                 for j in 0..8 {
@@ -384,7 +384,7 @@ mod tests {
         // Intel documents |rel. err| ≤ 1.5·2^-12 ≈ 3.7e-4 for rsqrtps.
         assert!(worst[0] <= 3.7e-4, "{worst:?}");
         assert!(worst[1] <= 5e-7, "{worst:?}");
-        eprintln!("rsqrt relative errors (estimate, newton, exact): {worst:?}");
+        eprintln!("rsqrt relative errors (estimate, newton, sqrt): {worst:?}");
         assert!(worst[2] <= 1.2e-7, "{worst:?}");
     }
 

@@ -61,8 +61,23 @@ pub enum Rsqrt {
     /// The estimate and one Newton–Raphson step: relative error ~2.5e-7.
     #[default]
     Newton,
-    /// `1 / sqrt(x)`: correctly rounded square root and division.
-    Exact,
+    /// `1 / sqrt(x)`: correctly rounded square root and division. Spelled
+    /// `sqrt`; the former spelling `exact` is still read ([`RENAMED_TOKENS`]).
+    Sqrt,
+}
+
+/// Variant tokens that were renamed, as `(old, new)`: [`SimdOptions`]'s
+/// parser still reads the old spelling, and front ends can name the new one.
+/// `exact` meant the correctly rounded `1/sqrt`, and was renamed `sqrt` so
+/// that it is not confused with the `exact` method (the `f64` ground truth).
+pub const RENAMED_TOKENS: [(&str, &str); 1] = [("exact", "sqrt")];
+
+/// The renamed tokens of a variant spelling (`b4+exact` → `[("exact", "sqrt")]`),
+/// for a front end's note that the old spelling is deprecated.
+pub fn renamed_tokens(s: &str) -> Vec<(&'static str, &'static str)> {
+    s.split('+')
+        .filter_map(|t| RENAMED_TOKENS.iter().find(|(old, _)| *old == t).copied())
+        .collect()
 }
 
 /// How many segment endpoints are lit at once (lane `j` = endpoint `j`).
@@ -118,7 +133,7 @@ impl fmt::Display for SimdOptions {
         let r = match self.rsqrt {
             Rsqrt::Estimate => "estimate",
             Rsqrt::Newton => "newton",
-            Rsqrt::Exact => "exact",
+            Rsqrt::Sqrt => "sqrt",
         };
         let s = match self.strategy {
             Strategy::Span => "span",
@@ -143,15 +158,20 @@ impl std::error::Error for ParseOptionsError {}
 impl FromStr for SimdOptions {
     type Err = ParseOptionsError;
     /// `+`-separated tokens in any order, each setting one field over the
-    /// default: `estimate`, `newton`, `exact`; `b4`, `b8`, `b16`; `span`,
-    /// `triangle`. The empty string is the default.
+    /// default: `estimate`, `newton`, `sqrt`; `b4`, `b8`, `b16`; `span`,
+    /// `triangle`. The empty string is the default. The former spelling
+    /// `exact` of `sqrt` is read as `sqrt` ([`RENAMED_TOKENS`]).
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let mut o = SimdOptions::default();
         for t in s.split('+').filter(|t| !t.is_empty()) {
+            let t = RENAMED_TOKENS
+                .iter()
+                .find(|(old, _)| *old == t)
+                .map_or(t, |(_, new)| new);
             match t {
                 "estimate" => o.rsqrt = Rsqrt::Estimate,
                 "newton" => o.rsqrt = Rsqrt::Newton,
-                "exact" => o.rsqrt = Rsqrt::Exact,
+                "sqrt" => o.rsqrt = Rsqrt::Sqrt,
                 "b4" => o.batch = Batch::Four,
                 "b8" => o.batch = Batch::Eight,
                 "b16" => o.batch = Batch::Sixteen,
@@ -159,7 +179,7 @@ impl FromStr for SimdOptions {
                 "triangle" => o.strategy = Strategy::Triangle,
                 _ => {
                     return Err(ParseOptionsError(format!(
-                        "unknown SIMD variant '{t}' in '{s}' (expected estimate, newton, exact, b4, b8, b16, span or triangle)"
+                        "unknown SIMD variant '{t}' in '{s}' (expected estimate, newton, sqrt, b4, b8, b16, span or triangle)"
                     )));
                 }
             }
@@ -175,7 +195,7 @@ mod tests {
     #[test]
     fn options_round_trip() {
         assert_eq!("".parse::<SimdOptions>().unwrap(), SimdOptions::default());
-        for r in [Rsqrt::Estimate, Rsqrt::Newton, Rsqrt::Exact] {
+        for r in [Rsqrt::Estimate, Rsqrt::Newton, Rsqrt::Sqrt] {
             for b in [Batch::Four, Batch::Eight, Batch::Sixteen] {
                 for s in [Strategy::Span, Strategy::Triangle] {
                     let o = SimdOptions {
@@ -188,5 +208,15 @@ mod tests {
             }
         }
         assert!("b5".parse::<SimdOptions>().is_err());
+    }
+
+    #[test]
+    fn the_former_spelling_of_sqrt_is_still_read() {
+        let old: SimdOptions = "b4+exact".parse().unwrap();
+        assert_eq!(old, "b4+sqrt".parse().unwrap());
+        assert_eq!(old.rsqrt, Rsqrt::Sqrt);
+        assert_eq!(old.to_string(), "b4+triangle+sqrt");
+        assert_eq!(renamed_tokens("b4+exact"), [("exact", "sqrt")]);
+        assert!(renamed_tokens("b4+sqrt").is_empty());
     }
 }

@@ -30,15 +30,15 @@ pub(crate) struct Light {
 impl Light {
     /// The lanes' view of `lighting`.
     pub(crate) fn new(lighting: &Lighting) -> Light {
-        let m = &lighting.material;
+        let m = lighting.material();
         Light {
-            l: lighting.l.to_array(),
-            h: lighting.h.to_array(),
-            ambient: (lighting.ambient * 255.0).to_array(),
-            diffuse: (lighting.diffuse * 255.0).to_array(),
+            l: lighting.l().to_array(),
+            h: lighting.h().to_array(),
+            ambient: (lighting.ambient() * 255.0).to_array(),
+            diffuse: (lighting.diffuse() * 255.0).to_array(),
             specular: m.ks * 255.0,
-            cutoff: lighting.spec_cutoff,
-            exponent: lighting.int_shininess,
+            cutoff: lighting.spec_cutoff(),
+            exponent: lighting.int_shininess(),
             shininess: m.shininess,
         }
     }

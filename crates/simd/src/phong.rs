@@ -6,7 +6,7 @@ use segshade_raster::{Span, SpanShader, SpanTarget};
 use segshade_scene::Lighting;
 
 use crate::Rsqrt;
-use crate::lanes::{Estimate, Exact, F8, Newton, RsqrtMode, pixel_index};
+use crate::lanes::{Estimate, F8, Newton, RsqrtMode, Sqrt, pixel_index};
 use crate::light::Light;
 use crate::pixels::depth;
 use crate::pixels::{Chunks, Color, Kernel, Sink, for_chunks, with_sink};
@@ -14,10 +14,9 @@ use crate::pixels::{Chunks, Color, Kernel, Sink, for_chunks, with_sink};
 /// Per-pixel Phong in `f32` lanes.
 #[derive(Clone, Copy, Debug)]
 pub struct Phong {
-    /// Light and material.
-    pub lighting: Lighting,
-    /// How normals are normalised.
-    pub rsqrt: Rsqrt,
+    lighting: Lighting,
+    rsqrt: Rsqrt,
+    /// The lanes' view of `lighting`, derived from it.
     light: Light,
 }
 
@@ -34,6 +33,16 @@ impl Phong {
             rsqrt,
             light: Light::new(&lighting),
         }
+    }
+
+    /// Light and material.
+    pub fn lighting(&self) -> &Lighting {
+        &self.lighting
+    }
+
+    /// How normals are normalised.
+    pub fn rsqrt(&self) -> Rsqrt {
+        self.rsqrt
     }
 }
 
@@ -69,7 +78,7 @@ impl SpanShader for Phong {
         match self.rsqrt {
             Rsqrt::Estimate => with_sink(target, &Run::<Estimate>(&self.light, span, P)),
             Rsqrt::Newton => with_sink(target, &Run::<Newton>(&self.light, span, P)),
-            Rsqrt::Exact => with_sink(target, &Run::<Exact>(&self.light, span, P)),
+            Rsqrt::Sqrt => with_sink(target, &Run::<Sqrt>(&self.light, span, P)),
         }
     }
 }

@@ -38,7 +38,7 @@ fn rsqrt_error(r: Rsqrt) -> f64 {
     match r {
         Rsqrt::Estimate => 1.5 / 4096.0,
         Rsqrt::Newton => 5e-7,
-        Rsqrt::Exact => 1.2e-7,
+        Rsqrt::Sqrt => 1.2e-7,
     }
 }
 
@@ -54,7 +54,7 @@ enum Kind {
 /// Every variant: the three rsqrts for Phong; all 18 combinations for hybrid.
 fn kinds(l: usize) -> Vec<Kind> {
     let mut k = vec![Kind::Flat, Kind::Gouraud];
-    for r in [Rsqrt::Estimate, Rsqrt::Newton, Rsqrt::Exact] {
+    for r in [Rsqrt::Estimate, Rsqrt::Newton, Rsqrt::Sqrt] {
         k.push(Kind::Phong(r));
         for batch in [Batch::Four, Batch::Eight, Batch::Sixteen] {
             for strategy in [Batching::Span, Batching::Triangle] {
@@ -84,7 +84,7 @@ impl Kind {
         let Some(r) = self.rsqrt() else {
             return 0.0;
         };
-        let m = &lit.material;
+        let m = lit.material();
         let eps = rsqrt_error(r) + 4e-7;
         let s = m.shininess as f64;
         255.0
@@ -424,7 +424,7 @@ fn flat_and_gouraud_are_bit_exact_and_newton_phong_is_within_a_level() {
     assert_eq!(Kind::Flat.tolerance(&lit), 0.0);
     assert_eq!(Kind::Gouraud.tolerance(&lit), 0.0);
     assert!(Kind::Phong(Rsqrt::Newton).tolerance(&lit) < 0.01);
-    assert!(Kind::Phong(Rsqrt::Exact).tolerance(&lit) < 0.01);
+    assert!(Kind::Phong(Rsqrt::Sqrt).tolerance(&lit) < 0.01);
     // The raw estimate at n_s = 32: ~1.6 levels.
     let est = Kind::Phong(Rsqrt::Estimate).tolerance(&lit);
     assert!(est > 1.0 && est < 2.0, "{est}");
@@ -451,7 +451,7 @@ fn arb_vec3() -> impl Strategy<Value = Vec3> {
 
 fn arb_variant() -> impl Strategy<Value = SimdOptions> {
     (
-        prop::sample::select(vec![Rsqrt::Estimate, Rsqrt::Newton, Rsqrt::Exact]),
+        prop::sample::select(vec![Rsqrt::Estimate, Rsqrt::Newton, Rsqrt::Sqrt]),
         prop::sample::select(vec![Batch::Four, Batch::Eight, Batch::Sixteen]),
         prop::sample::select(vec![Batching::Span, Batching::Triangle]),
     )
@@ -592,6 +592,6 @@ fn the_estimate_is_measurably_worse_than_newton_at_high_shininess() {
             .unwrap()
     };
     assert!(worst(Rsqrt::Newton) <= 1);
-    assert!(worst(Rsqrt::Exact) <= 1);
+    assert!(worst(Rsqrt::Sqrt) <= 1);
     assert!(worst(Rsqrt::Estimate) >= 2, "{}", worst(Rsqrt::Estimate));
 }

@@ -75,8 +75,8 @@ pub fn estimate_check(scene: &Scene, l: u32, runs: &[Run]) -> (usize, f64, f64) 
     // the chord between them is within that of exact's chord.
     let tol = 2.0
         * measure::f32_tolerance(
-            scene.lighting.material.shininess,
-            scene.lighting.material.ks,
+            scene.lighting.material().shininess,
+            scene.lighting.material().ks,
         );
     let within = segs.iter().filter(|(e, b)| *e <= b + tol).count();
     let worst = segs

@@ -24,13 +24,13 @@ pub const R: f32 = 128.0;
 
 /// The unit vector `P ⊥ L` in the plane of `L` and `+z`.
 pub fn facing(lighting: &Lighting) -> Vec3 {
-    let l = lighting.l;
+    let l = lighting.l();
     (Vec3::Z - l * l.z).normalize()
 }
 
 /// The span whose `N·L` crosses 0 at pixel `p`.
 pub fn terminator_span(lighting: &Lighting, width: u32, p: u32, r: f32) -> Span {
-    let (pf, l) = (facing(lighting), lighting.l);
+    let (pf, l) = (facing(lighting), lighting.l());
     measure::span_from(lighting, width, pf - l * (p as f32 / r), l / r)
 }
 

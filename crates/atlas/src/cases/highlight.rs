@@ -29,7 +29,7 @@ pub const SHININESS: [f32; 4] = [32.0, 128.0, 512.0, 1024.0];
 
 /// The unit vector `T ⟂ H` in the plane of `H` and `+x`.
 pub fn tangent(lighting: &Lighting) -> Vec3 {
-    let h = lighting.h;
+    let h = lighting.h();
     (Vec3::X - h * h.x).normalize()
 }
 
@@ -43,7 +43,7 @@ pub fn peak(l: u32) -> u32 {
 /// per radian, `width` pixels long.
 pub fn peak_span(lighting: &Lighting, width: u32, p: u32, r: f32) -> Span {
     let t = tangent(lighting);
-    measure::span_from(lighting, width, lighting.h - t * (p as f32 / r), t / r)
+    measure::span_from(lighting, width, lighting.h() - t * (p as f32 / r), t / r)
 }
 
 /// The lighting of the experiment at shininess `n`.
@@ -79,10 +79,10 @@ pub fn measured_loss_variant(
 /// (module docs), blue channel, in levels.
 pub fn predicted_loss(n: f32, l: u32, r: f32) -> f64 {
     let lit = lighting(n);
-    let m = lit.material;
+    let m = lit.material();
     let th = l as f64 / (2.0 * r as f64);
     let q = 1.0 / (1.0 + th * th).sqrt();
-    let hl = lit.h.as_dvec3().dot(lit.l.as_dvec3());
+    let hl = lit.h().as_dvec3().dot(lit.l().as_dvec3());
     let kd_b = (m.kd * m.color.z) as f64;
     255.0 * (kd_b * hl * (1.0 - q) + m.ks as f64 * (1.0 - q.powf(n as f64)))
 }
@@ -97,8 +97,8 @@ pub fn loss_tolerance(n: f32, l: u32, r: f32) -> f64 {
     let lit = lighting(n);
     let th = l as f64 / (2.0 * r as f64);
     let eps = f32::EPSILON as f64;
-    2.0 * measure::f32_tolerance(n, lit.material.ks)
-        + 255.0 * (lit.material.ks as f64 * n as f64 * 7.0 * th + 8.0) * eps
+    2.0 * measure::f32_tolerance(n, lit.material().ks)
+        + 255.0 * (lit.material().ks as f64 * n as f64 * 7.0 * th + 8.0) * eps
 }
 
 /// The highlight's full width at half maximum, in pixels, at `r` pixels per radian.
@@ -133,7 +133,7 @@ pub fn generate(atlas: &mut Atlas) -> Result<(), String> {
     t += " phong |\n|---:|---:|";
     t += &"---:|---:|".repeat(SEGMENTS.len());
     t += "---:|\n";
-    let ks_levels = 255.0 * lighting(32.0).material.ks as f64;
+    let ks_levels = 255.0 * lighting(32.0).material().ks as f64;
     for n in SHININESS {
         t += &format!("| {n} | {} |", num(fwhm(n, R), 1));
         for l in SEGMENTS {
@@ -182,7 +182,7 @@ pub fn generate(atlas: &mut Atlas) -> Result<(), String> {
         for (name, rsqrt) in [
             ("estimate", Rsqrt::Estimate),
             ("newton", Rsqrt::Newton),
-            ("exact", Rsqrt::Exact),
+            ("sqrt", Rsqrt::Sqrt),
         ] {
             let v = SimdOptions {
                 rsqrt,

@@ -42,7 +42,8 @@ pub fn sweep(size: u32) -> Vec<(f32, Errors)> {
                 .into_iter()
                 .map(|(m, b)| {
                     let f = segshade::render(&scene, m, b, 1).unwrap();
-                    (m, b, segshade::metrics::compare(&f, &truth).max_err)
+                    let e = segshade::metrics::compare(&f, &truth).expect("same size");
+                    (m, b, e.max_err)
                 })
                 .collect();
             (s, rows)

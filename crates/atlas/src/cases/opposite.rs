@@ -88,7 +88,7 @@ pub fn strip(w: f32, h: f32, a: Vec3, b: Vec3) -> (Vec<ScreenVertex>, Vec<[u32; 
 /// Writes case 2's figures and numbers.
 pub fn generate(atlas: &mut Atlas) -> Result<(), String> {
     let lit = lighting(32.0);
-    let (a, p) = (lit.h, tangent(&lit));
+    let (a, p) = (lit.h(), tangent(&lit));
     let s = span(&lit, a, -a);
     let shade = |n: Vec3| lit.shade_f64(n.as_dvec3());
     let step = (shade(a) - shade(-a)).abs().max_element() * 255.0;

@@ -85,7 +85,7 @@ pub fn sweep(size: u32, crop: Option<(u32, u32, u32, u32)>) -> Sweep {
         } else {
             segshade::render_with(&scene, m, b, &options).unwrap()
         };
-        let e = compare(&f, &exact);
+        let e = compare(&f, &exact).expect("same size");
         assert_eq!(e.coverage_mismatch, 0);
         rows.push((m, b, e.float.unwrap_or_default().rmse, e.max_err));
         if let Some((x, y, w, h)) = crop {
