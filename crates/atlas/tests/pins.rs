@@ -9,7 +9,7 @@ use segshade_atlas::cases::{
     clipping, creases, flicker, grazing, highlight, mach, normals, opposite, sizes, slivers,
 };
 use segshade_atlas::measure::{self, METHODS, Run, SEGMENTS};
-use segshade_harness::check::in_unit_range;
+use segshade_testkit::in_unit_range;
 
 /// Every run's frame: intensities finite and in `[0, 1]`, the same coverage as exact.
 fn assert_sane(runs: &[Run]) {

@@ -17,10 +17,7 @@ pub struct Rendered {
     pub frame: Frame,
 }
 
-/// Whether an intensity is finite with every channel in `[0, 1]`.
-pub fn in_unit_range(v: Vec3) -> bool {
-    v.is_finite() && v.cmpge(Vec3::ZERO).all() && v.cmple(Vec3::ONE).all()
-}
+pub use segshade_testkit::in_unit_range;
 
 /// The quantised levels of an intensity, to compare with a colour.
 fn levels(c: Vec3) -> [u8; 3] {

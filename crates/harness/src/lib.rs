@@ -25,8 +25,9 @@ use segshade::{
     Backend, Batch, Lighting, Material, Mesh, Method, RenderOptions, Rsqrt, Scene, SimdOptions,
     Strategy,
 };
-use segshade_raster::{Cull, ScreenVertex, Span, SpanShader, SpanTarget, quantize};
+use segshade_raster::{Cull, ScreenVertex, Span, SpanShader};
 use segshade_scene::normalize_or_zero;
+use segshade_testkit::Row;
 
 use check::Rendered;
 use input::Bytes;
@@ -271,54 +272,32 @@ pub fn triangles(data: &[u8]) {
     render_scene(&scene, pick, &simd);
 }
 
-/// Guard pixels on each side of the row a span is shaded into.
-const GUARD: usize = 8;
-/// The colour every pixel starts with (its alpha is not 255, so that a
-/// written pixel is always told apart).
-const UNTOUCHED: u32 = 0x1234_5678;
-/// The intensity every pixel starts with.
-const NO_INTENSITY: Vec3 = Vec3::splat(-1.0);
+/// Pixels read on each side of a span's row for its start depths (a row
+/// with margins once held the span; the inputs keep their meaning).
+const ROW_MARGIN: usize = 8;
 
-/// One row: colour, depth and intensity, guard pixels included.
-#[derive(Clone, PartialEq)]
-struct Row {
-    color: Vec<u32>,
-    depth: Vec<f32>,
-    intensity: Vec<Vec3>,
-}
-
-/// Shades one span into the sub-slices `x0..x1` of a row, as the rasterizer
-/// hands them over.
+/// Shades one span as the rasterizer hands it over, from the start depths
+/// `depth0`, through `segshade_testkit::shade`.
 struct ShadeSpan<'a> {
     span: &'a Span,
-    row: &'a mut Row,
+    depth0: &'a [f32],
     capture: bool,
 }
 
 impl ShaderVisitor for ShadeSpan<'_> {
-    type Output = ();
-    fn visit<S: SpanShader>(self, shader: &S) {
-        let (a, b) = (GUARD + self.span.x0 as usize, GUARD + self.span.x1 as usize);
-        let target = SpanTarget {
-            color: &mut self.row.color[a..b],
-            depth: &mut self.row.depth[a..b],
-            intensity: if self.capture {
-                Some(&mut self.row.intensity[a..b])
-            } else {
-                None
-            },
-        };
-        shader.shade_span(self.span, target, &mut S::Scratch::default());
+    type Output = Row;
+    fn visit<S: SpanShader>(self, shader: &S) -> Row {
+        segshade_testkit::shade(shader, self.span, |i| self.depth0[i], self.capture)
     }
 }
 
 /// Arbitrary span parameters (start values and increments of depth, normal
 /// and intensity, NaN and inf included; lengths 0 to 256; a depth buffer
 /// that passes, fails or mixes) → `SpanShader::shade_span` of every method
-/// on every backend, on a row with guard pixels. Checks that only `x0..x1`
-/// changes, that exactly the pixels passing the depth test (`z + dz·i <
-/// depth`, one multiply and one add) are written, with that depth, an
-/// opaque colour and a finite intensity in `[0, 1]` matching it; that
+/// on every backend. Checks the depth rule (`segshade_testkit::check_row`:
+/// exactly the pixels passing the depth test, `z + dz·i < depth` with one
+/// multiply and one add, are written, with that depth, an opaque colour and
+/// a finite intensity in `[0, 1]` matching it); that
 /// capture does not change the colours; that scalar `hybrid:1` equals
 /// `phong`; and that every other backend matches the scalar one
 /// ([`backend_tolerance`]) where the span is tame.
@@ -341,39 +320,33 @@ pub fn span(data: &[u8]) {
     };
     let lit = lighting(&mut r);
     let depth_mode = r.u8() % 4;
-    let mut start = Row {
-        color: vec![UNTOUCHED; width + 2 * GUARD],
-        depth: vec![f32::INFINITY; width + 2 * GUARD],
-        intensity: vec![NO_INTENSITY; width + 2 * GUARD],
-    };
-    for (i, d) in start.depth.iter_mut().enumerate() {
-        *d = match depth_mode {
+    // The start depths of a row of `width` pixels with 8 more on each side
+    // (read in that order, so that every input keeps its meaning); the span
+    // sees those of its own pixels.
+    let row_depth: Vec<f32> = (0..width + 2 * ROW_MARGIN)
+        .map(|i| match depth_mode {
             0 => f32::INFINITY,
             1 => 0.5,
             2 if i % 2 == 0 => f32::NEG_INFINITY,
             2 => f32::INFINITY,
             _ => r.f32(),
-        };
-    }
+        })
+        .collect();
+    let depth0 = &row_depth[ROW_MARGIN + x0..ROW_MARGIN + x1];
 
     let mut rows: Vec<(Method, Backend, Row)> = Vec::new();
     for (method, backend) in pairs() {
         let what = format!("{method} on {backend} ({simd}), {span:?}");
-        let mut row = start.clone();
-        let shade = ShadeSpan {
+        let shade = |capture| ShadeSpan {
             span: &span,
-            row: &mut row,
-            capture: true,
+            depth0,
+            capture,
         };
-        with_shader_variant(method, backend, &simd, &lit, shade).unwrap();
-        check_span_row(&span, &start, &row, &what);
-        let mut plain = start.clone();
-        let shade = ShadeSpan {
-            span: &span,
-            row: &mut plain,
-            capture: false,
-        };
-        with_shader_variant(method, backend, &simd, &lit, shade).unwrap();
+        let row = with_shader_variant(method, backend, &simd, &lit, shade(true)).unwrap();
+        if let Err(e) = segshade_testkit::check_row(&span, |i| depth0[i], &row) {
+            panic!("{what}: {e}");
+        }
+        let plain = with_shader_variant(method, backend, &simd, &lit, shade(false)).unwrap();
         assert!(
             plain.color == row.color,
             "{what}: capture changed the colours"
@@ -398,10 +371,11 @@ pub fn span(data: &[u8]) {
             h.color == p.color,
             "scalar hybrid:1 and phong colours differ: {span:?}"
         );
-        if let Some(i) = check::first_apart(&h.intensity, &p.intensity) {
+        let (hi, pi) = (captured(h), captured(p));
+        if let Some(i) = check::first_apart(hi, pi) {
             panic!(
                 "scalar hybrid:1 and phong intensities differ at pixel {i}: {} vs {}, {span:?}",
-                h.intensity[i], p.intensity[i]
+                hi[i], pi[i]
             );
         }
     }
@@ -420,7 +394,7 @@ pub fn span(data: &[u8]) {
             } else {
                 tol.floor().min(254.0) as u8 + 1
             };
-            for (i, (a, b)) in row.intensity.iter().zip(&scalar.intensity).enumerate() {
+            for (i, (a, b)) in captured(row).iter().zip(captured(scalar)).enumerate() {
                 let (ca, cb) = (row.color[i].to_le_bytes(), scalar.color[i].to_le_bytes());
                 assert!(
                     ca.iter().zip(&cb).all(|(x, y)| x.abs_diff(*y) <= levels),
@@ -436,41 +410,9 @@ pub fn span(data: &[u8]) {
     }
 }
 
-/// The row after shading must differ from `start` exactly at the pixels of
-/// the span that pass the depth test.
-fn check_span_row(span: &Span, start: &Row, row: &Row, what: &str) {
-    for i in 0..row.color.len() {
-        let inside = (GUARD + span.x0 as usize..GUARD + span.x1 as usize).contains(&i);
-        let k = i.wrapping_sub(GUARD + span.x0 as usize);
-        let z = span.z + span.dz * k as f32;
-        let passes = z < start.depth[i];
-        if !inside || !passes {
-            assert!(
-                row.color[i] == start.color[i]
-                    && row.depth[i].to_bits() == start.depth[i].to_bits()
-                    && row.intensity[i] == start.intensity[i],
-                "{what}: pixel {i} of the row (guard {GUARD}) changed but should not have"
-            );
-            continue;
-        }
-        assert_eq!(
-            row.depth[i].to_bits(),
-            z.to_bits(),
-            "{what}: pixel {i}'s depth is not z + dz·i"
-        );
-        let c = row.color[i].to_le_bytes();
-        let v = row.intensity[i];
-        assert_eq!(c[3], 255, "{what}: pixel {i} was not written opaque");
-        assert!(
-            check::in_unit_range(v),
-            "{what}: pixel {i} has intensity {v}"
-        );
-        let q = [quantize(v.x), quantize(v.y), quantize(v.z)];
-        assert!(
-            q.iter().zip(&c).all(|(a, b)| a.abs_diff(*b) <= 1),
-            "{what}: pixel {i}: colour {c:?} but intensity {v}"
-        );
-    }
+/// The intensities of a row shaded with capture.
+fn captured(row: &Row) -> &[Vec3] {
+    row.intensity.as_deref().expect("shaded with capture")
 }
 
 /// Whether a span is in the range where backends are expected to agree to a
@@ -492,13 +434,9 @@ fn tame(span: &Span) -> bool {
 /// `method` on a tame span, in 8-bit levels, or `None` when not compared
 /// (the scalar backend itself; lightings outside the derivation's range).
 ///
-/// The SIMD tolerance is the one its own twin tests use (`crates/simd/tests/
-/// twins.rs`, derived in `docs/method.md`): both sides light the same
-/// normals and differ only in the reciprocal square root (relative error
-/// `ε` = the variant's, plus `4e-7` of rounding), which moves a channel by at
-/// most `kd·C_max·ε + ks·((1 + ε)^s − 1)`, plus `1e-3` level for the power's
-/// and the fill's rounding; Flat and Gouraud are exact. Like the twin
-/// tests, it is for shininess `s ≥ 1`.
+/// The SIMD tolerance is the one its own twin tests use,
+/// [`segshade::twin_tolerance`] (derived in `docs/method.md` §3.5); Flat
+/// and Gouraud are exact. Like the twin tests, it is for shininess `s ≥ 1`.
 pub fn backend_tolerance(
     method: Method,
     backend: Backend,
@@ -522,17 +460,7 @@ pub fn backend_tolerance(
                 Method::Flat | Method::Gouraud | Method::Null => Some(0.0),
                 Method::Exact => None,
                 Method::Phong | Method::Hybrid(_) => {
-                    let eps = match variant.rsqrt {
-                        Rsqrt::Estimate => 1.5 / 4096.0,
-                        Rsqrt::Newton => 5e-7,
-                        Rsqrt::Sqrt => 1.2e-7,
-                    } + 4e-7;
-                    Some(
-                        255.0
-                            * ((m.kd * m.color.max_element()) as f64 * eps
-                                + m.ks as f64 * ((1.0 + eps).powf(s) - 1.0))
-                            + 1e-3,
-                    )
+                    Some(segshade::twin_tolerance(variant.rsqrt, lighting))
                 }
             }
         }

@@ -1,5 +1,5 @@
 //! The reference methods against their definitions: segment placement on the
-//! boundary list of span widths, `hybrid(1) = phong`, writes confined to the
+//! boundary list of span widths, `hybrid(1) = phong`, the depth rule on any
 //! span, and every method's error against `exact` within its derived bound
 //! (`segshade_reference::bounds`, derived in docs/method.md).
 
@@ -9,49 +9,7 @@ use segshade_raster::{BACKGROUND, Span, SpanShader, SpanTarget};
 use segshade_reference::pixels::intensities;
 use segshade_reference::{Exact, Flat, Gouraud, Hybrid, Phong, bounds};
 use segshade_scene::{Lighting, Material};
-
-/// Span widths around every segment boundary (STYLE.md's list).
-fn widths(l: usize) -> Vec<usize> {
-    let mut w = vec![
-        0,
-        1,
-        l.saturating_sub(1),
-        l,
-        l + 1,
-        2 * l,
-        2 * l + 1,
-        7,
-        8,
-        9,
-        15,
-        16,
-        17,
-        33,
-    ];
-    w.sort();
-    w.dedup();
-    w
-}
-
-/// A span from unit normal `a` to unit normal `b` over `w` pixels.
-fn span(a: Vec3, b: Vec3, w: usize) -> Span {
-    let dn = if w > 1 {
-        (b - a) / (w - 1) as f32
-    } else {
-        Vec3::ZERO
-    };
-    Span {
-        y: 0,
-        x0: 3,
-        x1: 3 + w as u32,
-        z: 0.25,
-        dz: 1e-4,
-        n: a,
-        dn,
-        c: Vec3::new(0.2, 0.5, 0.9),
-        dc: Vec3::new(0.01, -0.01, 0.0),
-    }
-}
+use segshade_testkit::{check_row, segments, shade_row, span, widths};
 
 fn lighting(shininess: f32) -> Lighting {
     Lighting::new(Vec3::ONE, Material::with_shininess(shininess))
@@ -66,27 +24,20 @@ fn hybrid_lights_the_segment_ends_and_interpolates_between() {
     );
     for l in [1usize, 2, 3, 4, 8, 16] {
         for w in widths(l) {
-            let s = span(a, b, w);
+            let s = span(a, b, w, &lit);
             let phong = intensities(&Phong::new(lit), &s);
             let hyb = intensities(&Hybrid::new(lit, l), &s);
             assert_eq!(hyb.len(), w);
-            if w == 0 {
-                continue;
-            }
-            // Endpoints: every multiple of L and the last pixel.
-            let mut ends: Vec<usize> = (0..w).step_by(l).collect();
-            if *ends.last().unwrap() != w - 1 {
-                ends.push(w - 1);
-            }
-            for &e in &ends {
-                assert!(
-                    (hyb[e] - phong[e]).abs().max_element() < 1e-6,
-                    "L={l} w={w} endpoint {e}"
-                );
-            }
-            // Between: the straight line through the two endpoints' values.
-            for pair in ends.windows(2) {
-                let (p, q) = (pair[0], pair[1]);
+            // Segments: from pixel 0 in steps of L, the last one ending at
+            // the last pixel. Endpoints are lit as Phong lights them.
+            for (p, q) in segments(w, l) {
+                for e in [p, q] {
+                    assert!(
+                        (hyb[e] - phong[e]).abs().max_element() < 1e-6,
+                        "L={l} w={w} endpoint {e}"
+                    );
+                }
+                // Between: the straight line through the two endpoints' values.
                 for i in p..q {
                     let t = (i - p) as f64 / (q - p) as f64;
                     let want = hyb[p] + (hyb[q] - hyb[p]) * t;
@@ -108,6 +59,7 @@ fn hybrid_of_one_is_phong() {
             Vec3::new(0.1, -0.9, 0.4).normalize(),
             Vec3::new(0.5, 0.6, 0.62).normalize(),
             w,
+            &lit,
         );
         let (mut a, mut da) = (vec![0u32; w], vec![1.0f32; w]);
         let (mut b, mut db) = (vec![0u32; w], vec![1.0f32; w]);
@@ -154,34 +106,6 @@ fn all_methods(lit: Lighting) -> Vec<(&'static str, Shader)> {
     ]
 }
 
-const GUARD: u32 = 0xdead_beef;
-
-/// Shades `s` into a row with guard pixels around it; returns the row's
-/// colours and depths (the span covers `s.x0..s.x1`).
-fn shade_row(
-    f: &dyn Fn(&Span, SpanTarget<'_>),
-    s: &Span,
-    capture: bool,
-) -> (Vec<u32>, Vec<f32>, Vec<Vec3>) {
-    let n = s.x1 as usize + 5;
-    let (mut c, mut d, mut it) = (vec![GUARD; n], vec![0.5f32; n], vec![Vec3::splat(-7.0); n]);
-    let r = s.x0 as usize..s.x1 as usize;
-    let intensity = if capture {
-        Some(&mut it[r.clone()])
-    } else {
-        None
-    };
-    f(
-        s,
-        SpanTarget {
-            color: &mut c[r.clone()],
-            depth: &mut d[r],
-            intensity,
-        },
-    );
-    (c, d, it)
-}
-
 fn arb_vec3() -> impl Strategy<Value = Vec3> {
     let f = prop_oneof![
         8 => -1.0f32..1.0,
@@ -198,9 +122,12 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(
         std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(512)))]
 
-    /// (b), (c): any span, including NaN, infinite and zero normals: nothing
-    /// is written outside `x0..x1`, and what is written is opaque and, as a
-    /// float, finite and in [0, 1].
+    /// (b), (c): any span, including NaN, infinite and zero normals, on a
+    /// depth buffer that passes some pixels and fails others: exactly the
+    /// pixels passing the depth test are written, with their depth, opaque
+    /// and, as a float, finite, in [0, 1] and quantising to the colour
+    /// (`segshade_testkit::check_row`). Writes outside `x0..x1` cannot
+    /// happen: a shader receives only the span's pixels.
     #[test]
     fn any_span_stays_in_bounds_and_finite(
         n in arb_vec3(), dn in arb_vec3(), c in arb_vec3(), dc in arb_vec3(),
@@ -209,22 +136,12 @@ proptest! {
     ) {
         let s = Span { y: 0, x0, x1: x0 + w, z, dz, n, dn, c, dc };
         let lit = lighting(shininess as f32);
+        let depth0 = |i: usize| if i % 3 == 2 { -1.0 } else { 0.5 };
         for (name, f) in all_methods(lit) {
             for capture in [false, true] {
-                let (col, dep, it) = shade_row(f.as_ref(), &s, capture);
-                for (i, (&cc, &dd)) in col.iter().zip(&dep).enumerate() {
-                    let inside = (s.x0 as usize..s.x1 as usize).contains(&i);
-                    if !inside {
-                        prop_assert_eq!(cc, GUARD, "{} wrote pixel {} outside {:?}", name, i, s.x0..s.x1);
-                        prop_assert_eq!(dd, 0.5);
-                    } else if cc != GUARD {
-                        prop_assert_eq!(cc >> 24, 0xff, "{}: alpha", name);
-                        prop_assert!(dd < 0.5, "{}: written without passing the depth test", name);
-                        if capture {
-                            prop_assert!(it[i].is_finite() && it[i].min_element() >= 0.0 && it[i].max_element() <= 1.0,
-                                "{}: intensity {}", name, it[i]);
-                        }
-                    }
+                let row = shade_row(s.len(), depth0, capture, |t| f(&s, t));
+                if let Err(e) = check_row(&s, depth0, &row) {
+                    prop_assert!(false, "{}: {}, {:?}", name, e, s);
                 }
             }
         }
@@ -238,7 +155,7 @@ proptest! {
         shininess in 1u32..1024, w in 1usize..4096, l in prop::sample::select(vec![2usize, 4, 8, 16, 32]),
     ) {
         let lit = Lighting::new(light, Material::with_shininess(shininess as f32));
-        let s = span(a, b, w);
+        let s = span(a, b, w, &lit);
         let exact = intensities(&Exact::new(lit), &s);
         let phong = intensities(&Phong::new(lit), &s);
         let hyb = intensities(&Hybrid::new(lit, l), &s);
@@ -246,15 +163,12 @@ proptest! {
             let bound = bounds::phong(&lit, &s, i);
             prop_assert!(max_diff(phong[i], exact[i]) <= bound, "phong pixel {}: {} > {}", i, max_diff(phong[i], exact[i]), bound);
         }
-        let mut p = 0;
-        while p + 1 < w {
-            let q = (p + l).min(w - 1);
+        for (p, q) in segments(w, l) {
             let bound = bounds::hybrid_segment(&lit, &s, p, q);
             for i in p..=q {
                 let e = max_diff(hyb[i], exact[i]);
                 prop_assert!(e <= bound, "hybrid:{} pixel {} of segment {}..{}: {} > {}", l, i, p, q, e, bound);
             }
-            p = q;
         }
     }
 }
@@ -279,6 +193,7 @@ fn the_bound_is_not_vacuous_on_smooth_spans() {
         Vec3::new(-0.3, 0.1, 0.95).normalize(),
         Vec3::new(0.1, -0.3, 0.95).normalize(),
         65,
+        &lit,
     );
     let b = bounds::hybrid_segment(&lit, &s, 32, 40);
     assert!(b < 1.0 / 255.0, "{}", b * 255.0);
@@ -295,7 +210,7 @@ fn the_bound_is_not_vacuous_on_smooth_spans() {
 #[test]
 fn untouched_pixels_keep_the_background_when_depth_fails() {
     let lit = lighting(32.0);
-    let s = span(Vec3::Z, Vec3::X, 10);
+    let s = span(Vec3::Z, Vec3::X, 10, &lit);
     for (name, f) in all_methods(lit) {
         let mut c = vec![BACKGROUND; 10];
         let mut d = vec![0.0f32; 10]; // nearer than the span everywhere

@@ -39,6 +39,7 @@ pub use segshade_scene::{
 
 pub use segshade_simd::{
     Batch, ParseOptionsError, RENAMED_TOKENS, Rsqrt, SimdOptions, Strategy, renamed_tokens,
+    twin_tolerance,
 };
 
 use segshade_raster::{SpanShader, render_into as raster_into};

@@ -80,6 +80,43 @@ pub fn renamed_tokens(s: &str) -> Vec<(&'static str, &'static str)> {
         .collect()
 }
 
+impl Rsqrt {
+    /// The largest relative error of the variant: the estimate's is Intel's
+    /// documented `1.5·2^-12`; Newton's and `sqrt`'s are checked by this
+    /// crate's unit tests.
+    pub fn relative_error(self) -> f64 {
+        match self {
+            Rsqrt::Estimate => 1.5 / 4096.0,
+            Rsqrt::Newton => 5e-7,
+            Rsqrt::Sqrt => 1.2e-7,
+        }
+    }
+}
+
+/// How far the float intensity of the SIMD `phong` or `hybrid` with the
+/// reciprocal square root `rsqrt` may be from its scalar twin's under
+/// `lighting`, in 8-bit levels (derived in `docs/method.md` §3.5).
+///
+/// Both sides light the *same* normals (`n + dn·i`, unfused on both) and
+/// differ only in the reciprocal square root and the rounding of fused dot
+/// products. A relative error `ε` of the normalisation scales `N̂·L` and
+/// `N̂·H` by `1 + ε`, so a channel moves by at most
+/// `255·(kd·C_max·ε + ks·((1 + ε)^s − 1))` levels — `(N̂·H)^s` amplifies it
+/// about `s` times. `ε` is the variant's error plus `4e-7` for the two
+/// sides' `f32` rounding of the normalisation and the dot products; a
+/// further `1e-3` level covers the power's and the fill's rounding. Two
+/// values that close quantise at most `⌊tolerance⌋ + 1` levels apart. The
+/// derivation holds for shininess `s ≥ 1`. `flat` and `gouraud` compute
+/// exactly what the scalar code computes: their tolerance is 0.
+pub fn twin_tolerance(rsqrt: Rsqrt, lighting: &segshade_scene::Lighting) -> f64 {
+    let m = lighting.material();
+    let eps = rsqrt.relative_error() + 4e-7;
+    let s = m.shininess as f64;
+    255.0
+        * ((m.kd * m.color.max_element()) as f64 * eps + m.ks as f64 * ((1.0 + eps).powf(s) - 1.0))
+        + 1e-3
+}
+
 /// How many segment endpoints are lit at once (lane `j` = endpoint `j`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Batch {

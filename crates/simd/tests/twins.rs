@@ -4,43 +4,26 @@
 //! here (in the manner of BLAKE3's `test_compress_fn` and memchr's
 //! `define_memchr_quickcheck!`): it shades spans through `shade_span`
 //! without and with intensity capture, and through `shade_spans` on a
-//! [`Band`] (the path of the triangle strategy), into guard-filled buffers
-//! of which each span sees only a sub-slice; it checks that the guards are
-//! untouched and that the three paths agree, and returns the pixels.
+//! [`Band`] (the path of the triangle strategy), checks the depth rule on
+//! each span (`segshade_testkit::check_row`), that the band's pixels
+//! outside the spans are untouched (a shader could hand the band the wrong
+//! span), and that the three paths agree, and returns the pixels.
 //!
-//! Tolerances (derived in `docs/method.md`, §"SIMD against scalar"):
-//! the SIMD and scalar `f32` methods light the *same* normals (`n + dn·i`,
-//! unfused on both sides) and differ only in the reciprocal square root and
-//! the rounding of fused dot products. A relative error `ε` of the
-//! normalisation scales `N̂·L` and `N̂·H` by `1 + ε`, so a channel moves by at
-//! most `255·(kd·C_max·ε + ks·((1 + ε)^s − 1))` levels — `(N̂·H)^s` amplifies
-//! it about `s` times. `ε` is the variant's rsqrt error plus `4e-7` for the
-//! two sides' `f32` rounding of the normalisation and of the three-term dot
-//! products; a further `1e-3` level covers the power's and the fill's
-//! rounding. Two values that close quantise at most `⌊Δ⌋ + 1` levels apart.
-//! Flat and Gouraud compute exactly what the scalar code computes: zero.
+//! Tolerances: [`segshade_simd::twin_tolerance`] (derived in
+//! `docs/method.md` §3.5); Flat and Gouraud compute exactly what the scalar
+//! code computes: zero.
 
 use glam::{DVec3, Vec3};
 use proptest::prelude::*;
-use segshade_raster::{Band, Span, SpanShader, SpanTarget, quantize_rgb_f64};
+use segshade_raster::{Band, Span, SpanShader, quantize_rgb_f64};
 use segshade_reference as scalar;
 use segshade_reference::bounds;
 use segshade_reference::pixels::intensities;
 use segshade_scene::{Lighting, Material};
 use segshade_simd::{
-    Batch, Flat, Gouraud, Hybrid, Phong, Rsqrt, SimdOptions, Strategy as Batching,
+    Batch, Flat, Gouraud, Hybrid, Phong, Rsqrt, SimdOptions, Strategy as Batching, twin_tolerance,
 };
-
-/// Relative error of each reciprocal square root (the estimate's is Intel's
-/// documented `1.5·2^-12`; Newton's and exact's are checked by the crate's
-/// unit tests).
-fn rsqrt_error(r: Rsqrt) -> f64 {
-    match r {
-        Rsqrt::Estimate => 1.5 / 4096.0,
-        Rsqrt::Newton => 5e-7,
-        Rsqrt::Sqrt => 1.2e-7,
-    }
-}
+use segshade_testkit::{Row as Out, UNTOUCHED, check_row, segments, span, widths};
 
 /// A SIMD method and variant under test.
 #[derive(Clone, Copy, Debug)]
@@ -81,31 +64,15 @@ impl Kind {
 
     /// Largest difference from the scalar twin, in (float) levels.
     fn tolerance(self, lit: &Lighting) -> f64 {
-        let Some(r) = self.rsqrt() else {
-            return 0.0;
-        };
-        let m = lit.material();
-        let eps = rsqrt_error(r) + 4e-7;
-        let s = m.shininess as f64;
-        255.0
-            * ((m.kd * m.color.max_element()) as f64 * eps
-                + m.ks as f64 * ((1.0 + eps).powf(s) - 1.0))
-            + 1e-3
+        self.rsqrt().map_or(0.0, |r| twin_tolerance(r, lit))
     }
 }
 
-const GUARD_COLOR: u32 = 0x1234_5678;
+/// The depth of a band's pixels outside the spans (its colour is
+/// [`UNTOUCHED`]).
 const GUARD_DEPTH: f32 = -3.5;
-/// Guard pixels on each side of a span.
+/// Pixels of a band row on each side of its span.
 const G: usize = 11;
-
-/// One span's pixels after shading.
-#[derive(Clone, Debug, PartialEq)]
-struct Out {
-    color: Vec<u32>,
-    depth: Vec<f32>,
-    intensity: Option<Vec<Vec3>>,
-}
 
 /// Depth before shading of pixel `i` of span `k`: a pattern of nearer
 /// pixels (rejected), farther ones (kept) and NaN (kept: NaN is never `<`,
@@ -126,43 +93,14 @@ fn open(_: usize, _: usize) -> f32 {
 /// Depth before shading of pixel `i` of span `k`.
 type Depth0 = fn(usize, usize) -> f32;
 
-/// Shades `span` through `shade_span` into guard-filled buffers.
+/// Shades `span` (span `k` of a test) through `shade_span` and checks the
+/// depth rule on it.
 fn direct<S: SpanShader>(s: &S, span: &Span, k: usize, capture: bool, depth0: Depth0) -> Out {
-    let w = span.len();
-    let n = w + 2 * G;
-    let mut color = vec![GUARD_COLOR; n];
-    let mut depth = vec![GUARD_DEPTH; n];
-    let mut it = vec![Vec3::splat(-9.0); n];
-    for i in 0..w {
-        depth[G + i] = depth0(k, i);
+    let row = segshade_testkit::shade(s, span, |i| depth0(k, i), capture);
+    if let Err(e) = check_row(span, |i| depth0(k, i), &row) {
+        panic!("span {k} ({span:?}): {e}");
     }
-    s.shade_span(
-        span,
-        SpanTarget {
-            color: &mut color[G..G + w],
-            depth: &mut depth[G..G + w],
-            intensity: capture.then(|| &mut it[G..G + w]),
-        },
-        &mut S::Scratch::default(),
-    );
-    for i in (0..G).chain(G + w..n) {
-        assert_eq!(color[i], GUARD_COLOR, "colour written outside the span");
-        assert_eq!(
-            depth[i].to_bits(),
-            GUARD_DEPTH.to_bits(),
-            "depth written outside the span"
-        );
-        assert_eq!(
-            it[i],
-            Vec3::splat(-9.0),
-            "intensity written outside the span"
-        );
-    }
-    Out {
-        color: color[G..G + w].to_vec(),
-        depth: depth[G..G + w].to_vec(),
-        intensity: capture.then(|| it[G..G + w].to_vec()),
-    }
+    row
 }
 
 /// Shades all `spans` (span `k` on row `k`, at `x0 = G`) through
@@ -170,7 +108,7 @@ fn direct<S: SpanShader>(s: &S, span: &Span, k: usize, capture: bool, depth0: De
 fn banded<S: SpanShader>(s: &S, spans: &[Span], depth0: Depth0) -> Vec<Out> {
     let width = spans.iter().map(|s| s.len()).max().unwrap_or(0) + 2 * G;
     let rows = spans.len().max(1);
-    let mut color = vec![GUARD_COLOR; width * rows];
+    let mut color = vec![UNTOUCHED; width * rows];
     let mut depth = vec![GUARD_DEPTH; width * rows];
     let placed: Vec<Span> = spans
         .iter()
@@ -200,7 +138,7 @@ fn banded<S: SpanShader>(s: &S, spans: &[Span], depth0: Depth0) -> Vec<Out> {
             for i in (0..G).chain(G + w..width) {
                 assert_eq!(
                     color[row + i],
-                    GUARD_COLOR,
+                    UNTOUCHED,
                     "band: colour written outside span {k}"
                 );
                 assert_eq!(depth[row + i].to_bits(), GUARD_DEPTH.to_bits());
@@ -234,16 +172,6 @@ fn paths<S: SpanShader>(s: &S, spans: &[Span], depth0: Depth0) -> Vec<Out> {
                 "shade_spans differs from shade_span"
             );
             assert_eq!(bits(&plain.depth), bits(&band[k].depth));
-            for (i, v) in cap.intensity.iter().flatten().enumerate() {
-                let kept = cap.depth[i].to_bits() != depth0(k, i).to_bits();
-                assert!(
-                    !kept || (v.is_finite() && v.min_element() >= 0.0 && v.max_element() <= 1.0),
-                    "intensity {v} at {i}"
-                );
-                if kept {
-                    assert_eq!(cap.color[i] >> 24, 0xff, "alpha");
-                }
-            }
             cap
         })
         .collect()
@@ -329,51 +257,6 @@ fn compare(kind: Kind, lit: Lighting, spans: &[Span]) -> Result<(), TestCaseErro
         }
     }
     Ok(())
-}
-
-/// A span of `w` pixels from normal `a` to normal `b` (depth and Gouraud
-/// intensity ramps too).
-fn span(a: Vec3, b: Vec3, w: usize, lit: &Lighting) -> Span {
-    let steps = (w.max(2) - 1) as f32;
-    let (ca, cb) = (
-        lit.shade(segshade_scene::normalize_or_zero(a)),
-        lit.shade(segshade_scene::normalize_or_zero(b)),
-    );
-    Span {
-        y: 0,
-        x0: 0,
-        x1: w as u32,
-        z: 0.25,
-        dz: 0.5 / steps,
-        n: a,
-        dn: (b - a) / steps,
-        c: ca,
-        dc: (cb - ca) / steps,
-    }
-}
-
-/// Span widths around every boundary: 0, 1, `L − 1`, `L`, `L + 1` (segment
-/// ends), 7, 8, 9, 15, 16, 17 (vector and tail ends), and a few long ones.
-fn widths(l: usize) -> Vec<usize> {
-    let mut w = vec![
-        0,
-        1,
-        l.saturating_sub(1),
-        l,
-        l + 1,
-        2 * l + 1,
-        7,
-        8,
-        9,
-        15,
-        16,
-        17,
-        33,
-        100,
-    ];
-    w.sort();
-    w.dedup();
-    w
 }
 
 fn lighting(light: Vec3, shininess: f32) -> Lighting {
@@ -515,16 +398,10 @@ proptest! {
             // Segments as the method places them: from 0 in steps of L, the
             // last one ending at w − 1 (for phong: every pixel its own).
             let step = match kind { Kind::Hybrid(l, _) => l, _ => 1 };
-            let mut p = 0;
-            if w == 1 {
-                check(0, bound_at(0, (0, 0)))?;
-            }
-            while p + 1 < w {
-                let q = (p + step).min(w - 1);
+            for (p, q) in segments(w, step) {
                 for i in p..=q {
                     check(i, bound_at(i, (p, q)))?;
                 }
-                p = q;
             }
         }
     }
