@@ -146,9 +146,10 @@ pub fn lit_points(widths: &[u64], l: u32) -> u64 {
 }
 
 /// The pairs whose ratios a group reports: Table 1's cells (scalar/scalar,
-/// SIMD/SIMD, scalar Phong / SIMD hybrid) and every other configuration
-/// against scalar Phong.
-fn pairs(configs: &[Config]) -> Vec<(usize, usize)> {
+/// SIMD/SIMD, scalar Phong / SIMD hybrid) first, then every other
+/// configuration against scalar Phong; and how many of them are the
+/// table's (the stopping rule watches those).
+fn pairs(configs: &[Config]) -> (Vec<(usize, usize)>, usize) {
     let at = |m: Method, b: Backend| configs.iter().position(|c| *c == (m.into(), b));
     let mut p = Vec::new();
     for l in SEGMENTS {
@@ -162,6 +163,7 @@ fn pairs(configs: &[Config]) -> Vec<(usize, usize)> {
             }
         }
     }
+    let table = p.len();
     if let Some(a) = at(Method::Phong, Backend::Scalar) {
         for b in 0..configs.len() {
             if b != a && !p.contains(&(a, b)) {
@@ -169,7 +171,7 @@ fn pairs(configs: &[Config]) -> Vec<(usize, usize)> {
             }
         }
     }
-    p
+    (p, table)
 }
 
 /// Verifies every configuration of `scene` (coverage, bounds, twins), then
@@ -219,8 +221,9 @@ pub fn measure(
         .collect::<Result<_, _>>()?;
     let mut dyns: Vec<&mut dyn Subject> =
         subjects.iter_mut().map(|s| s as &mut dyn Subject).collect();
+    let (pairs, watched) = pairs(configs);
     let m = protocol
-        .measure(&mut dyns, &pairs(configs))
+        .measure_watching(&mut dyns, &pairs, watched)
         .map_err(|e| format!("{name}: {e}"))?;
     for (i, t) in m.timings.iter().enumerate() {
         if t.checksum != expected[i] {

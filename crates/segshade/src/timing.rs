@@ -292,11 +292,24 @@ fn other_cores(a: &CpuSample, b: &CpuSample) -> f64 {
 
 impl Protocol {
     /// Times `subjects` under the protocol and forms the ratio of each pair
-    /// `(a, b)` (`t_a / t_b`) within every round.
+    /// `(a, b)` (`t_a / t_b`) within every round; the stopping rule watches
+    /// every pair.
     pub fn measure(
         &self,
         subjects: &mut [&mut dyn Subject],
         pairs: &[(usize, usize)],
+    ) -> Result<Measurement, String> {
+        self.measure_watching(subjects, pairs, pairs.len())
+    }
+
+    /// [`measure`](Protocol::measure) with a stopping rule that watches only
+    /// the first `watched` pairs (the figures a run exists for); the others
+    /// are reported all the same, with their intervals.
+    pub fn measure_watching(
+        &self,
+        subjects: &mut [&mut dyn Subject],
+        pairs: &[(usize, usize)],
+        watched: usize,
     ) -> Result<Measurement, String> {
         let m = subjects.len();
         if m == 0 {
@@ -383,7 +396,9 @@ impl Protocol {
             }
             kept.push(values);
             loads.push(load);
-            if kept.len() >= self.min_rounds.max(6) && stopping_met(&kept, pairs, self.target) {
+            if kept.len() >= self.min_rounds.max(6)
+                && stopping_met(&kept, &pairs[..watched.min(pairs.len())], self.target)
+            {
                 break;
             }
         }
