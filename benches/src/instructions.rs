@@ -22,11 +22,12 @@ pub fn render_frames(
     figure: Figure,
     n: usize,
     size: u32,
+    shininess: f32,
     config: &Config,
     frames: usize,
 ) -> Result<u64, String> {
     let (tris, side) = reading.scene_of(n, size);
-    let scene = Scene::new(&figure.mesh(tris), side, 32.0).map_err(|e| e.to_string())?;
+    let scene = Scene::new(&figure.mesh(tris), side, shininess).map_err(|e| e.to_string())?;
     let mut frame = Frame::new(0, 0);
     let opts = RenderOptions::default();
     for _ in 0..frames {
@@ -43,8 +44,9 @@ pub fn render_frames(
     Ok(frame.checksum())
 }
 
-/// Instructions of `exe --frames … k` under callgrind.
-fn count(exe: &Path, args: &[String], frames: usize) -> Result<u64, String> {
+/// Instructions of `exe --frames … k` under callgrind, and the checksum of
+/// the last frame it rendered.
+fn count(exe: &Path, args: &[String], frames: usize) -> Result<(u64, u64), String> {
     let o = Command::new("valgrind")
         .args(["--tool=callgrind", "--callgrind-out-file=/dev/null"])
         .arg(exe)
@@ -57,23 +59,32 @@ fn count(exe: &Path, args: &[String], frames: usize) -> Result<u64, String> {
     if !o.status.success() {
         return Err(format!("valgrind {}: {err}", args.join(" ")));
     }
-    err.lines()
+    let ir: u64 = err
+        .lines()
         .find_map(|l| {
             l.split_once("Collected :")
                 .map(|(_, v)| v.trim().parse().ok())
         })
         .flatten()
-        .ok_or_else(|| format!("valgrind {}: no 'Collected' line in {err}", args.join(" ")))
+        .ok_or_else(|| format!("valgrind {}: no 'Collected' line in {err}", args.join(" ")))?;
+    let out = String::from_utf8_lossy(&o.stdout);
+    let sum = u64::from_str_radix(out.trim(), 16)
+        .map_err(|_| format!("valgrind {}: no checksum in '{out}'", args.join(" ")))?;
+    Ok((ir, sum))
 }
 
 /// Counts every Table 1 configuration of every scene (`workers` valgrind
-/// processes at a time) and writes `table1-instructions.csv`.
+/// processes at a time) and writes `table1-instructions.csv`, with each
+/// counted frame's checksum and the revision, so that the report can check
+/// the counts belong to the frames it times.
+#[allow(clippy::too_many_arguments)]
 pub fn write(
     exe: &Path,
     readings: &[Reading],
     figures: &[Figure],
     ns: &[usize],
     size: u32,
+    shininess: f32,
     workers: usize,
     path: &Path,
 ) -> Result<(), String> {
@@ -88,7 +99,8 @@ pub fn write(
         }
     }
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let results: std::sync::Mutex<Vec<Option<Result<u64, String>>>> =
+    type Counted = Result<(u64, u64), String>;
+    let results: std::sync::Mutex<Vec<Option<Counted>>> =
         std::sync::Mutex::new(vec![None; jobs.len()]);
     std::thread::scope(|s| {
         for _ in 0..workers.max(1) {
@@ -103,11 +115,22 @@ pub fn write(
                         f.name().to_string(),
                         n.to_string(),
                         size.to_string(),
+                        shininess.to_string(),
                         c.0.to_string(),
                         c.1.to_string(),
                     ];
-                    let one = count(exe, &args, 1)
-                        .and_then(|a| count(exe, &args, 2).map(|b| b.saturating_sub(a)));
+                    let one = count(exe, &args, 1).and_then(|(a, sum1)| {
+                        let (b, sum2) = count(exe, &args, 2)?;
+                        if sum1 != sum2 {
+                            return Err(format!("{}: the two runs' frames differ", args.join(" ")));
+                        }
+                        b.checked_sub(a).map(|d| (d, sum2)).ok_or_else(|| {
+                            format!(
+                                "{}: two frames counted fewer instructions than one",
+                                args.join(" ")
+                            )
+                        })
+                    });
                     eprintln!("instructions {}: {:?}", args.join(" "), one);
                     results.lock().unwrap_or_else(|e| e.into_inner())[i] = Some(one);
                 }
@@ -115,28 +138,47 @@ pub fn write(
         }
     });
     let results = results.into_inner().unwrap_or_else(|e| e.into_inner());
-    let mut csv = String::from("reading,figure,n,size,method,backend,instructions\n");
+    let mut csv =
+        String::from("reading,figure,n,size,method,backend,instructions,checksum,revision\n");
     for ((r, f, n, c), res) in jobs.iter().zip(results) {
-        let ir = res.unwrap_or_else(|| Err("not run".into()))?;
+        let (ir, sum) = res.unwrap_or_else(|| Err("not run".into()))?;
         let (_, side) = r.scene_of(*n, size);
         let _ = writeln!(
             csv,
-            "{},{},{n},{side},{},{},{ir}",
+            "{},{},{n},{side},{},{},{ir},{sum:016x},{}",
             r.name(),
             f.name(),
             c.0,
-            c.1
+            c.1,
+            crate::env::git_revision()
         );
     }
     std::fs::write(path, csv).map_err(|e| format!("{}: {e}", path.display()))
 }
 
-/// Parses the frame mode's arguments: reading, figure, n, size, method, backend, frames.
-pub fn parse_frames_args(
-    a: &[String],
-) -> Result<(Reading, Figure, usize, u32, Config, usize), String> {
-    if a.len() != 7 {
-        return Err("--frames needs READING FIGURE N SIZE METHOD BACKEND FRAMES".into());
+/// The frame mode's arguments.
+pub struct FramesArgs {
+    /// The reading of `n`.
+    pub reading: Reading,
+    /// The figure.
+    pub figure: Figure,
+    /// The row's `n`.
+    pub n: usize,
+    /// The triangle reading's image side.
+    pub size: u32,
+    /// Shininess.
+    pub shininess: f32,
+    /// What to render.
+    pub config: Config,
+    /// Frames to render.
+    pub frames: usize,
+}
+
+/// Parses the frame mode's arguments: reading, figure, n, size, shininess,
+/// method, backend, frames.
+pub fn parse_frames_args(a: &[String]) -> Result<FramesArgs, String> {
+    if a.len() != 8 {
+        return Err("--frames needs READING FIGURE N SIZE SHININESS METHOD BACKEND FRAMES".into());
     }
     let num = |s: &str| {
         s.parse::<usize>()
@@ -146,18 +188,22 @@ pub fn parse_frames_args(
     let figure: Figure = a[1]
         .parse()
         .map_err(|e: segshade::ParseFigureError| e.to_string())?;
-    let variant: Variant = a[4]
+    let shininess: f32 = a[4]
+        .parse()
+        .map_err(|_| format!("'{}' is not a shininess", a[4]))?;
+    let variant: Variant = a[5]
         .parse()
         .map_err(|e: segshade::ParseMethodError| e.to_string())?;
-    let backend: Backend = a[5]
+    let backend: Backend = a[6]
         .parse()
         .map_err(|e: segshade::ParseMethodError| e.to_string())?;
-    Ok((
+    Ok(FramesArgs {
         reading,
         figure,
-        num(&a[2])?,
-        num(&a[3])? as u32,
-        (variant, backend),
-        num(&a[6])?,
-    ))
+        n: num(&a[2])?,
+        size: u32::try_from(num(&a[3])?).map_err(|_| format!("size '{}' too large", a[3]))?,
+        shininess,
+        config: (variant, backend),
+        frames: num(&a[7])?,
+    })
 }

@@ -131,6 +131,7 @@ pub fn run(cfg: &Config, out: &Path) -> Result<(), String> {
     std::fs::create_dir_all(out.join("images")).map_err(io(out))?;
     let instr = read_instructions(&out.join("table1-instructions.csv"))?;
     let groups = measure_groups(cfg, true)?;
+    check_instructions(&instr, &groups)?;
     write_timings(&groups, &out.join("timings.csv"))?;
     let crit = if cfg.criterion {
         run_criterion(cfg)?
@@ -160,7 +161,7 @@ fn settings(cfg: &Config, groups: &[Group]) -> String {
         .fold((0, 0), |(a, b), g| (a + g.m.rounds, b + g.m.redone));
     format!(
         "protocol: warm-up {:?}, blocks of {:?}, rounds of at least {:?}, {}..{} rounds, stop at a 95 % half-width of {} %, quiet gate {} cores, cap {:?} per scene\n\
-         protocol load: {} scenes, {rounds} rounds kept, {redone} redone; other processes' mean CPU use per scene {:.3}..{:.3} cores\n\
+         protocol load: {} scenes, {rounds} rounds kept, {redone} redone; other processes' mean CPU use per scene {}\n\
          criterion: {}, warm-up {:?}, measurement {:?}, {} samples per benchmark (median and its interval reported)\n\
          table1: figures {:?}, n {:?}, readings {:?} (triangles at {}²; pixels: n × n at 1000 triangles), shininess {}, one thread\n\
          accuracy: n {:?}, {}², shininess {:?} (errors only: untimed)\n",
@@ -173,8 +174,15 @@ fn settings(cfg: &Config, groups: &[Group]) -> String {
         pr.quiet,
         pr.max_time,
         groups.len(),
-        loads.iter().copied().fold(f64::INFINITY, f64::min),
-        loads.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        if loads.is_empty() {
+            "not measured".to_string()
+        } else {
+            format!(
+                "{:.3}..{:.3} cores",
+                loads.iter().copied().fold(f64::INFINITY, f64::min),
+                loads.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            )
+        },
         if cfg.criterion { "run" } else { "not run" },
         p.warm_up,
         p.measurement,
@@ -344,10 +352,14 @@ pub fn read_estimates(dir: &Path) -> Result<HashMap<String, Estimate>, String> {
     Ok(out)
 }
 
-/// Instruction counts per frame: (reading, figure, n, method, backend) → Ir.
-pub type Instructions = HashMap<(String, String, usize, String, String), f64>;
+/// A counted configuration: reading, figure, n, image side, method, backend.
+type InstrKey = (String, String, usize, u32, String, String);
 
-/// Reads `table1-instructions.csv` if it exists (empty otherwise).
+/// Instruction counts per frame, with the counted frame's checksum.
+pub type Instructions = HashMap<InstrKey, (f64, u64)>;
+
+/// Reads `table1-instructions.csv` if it exists (empty otherwise); counts
+/// taken at another revision than this binary's are refused.
 pub fn read_instructions(path: &Path) -> Result<Instructions, String> {
     let mut out = HashMap::new();
     if !path.exists() {
@@ -358,30 +370,89 @@ pub fn read_instructions(path: &Path) -> Result<Instructions, String> {
         let rec = rec.map_err(|e| format!("{}: {e}", path.display()))?;
         let f = |i: usize| rec.get(i).unwrap_or("").to_string();
         let bad = |what: &str| format!("{}:{}: bad {what}", path.display(), k + 2);
+        if f(8) != env::git_revision() {
+            return Err(format!(
+                "{}:{}: counted at revision {}, this report is {}: run `report --instructions` again",
+                path.display(),
+                k + 2,
+                f(8),
+                env::git_revision()
+            ));
+        }
         out.insert(
-            (f(0), f(1), f(2).parse().map_err(|_| bad("n"))?, f(4), f(5)),
-            f(6).parse().map_err(|_| bad("instruction count"))?,
+            (
+                f(0),
+                f(1),
+                f(2).parse().map_err(|_| bad("n"))?,
+                f(3).parse().map_err(|_| bad("size"))?,
+                f(4),
+                f(5),
+            ),
+            (
+                f(6).parse().map_err(|_| bad("instruction count"))?,
+                u64::from_str_radix(&f(7), 16).map_err(|_| bad("checksum"))?,
+            ),
         );
     }
     Ok(out)
 }
 
 fn instr_of(instr: &Instructions, g: &Group, m: Method, b: Backend) -> Option<f64> {
-    instr
-        .get(&(
-            g.reading.name().to_string(),
-            g.figure.name().to_string(),
-            g.n,
-            m.to_string(),
-            b.to_string(),
-        ))
-        .copied()
+    instr.get(&instr_key(g, m, b)).map(|v| v.0)
+}
+
+fn instr_key(g: &Group, m: Method, b: Backend) -> InstrKey {
+    (
+        g.reading.name().to_string(),
+        g.figure.name().to_string(),
+        g.n,
+        g.size,
+        m.to_string(),
+        b.to_string(),
+    )
+}
+
+/// Every count must be of the very frame the protocol timed.
+fn check_instructions(instr: &Instructions, groups: &[Group]) -> Result<(), String> {
+    for g in groups {
+        for (c, t) in g.configs.iter().zip(&g.m.timings) {
+            if let Some(&(_, sum)) = instr.get(&instr_key(g, c.0.method, c.1))
+                && c.0.simd == SimdOptions::default()
+                && sum != t.checksum
+            {
+                return Err(format!(
+                    "{}/{}/{}: the frame counted for {} on {} is not the one timed",
+                    g.figure,
+                    g.reading.name(),
+                    g.n,
+                    c.0,
+                    c.1
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn fmt_ratio(r: Option<Ratio>) -> String {
     r.map_or("–".into(), |r| {
         format!("{:.2} [{:.2}, {:.2}]", r.median, r.lo, r.hi)
     })
+}
+
+/// A Table 1 cell with the marks of its scene: † capped (interval wider
+/// than the target when a cap ended the run), ‡ noisy rounds kept.
+fn fmt_cell(g: Option<&Group>, r: Option<Ratio>, target: f64) -> String {
+    let mut s = fmt_ratio(r);
+    if let (Some(g), Some(r)) = (g, r) {
+        if g.m.capped && r.half_width() > target {
+            s.push('†');
+        }
+        if g.m.noisy {
+            s.push('‡');
+        }
+    }
+    s
 }
 
 fn section_heading(bp: Backend, bh: Backend) -> String {
@@ -421,7 +492,9 @@ fn write_table1(
          its 95 % order-statistic interval in brackets, and the paper's value in parentheses. \
          The protocol (warm-up, rotating interleaved rounds, quiet gate, stop at a half-width of {} %) \
          is `docs/method.md` §5; the settings, the machine and the revision are in `env.txt`; \
-         every configuration's times are in `timings.csv`.\n",
+         every configuration's times are in `timings.csv`. † marks a cell whose run hit a cap with its interval \
+         wider than the target, ‡ one whose scene had too few quiet rounds (noisy rounds kept); the paper's \
+         `n` is undefined, so its values sit beside both readings.\n",
         plan.shininess,
         cfg.protocol.target * 100.0
     );
@@ -474,14 +547,15 @@ fn write_table1(
                 let mut row = format!("| {n} |");
                 for &f in &plan.figures {
                     for &l in &SEGMENTS {
-                        let r = find(reading, f, n).and_then(|g| g.cell(l, bp, bh));
+                        let g = find(reading, f, n);
+                        let r = g.and_then(|g| g.cell(l, bp, bh));
                         if let Some(r) = r {
                             cells += 1;
                             within += usize::from(r.half_width() <= cfg.protocol.target);
                         }
                         let paper =
                             table1::paper(f, n, l).map_or("–".into(), |p| format!("{p:.2}"));
-                        let _ = write!(row, " {} ({paper}) |", fmt_ratio(r));
+                        let _ = write!(row, " {} ({paper}) |", fmt_cell(g, r, cfg.protocol.target));
                     }
                 }
                 let _ = writeln!(md, "{row}");
@@ -532,6 +606,7 @@ fn write_table1(
         "capped",
         "criterion_phong_ms",
         "criterion_hybrid_ms",
+        "noisy",
     ])
     .map_err(|e| e.to_string())?;
     for g in groups {
@@ -558,11 +633,8 @@ fn write_table1(
                         .flatten()
                         .map(|e| e.median / 1e6)
                 };
-                let paper = if g.reading == Reading::Triangles {
-                    table1::paper(g.figure, g.n, l)
-                } else {
-                    None
-                };
+                // The paper's n is undefined, so its value sits beside both readings.
+                let paper = table1::paper(g.figure, g.n, l);
                 w.write_record([
                     g.figure.name().to_string(),
                     g.n.to_string(),
@@ -591,6 +663,7 @@ fn write_table1(
                     g.m.capped.to_string(),
                     f4(crit_ms(Method::Phong)),
                     f4(crit_ms(Method::Hybrid(l))),
+                    g.m.noisy.to_string(),
                 ])
                 .map_err(|e| e.to_string())?;
             }
@@ -951,7 +1024,8 @@ pub fn reproduce(cfg: &Config, out: &Path) -> Result<(), String> {
             (num(cx)?, num(clo)?, num(chi)?),
         );
     }
-    let groups = measure_groups(cfg, false)?;
+    // The same design as the first run: the chart's variants in their scenes too.
+    let groups = measure_groups(cfg, true)?;
     write_timings(&groups, &out.join("reproducibility-timings.csv"))?;
     let mut md = String::from(
         "# Two runs of Table 1\n\nThe protocol's Table 1 (both readings, both backends) measured twice on the same \
@@ -997,6 +1071,12 @@ pub fn reproduce(cfg: &Config, out: &Path) -> Result<(), String> {
                 );
             }
         }
+    }
+    if total == 0 {
+        return Err(format!(
+            "{}: no cell of this run matches the first run's (another plan?)",
+            path.display()
+        ));
     }
     let _ = writeln!(
         md,

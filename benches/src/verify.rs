@@ -75,6 +75,18 @@ impl<'a> Verifier<'a> {
         }
         if backend == Backend::Scalar && matches!(method, Method::Phong | Method::Hybrid(_)) {
             let b = segshade::metrics::check_bounds(self.scene, method, &f, &self.exact)?;
+            let covered = self
+                .exact
+                .depth
+                .iter()
+                .filter(|d| **d != f32::INFINITY)
+                .count() as u64;
+            if b.pixels < covered {
+                return Err(format!(
+                    "{name}: the bound check reached {} of {covered} covered pixels",
+                    b.pixels
+                ));
+            }
             if b.violations > 0 {
                 return Err(format!(
                     "{name}: {} of {} pixels beyond their derived bound (worst by {:.4} levels)",

@@ -65,18 +65,10 @@ fn a_quick_report_writes_every_file_well_formed() {
             r[col(&head, "ratio_hi")].parse().unwrap(),
         );
         assert!(lo <= ratio && ratio <= hi, "{r:?}");
-        // The paper's value sits beside the triangle reading's cells only.
-        let paper = &r[col(&head, "paper")];
-        match r[col(&head, "reading")].as_str() {
-            "triangles" => {
-                assert_eq!(
-                    Some(paper.parse::<f64>().unwrap()),
-                    table1::paper(fig, n, l)
-                )
-            }
-            "pixels" => assert_eq!(paper, ""),
-            other => panic!("reading {other}"),
-        }
+        // The paper's value sits beside both readings' cells.
+        let paper: f64 = r[col(&head, "paper")].parse().unwrap();
+        assert_eq!(Some(paper), table1::paper(fig, n, l));
+        assert!(["triangles", "pixels"].contains(&r[col(&head, "reading")].as_str()));
         assert!(["scalar", "simd"].contains(&r[col(&head, "backend")].as_str()));
     }
     let md = std::fs::read_to_string(out.join("table1.md")).unwrap();

@@ -23,9 +23,17 @@ fn main() -> ExitCode {
     let mut only: Option<&'static str> = None;
     let all: Vec<String> = std::env::args().skip(1).collect();
     if all.first().map(String::as_str) == Some("--frames") {
-        return match instructions::parse_frames_args(&all[1..])
-            .and_then(|(r, f, n, s, c, k)| instructions::render_frames(r, f, n, s, &c, k))
-        {
+        return match instructions::parse_frames_args(&all[1..]).and_then(|a| {
+            instructions::render_frames(
+                a.reading,
+                a.figure,
+                a.n,
+                a.size,
+                a.shininess,
+                &a.config,
+                a.frames,
+            )
+        }) {
             Ok(sum) => {
                 println!("{sum:016x}");
                 ExitCode::SUCCESS
@@ -76,15 +84,26 @@ fn main() -> ExitCode {
             if have_valgrind || only.is_some() {
                 eprintln!("report: instruction counts (callgrind)");
                 let exe = std::env::current_exe().map_err(|e| e.to_string())?;
-                instructions::write(
+                let counted = instructions::write(
                     &exe,
                     &cfg.readings,
                     &cfg.table1.figures,
                     &cfg.table1.ns,
                     cfg.table1.size,
+                    cfg.table1.shininess,
                     2,
                     &out.join("table1-instructions.csv"),
-                )?;
+                );
+                match counted {
+                    Ok(()) => {}
+                    Err(e) if only.is_none() => {
+                        // E.g. an AVX-512 build, which valgrind cannot decode:
+                        // the timed report goes on without counts.
+                        eprintln!("report: note: no instruction counts: {e}");
+                        let _ = std::fs::remove_file(out.join("table1-instructions.csv"));
+                    }
+                    Err(e) => return Err(e),
+                }
             } else {
                 eprintln!("report: note: valgrind not found, no instruction counts");
             }

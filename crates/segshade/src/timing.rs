@@ -10,9 +10,9 @@
 //!    frame time, which fixes how many frames it renders per round so that
 //!    each subject's block lasts about [`Protocol::block`].
 //! 2. **Rounds**: in each round every subject renders its block, in an order
-//!    that rotates by one place per round (and reverses every other cycle),
-//!    so that drift hits all subjects alike. A subject's value in a round is
-//!    the median of its block's frame times.
+//!    drawn afresh for every round ([`round_order`]), so that drift hits all
+//!    subjects alike and no subject always follows the same one. A subject's
+//!    value in a round is the median of its block's frame times.
 //! 3. **Ratios within a round**: for each requested pair `(a, b)` the round
 //!    gives `t_a / t_b`; the figure is the median of those ratios over the
 //!    rounds, with a 95 % **order-statistic interval** (distribution-free:
@@ -22,15 +22,19 @@
 //!    processes is read from `/proc/stat` less this process's own
 //!    (`/proc/self/stat`), in cores; a round over [`Protocol::quiet`] is
 //!    discarded and redone, and the load seen is recorded.
-//! 5. **Stopping rule**: rounds continue until every ratio's interval (or,
-//!    with no pairs, every time's) has a half-width of at most
-//!    [`Protocol::target`] of its median, after at least
-//!    [`Protocol::min_rounds`]; or until [`Protocol::max_rounds`] kept
-//!    rounds or [`Protocol::max_time`] — then the figure says it was capped.
+//! 5. **Stopping rule**: the rule looks after [`Protocol::min_rounds`] kept
+//!    rounds and then at counts growing by half ([`is_look`]); rounds stop
+//!    at the first look where every watched ratio's interval (or, with no
+//!    pairs, every time's) has a half-width of at most [`Protocol::target`]
+//!    of its median; or at [`Protocol::max_rounds`] kept rounds or
+//!    [`Protocol::max_time`] — then the figure says it was capped. Stopping
+//!    on the data makes the 95 % nominal: a simulation in the tests measures
+//!    the coverage the rule leaves. With `min_rounds == max_rounds` there is
+//!    no stopping rule (a fixed number of rounds).
 //!
-//! Every timed frame's checksum is compared (untimed) with the first
-//! warm-up frame's, so a subject whose output changes cannot pass as a
-//! result; callers compare [`Timing::checksum`] with a verified frame's.
+//! The last frame of every block has its checksum compared (untimed) with
+//! the first warm-up frame's, so a subject whose output changes cannot pass
+//! as a result; callers compare [`Timing::checksum`] with a verified frame's.
 
 use std::time::{Duration, Instant};
 
@@ -54,8 +58,9 @@ pub struct Protocol {
     /// A round lasts at least this long (the blocks grow to reach it), so
     /// that `/proc/stat`'s 10 ms ticks resolve the quiet gate.
     pub min_round: Duration,
-    /// Kept rounds before the stopping rule is first applied (at least 6:
-    /// the fewest with a 95 % order-statistic interval).
+    /// Kept rounds before the stopping rule is first applied (6 is the
+    /// fewest with a 95 % order-statistic interval; equal to `max_rounds`:
+    /// exactly that many rounds, no stopping rule).
     pub min_rounds: usize,
     /// Kept rounds at most.
     pub max_rounds: usize,
@@ -155,7 +160,8 @@ pub struct Measurement {
     pub load: f64,
     /// The largest such use in a kept round, in cores.
     pub load_max: f64,
-    /// The stopping rule was not met: the round or time cap ended the run.
+    /// The stopping rule was not met: the round or time cap ended the run
+    /// (never set for a fixed number of rounds that all ran).
     pub capped: bool,
     /// Fewer than [`Protocol::min_rounds`] quiet rounds could be had before
     /// the time cap, so noisy rounds were kept too.
@@ -355,10 +361,13 @@ impl Protocol {
         let mut noisy_rounds: Vec<(Vec<f64>, Vec<f64>, f64)> = Vec::new();
         let mut loads = Vec::new();
         let (mut redone, mut round, mut capped) = (0usize, 0usize, false);
+        let min_rounds = self.min_rounds.clamp(1, self.max_rounds.max(1));
+        // Fixed rounds (min = max): no stopping rule, so reaching them is no cap.
+        let fixed = min_rounds >= self.max_rounds;
         let mut block_times = Vec::new();
         loop {
             if kept.len() >= self.max_rounds {
-                capped = true;
+                capped = !fixed;
                 break;
             }
             if start.elapsed() >= self.max_time {
@@ -375,10 +384,11 @@ impl Protocol {
                 for _ in 0..frames[i] {
                     let t = Instant::now();
                     subjects[i].frame()?;
-                    let dt = t.elapsed().as_secs_f64() * 1e3;
-                    block_times.push(dt);
-                    check(subjects[i].checksum(), checksums[i])?;
+                    block_times.push(t.elapsed().as_secs_f64() * 1e3);
                 }
+                // The block's last frame is checked, untimed (as criterion's
+                // benches check each sample's last frame).
+                check(subjects[i].checksum(), checksums[i])?;
                 values[i] = median(&block_times);
                 mins[i] = block_times.iter().copied().fold(f64::INFINITY, f64::min);
             }
@@ -396,14 +406,15 @@ impl Protocol {
             }
             kept.push(values);
             loads.push(load);
-            if kept.len() >= self.min_rounds.max(6)
+            if !fixed
+                && is_look(kept.len(), min_rounds)
                 && stopping_met(&kept, &pairs[..watched.min(pairs.len())], self.target)
             {
                 break;
             }
         }
         // Too few quiet rounds before the cap: keep the noisy ones, and say so.
-        let noisy = kept.len() < self.min_rounds.max(6).min(self.max_rounds) && redone > 0;
+        let noisy = kept.len() < min_rounds && redone > 0;
         if noisy {
             for (values, mins, load) in noisy_rounds {
                 for i in 0..m {
@@ -477,15 +488,36 @@ fn frames_for(block: f64, frame: f64) -> usize {
     ((block / frame).ceil() as usize).clamp(1, 100_000)
 }
 
-/// The order of the subjects in round `r`: rotated by `r`, and reversed in
-/// every other run of `m` rounds, so that each subject follows each other
-/// one as often as it precedes it.
+/// The order of the subjects in round `r`: a permutation drawn afresh for
+/// every round (Fisher–Yates on a fixed-seed generator, so runs repeat), so
+/// that which configuration runs before which — and leaves its cache and
+/// clock state to the next — is randomised rather than tied to a neighbour.
 pub fn round_order(m: usize, r: usize) -> Vec<usize> {
-    let mut v: Vec<usize> = (0..m).map(|i| (i + r) % m).collect();
-    if (r / m.max(1)) % 2 == 1 {
-        v.reverse();
+    let mut x = 0x9e37_79b9_7f4a_7c15u64 ^ (r as u64).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    let mut next = || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        x
+    };
+    let _ = next();
+    let mut v: Vec<usize> = (0..m).collect();
+    for i in (1..m).rev() {
+        let j = (next() % (i as u64 + 1)) as usize;
+        v.swap(i, j);
     }
     v
+}
+
+/// Whether the stopping rule looks after `k` kept rounds: at `min`, then
+/// at round counts growing by half each time (12, 18, 27, 41, 62, …). Few
+/// looks keep the optional-stopping bias of the intervals small.
+pub fn is_look(k: usize, min: usize) -> bool {
+    let mut n = min.max(1);
+    while n < k {
+        n += n.div_ceil(2);
+    }
+    n == k
 }
 
 fn round_ratios(kept: &[Vec<f64>], a: usize, b: usize) -> Vec<f64> {
@@ -560,17 +592,73 @@ mod tests {
     }
 
     #[test]
-    fn rounds_rotate_and_reverse() {
-        assert_eq!(round_order(3, 0), [0, 1, 2]);
-        assert_eq!(round_order(3, 1), [1, 2, 0]);
-        assert_eq!(round_order(3, 2), [2, 0, 1]);
-        assert_eq!(round_order(3, 3), [2, 1, 0]);
-        // Every subject is first in some round of any m consecutive ones.
-        for m in 1..6 {
-            let firsts: std::collections::BTreeSet<usize> =
-                (0..2 * m).map(|r| round_order(m, r)[0]).collect();
-            assert_eq!(firsts.len(), m);
+    fn round_orders_are_permutations_that_vary() {
+        for m in 1..12 {
+            for r in 0..50 {
+                let mut v = round_order(m, r);
+                v.sort();
+                assert_eq!(v, (0..m).collect::<Vec<_>>());
+            }
         }
+        // Over many rounds every subject directly follows each other one.
+        let m = 11;
+        let mut follows = vec![vec![0usize; m]; m];
+        for r in 0..400 {
+            let o = round_order(m, r);
+            for w in o.windows(2) {
+                follows[w[1]][w[0]] += 1;
+            }
+        }
+        for (i, row) in follows.iter().enumerate() {
+            for (j, &k) in row.iter().enumerate() {
+                if i != j {
+                    // 400 rounds · 10/110 ≈ 36 expected.
+                    assert!((15..70).contains(&k), "{i} after {j}: {k}");
+                }
+            }
+        }
+        assert_eq!(round_order(5, 3), round_order(5, 3));
+    }
+
+    #[test]
+    fn looks_grow_by_half() {
+        let looks: Vec<usize> = (1..100).filter(|&k| is_look(k, 12)).collect();
+        assert_eq!(looks, [12, 18, 27, 41, 62, 93]);
+        assert!(!is_look(5, 12) && is_look(6, 6));
+    }
+
+    /// The coverage the stopping rule leaves: i.i.d. log-normal per-round
+    /// ratios around a true median of 1, with the protocol's schedule of
+    /// looks and target. The measured coverage is published in
+    /// docs/method.md §5.1 (95.3 % for these settings).
+    #[test]
+    fn the_stopping_rule_keeps_the_coverage_near_nominal() {
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            ((x >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        };
+        let (trials, mut covered) = (3000, 0);
+        for _ in 0..trials {
+            let mut v: Vec<f64> = Vec::new();
+            loop {
+                // Box–Muller: σ = 4 % per round.
+                let z = (-2.0 * uniform().ln()).sqrt() * (std::f64::consts::TAU * uniform()).cos();
+                v.push((0.04 * z).exp());
+                let (lo, hi) = median_interval(&v);
+                let stop = v.len() >= 400
+                    || (is_look(v.len(), 12) && relative_half_width(lo, median(&v), hi) <= 0.03);
+                if stop {
+                    covered += usize::from(lo <= 1.0 && 1.0 <= hi);
+                    break;
+                }
+            }
+        }
+        let share = covered as f64 / trials as f64;
+        eprintln!("coverage with the stopping rule: {share:.3}");
+        assert!((0.90..0.99).contains(&share), "coverage {share}");
     }
 
     #[test]
