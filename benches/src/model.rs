@@ -9,6 +9,12 @@
 //! interpolated) and `E` the points a hybrid frame lights. `null` frames
 //! (shading nothing) have only the first four terms. The fit minimises the
 //! squared *relative* error, so every cell counts alike.
+//!
+//! An approximation, stated: `P` is the frame's shaded-pixel count
+//! (`RenderStats::pixels`, overdraw included), while Phong lights only the
+//! pixels that pass the depth test when drawn, and `null` does no depth
+//! test at all; the depth test's cost and the overdraw's lighting are thus
+//! folded into `c_P` and `c_F`.
 
 // Index loops read as the linear algebra they are.
 #![allow(clippy::needless_range_loop)]
