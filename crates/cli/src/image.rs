@@ -19,7 +19,10 @@ pub fn write_png(path: &Path, frame: &Frame) -> Result<(), String> {
         enc.set_color(png::ColorType::Rgba);
         enc.set_depth(png::BitDepth::Eight);
         let mut w = enc.write_header().map_err(|e| fail("cannot write", &e))?;
-        w.write_image_data(&frame.rgba8())
+        let bytes = frame
+            .try_rgba8()
+            .map_err(|e| fail("cannot allocate the image's bytes", &e))?;
+        w.write_image_data(&bytes)
             .map_err(|e| fail("cannot write", &e))?;
         w.finish().map_err(|e| fail("cannot write", &e))?;
         std::fs::rename(&tmp, path).map_err(|e| fail("cannot rename into place", &e))

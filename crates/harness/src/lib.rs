@@ -26,7 +26,7 @@ use segshade::{
     Strategy,
 };
 use segshade_raster::{Cull, ScreenVertex, Span, SpanShader, SpanTarget, quantize};
-use segshade_scene::normalize_or_zero;
+use segshade_scene::normalize_any;
 
 use check::Rendered;
 use input::Bytes;
@@ -75,11 +75,30 @@ const SHININESS: [f32; 10] = [
 ];
 
 /// A lighting: a shininess from [`SHININESS`] and, one time in eight, an
-/// arbitrary light direction (zero and NaN included).
+/// arbitrary light direction (zero and NaN included). [`Lighting::new`]
+/// must refuse what is out of range with a message; the shaders must still
+/// survive such a lighting built field by field (its fields are public), so
+/// the refused inputs are poked into the default lighting and used anyway.
 fn lighting(r: &mut Bytes) -> Lighting {
     let s = SHININESS[r.below(SHININESS.len())];
     let dir = if r.u8() < 32 { r.vec3() } else { Vec3::ONE };
-    Lighting::new(dir, Material::with_shininess(s))
+    match Lighting::new(dir, Material::with_shininess(s)) {
+        Ok(l) => l,
+        Err(e) => {
+            let bad = !(s.is_finite() && s > 0.0 && s <= segshade::MAX_SHININESS)
+                || segshade_scene::normalize_any(dir) == Vec3::ZERO
+                || !dir.is_finite();
+            assert!(bad, "Lighting::new refused {dir}, {s}: {e}");
+            assert!(!e.to_string().is_empty(), "an empty message");
+            let mut l = Lighting::default();
+            l.material.shininess = s;
+            l.int_shininess = None;
+            l.spec_cutoff = 0.0;
+            l.l = dir;
+            l.h = (dir + Vec3::Z).normalize();
+            l
+        }
+    }
 }
 
 /// A SIMD variant (reciprocal square root, batch width, batching strategy)
@@ -190,7 +209,7 @@ pub fn triangles(data: &[u8]) {
             let c = if flags & 2 != 0 {
                 r.vec3()
             } else {
-                lit.shade(normalize_or_zero(n))
+                lit.shade(normalize_any(n))
             };
             ScreenVertex { x, y, z, n, c }
         })

@@ -116,7 +116,8 @@ fn below_shininess_1_backends_differ_by_a_hoelder_bound() {
         dc: v,
     };
     for s in [0.25f32, 0.5, 0.9] {
-        let lit = segshade::Lighting::new(-Vec3::X, segshade::Material::with_shininess(s));
+        let lit = segshade::Lighting::new(-Vec3::X, segshade::Material::with_shininess(s))
+            .expect("a valid lighting");
         let scalar = with_shader(Method::Phong, Backend::Scalar, &lit, One(&span)).unwrap();
         let bound = 255.0 * 0.5 * (8.0 * f32::EPSILON as f64).powf(s as f64);
         for b in Backend::ALL.into_iter().filter(|b| *b != Backend::Scalar) {

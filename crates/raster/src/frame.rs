@@ -77,6 +77,42 @@ impl Frame {
         }
     }
 
+    /// Bytes a frame of `pixels` pixels holds: colour and depth, and the
+    /// float intensities with `intensity`.
+    pub fn bytes_for(pixels: u64, intensity: bool) -> u64 {
+        let per = std::mem::size_of::<u32>()
+            + std::mem::size_of::<f32>()
+            + if intensity {
+                std::mem::size_of::<glam::Vec3>()
+            } else {
+                0
+            };
+        pixels.saturating_mul(per as u64)
+    }
+
+    /// Makes room for a render of `width × height` (with or without the
+    /// intensity buffer) without aborting when memory is short: the buffers
+    /// are grown with `try_reserve_exact`, so that the [`Frame::reset`] of
+    /// the render that follows allocates nothing. An error leaves the frame
+    /// as it was, minus capacity it already had.
+    pub fn try_reserve_for(
+        &mut self,
+        width: u32,
+        height: u32,
+        intensity: bool,
+    ) -> Result<(), std::collections::TryReserveError> {
+        let n = width as usize * height as usize;
+        fn grow<T>(v: &mut Vec<T>, n: usize) -> Result<(), std::collections::TryReserveError> {
+            v.try_reserve_exact(n.saturating_sub(v.len()))
+        }
+        grow(&mut self.color, n)?;
+        grow(&mut self.depth, n)?;
+        if intensity {
+            grow(self.intensity.get_or_insert_with(Vec::new), n)?;
+        }
+        Ok(())
+    }
+
     /// Clears the frame for a new render of `width × height`, reusing its
     /// memory where it is large enough; `intensity` keeps (or drops) the
     /// float intensity buffer.
@@ -115,6 +151,14 @@ impl Frame {
     /// The colour as bytes, RGBA, row-major (for PNG encoders).
     pub fn rgba8(&self) -> Vec<u8> {
         self.color.iter().flat_map(|c| c.to_le_bytes()).collect()
+    }
+
+    /// [`Frame::rgba8`], allocated fallibly.
+    pub fn try_rgba8(&self) -> Result<Vec<u8>, std::collections::TryReserveError> {
+        let mut v = Vec::new();
+        v.try_reserve_exact(self.color.len() * 4)?;
+        v.extend(self.color.iter().flat_map(|c| c.to_le_bytes()));
+        Ok(v)
     }
 
     /// A 64-bit FNV-1a checksum of the colour buffer, for benches that must
@@ -289,6 +333,19 @@ mod tests {
             quantize_levels(glam::Vec3::new(-1e-3, 255.001, 0.0)),
             pack_rgba(0, 255, 0)
         );
+    }
+
+    #[test]
+    fn an_impossible_frame_is_an_error_not_an_abort() {
+        let mut f = Frame::new(2, 2);
+        assert!(f.try_reserve_for(u32::MAX, u32::MAX, true).is_err());
+        assert!(f.try_reserve_for(64, 64, true).is_ok());
+        assert!(
+            f.color.capacity() >= 64 * 64 && f.intensity.as_ref().unwrap().capacity() >= 64 * 64
+        );
+        assert_eq!(Frame::bytes_for(10, false), 80);
+        assert_eq!(Frame::bytes_for(10, true), 200);
+        assert_eq!(Frame::bytes_for(u64::MAX, true), u64::MAX);
     }
 
     #[test]

@@ -11,7 +11,8 @@ use std::sync::{Arc, Mutex};
 
 use glam::Vec3;
 use rayon::prelude::*;
-use segshade_scene::{Scene, normalize_or_zero};
+pub use segshade_scene::Cull;
+use segshade_scene::{Scene, normalize_any};
 
 use crate::setup::{Skip, setup};
 use crate::{Band, Frame, RenderStats, Span, SpanShader};
@@ -30,15 +31,6 @@ pub struct ScreenVertex {
     pub n: Vec3,
     /// Vertex intensity (RGB), used by Gouraud.
     pub c: Vec3,
-}
-
-/// Which triangles to drop by facing.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Cull {
-    /// Drop back faces (clockwise in NDC), the default for closed meshes.
-    Back,
-    /// Draw both faces.
-    None,
 }
 
 /// How to render a frame.
@@ -90,7 +82,7 @@ pub fn render_into<S: SpanShader>(
                 z: ndc.z * 0.5 + 0.5,
                 n,
                 c: if intensity {
-                    lighting.shade(normalize_or_zero(n))
+                    lighting.shade(normalize_any(n))
                 } else {
                     Vec3::ZERO
                 },
@@ -100,15 +92,7 @@ pub fn render_into<S: SpanShader>(
     let tris = &scene.mesh.triangles;
     let is_near = |t: &[u32; 3]| t.iter().any(|&i| behind[i as usize]);
     draw_inner(
-        w,
-        h,
-        &verts,
-        tris,
-        Cull::Back,
-        shader,
-        options,
-        &is_near,
-        frame,
+        w, h, &verts, tris, scene.cull, shader, options, &is_near, frame,
     );
 }
 

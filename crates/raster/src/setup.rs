@@ -9,6 +9,8 @@
 
 use glam::{DVec3, Vec3};
 
+use segshade_scene::normal_rescale_factor;
+
 use crate::Span;
 use crate::pipeline::ScreenVertex;
 
@@ -221,6 +223,17 @@ pub fn setup(
         }
     };
     let comp = |f: &dyn Fn(&ScreenVertex) -> f32| plane(vv.map(|s| f(s) as f64));
+    // Normals far from unit length are brought near it by one power of two
+    // for the whole triangle (exact, and the same for its three vertices, so
+    // the interpolated direction is unchanged): squaring a component above
+    // ~1.8e19 would overflow `f32` per pixel, and one below ~1e-12 would fall
+    // under the zero-normal threshold. Ordinary normals get the factor 1.
+    let big = vv
+        .iter()
+        .map(|s| s.n.abs().max_element())
+        .fold(0.0f32, f32::max);
+    let k = normal_rescale_factor(big) as f64;
+    let normal = |f: &dyn Fn(&ScreenVertex) -> f32| plane(vv.map(|s| f(s) as f64 * k));
     Ok(TriangleSetup {
         edges,
         rows: (r0 as u32, r1 as u32),
@@ -228,7 +241,7 @@ pub fn setup(
         x_ref: q[0][0],
         y_ref: q[0][1],
         z: comp(&|s| s.z),
-        n: [comp(&|s| s.n.x), comp(&|s| s.n.y), comp(&|s| s.n.z)],
+        n: [normal(&|s| s.n.x), normal(&|s| s.n.y), normal(&|s| s.n.z)],
         c: intensity.then(|| [comp(&|s| s.c.x), comp(&|s| s.c.y), comp(&|s| s.c.z)]),
     })
 }

@@ -54,7 +54,7 @@ fn span(a: Vec3, b: Vec3, w: usize) -> Span {
 }
 
 fn lighting(shininess: f32) -> Lighting {
-    Lighting::new(Vec3::ONE, Material::with_shininess(shininess))
+    Lighting::new(Vec3::ONE, Material::with_shininess(shininess)).expect("a valid lighting")
 }
 
 #[test]
@@ -237,7 +237,7 @@ proptest! {
         a in arb_unit(), b in arb_unit(), light in arb_unit(),
         shininess in 1u32..1024, w in 1usize..4096, l in prop::sample::select(vec![2usize, 4, 8, 16, 32]),
     ) {
-        let lit = Lighting::new(light, Material::with_shininess(shininess as f32));
+        let lit = Lighting::new(light, Material::with_shininess(shininess as f32)).expect("a valid lighting");
         let s = span(a, b, w);
         let exact = intensities(&Exact::new(lit), &s);
         let phong = intensities(&Phong::new(lit), &s);

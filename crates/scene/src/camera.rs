@@ -2,6 +2,8 @@
 
 use glam::{Mat4, Vec3, Vec4};
 
+use crate::InputError;
+
 /// Perspective look-at camera: right-handed, looking down −z in view space,
 /// clip-space depth in `[-w, w]` (OpenGL).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,6 +37,66 @@ impl Default for Camera {
 }
 
 impl Camera {
+    /// A camera from `eye` toward `target`, checked ([`Camera::validate`]).
+    pub fn new(
+        eye: Vec3,
+        target: Vec3,
+        up: Vec3,
+        fov_y_degrees: f32,
+        near: f32,
+        far: f32,
+    ) -> Result<Camera, InputError> {
+        let c = Camera {
+            eye,
+            target,
+            up,
+            fov_y_degrees,
+            near,
+            far,
+        };
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Checks that the view is defined: finite eye, target and up, the eye
+    /// apart from the target, up not along the view direction, a field of
+    /// view in `(0°, 180°)` and `0 < near < far`, all finite.
+    pub fn validate(&self) -> Result<(), InputError> {
+        let err = |m: String| Err(InputError(m));
+        if !(self.eye.is_finite() && self.target.is_finite() && self.up.is_finite()) {
+            return err(format!(
+                "camera eye {}, target {} and up {} must be finite",
+                self.eye, self.target, self.up
+            ));
+        }
+        let f = (self.target - self.eye).normalize_or_zero();
+        if f == Vec3::ZERO {
+            return err(format!(
+                "camera eye {} and target {} coincide",
+                self.eye, self.target
+            ));
+        }
+        if f.cross(self.up.normalize_or_zero()).length_squared() < 1e-12 {
+            return err(format!(
+                "camera up {} is zero or along the view direction {f}",
+                self.up
+            ));
+        }
+        if !(self.fov_y_degrees > 0.0 && self.fov_y_degrees < 180.0) {
+            return err(format!(
+                "field of view {}° is outside (0°, 180°)",
+                self.fov_y_degrees
+            ));
+        }
+        if !(self.near > 0.0 && self.near < self.far && self.far.is_finite()) {
+            return err(format!(
+                "near {} and far {} planes must satisfy 0 < near < far < ∞",
+                self.near, self.far
+            ));
+        }
+        Ok(())
+    }
+
     /// The world → clip matrix for an image of the given aspect ratio (width / height).
     pub fn view_projection(&self, aspect: f32) -> Mat4 {
         // View: an orthonormal basis with the camera looking down −z (gluLookAt).
@@ -63,6 +125,42 @@ impl Camera {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn bad_cameras_are_refused() {
+        assert!(Camera::default().validate().is_ok());
+        let d = Camera::default();
+        let bad = [
+            Camera {
+                eye: Vec3::NAN,
+                ..d
+            },
+            Camera { target: d.eye, ..d },
+            Camera { up: Vec3::Z, ..d },
+            Camera {
+                up: Vec3::ZERO,
+                ..d
+            },
+            Camera {
+                fov_y_degrees: 180.0,
+                ..d
+            },
+            Camera {
+                fov_y_degrees: f32::NAN,
+                ..d
+            },
+            Camera { near: 0.0, ..d },
+            Camera { near: 200.0, ..d },
+            Camera {
+                far: f32::INFINITY,
+                ..d
+            },
+        ];
+        for c in bad {
+            assert!(c.validate().is_err(), "{c:?}");
+            assert!(Camera::new(c.eye, c.target, c.up, c.fov_y_degrees, c.near, c.far).is_err());
+        }
+    }
 
     #[test]
     fn the_origin_projects_to_the_centre_and_up_is_up() {

@@ -18,13 +18,61 @@ mod figures;
 mod lighting;
 mod mesh;
 pub mod obj;
+mod winding;
 
 pub use camera::Camera;
 pub use figures::{Figure, ParseFigureError};
-pub use lighting::{Lighting, MIN_NORMAL_LEN2, Material, normalize_or_zero, normalize_or_zero_f64};
+pub use lighting::{
+    InputError, Lighting, MAX_SHININESS, MIN_NORMAL_LEN2, Material, normal_rescale_factor,
+    normalize_any, normalize_or_zero, normalize_or_zero_f64, rescale_normal,
+};
 pub use mesh::{Mesh, MeshError};
+pub use winding::Winding;
 
 use glam::{Mat3, Vec3};
+
+/// Which triangles the rasterizer drops by facing.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Cull {
+    /// Drop back faces (clockwise on screen), the default for closed meshes
+    /// wound counter-clockwise seen from outside.
+    #[default]
+    Back,
+    /// Draw both faces (a mesh wound the other way, or an open one).
+    None,
+}
+
+/// Why a scene could not be built.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum SceneError {
+    /// The mesh cannot be drawn.
+    Mesh(MeshError),
+    /// A lighting, material or camera input is not finite or out of range.
+    Input(InputError),
+}
+
+impl std::fmt::Display for SceneError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SceneError::Mesh(e) => e.fmt(f),
+            SceneError::Input(e) => e.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for SceneError {}
+
+impl From<MeshError> for SceneError {
+    fn from(e: MeshError) -> SceneError {
+        SceneError::Mesh(e)
+    }
+}
+
+impl From<InputError> for SceneError {
+    fn from(e: InputError) -> SceneError {
+        SceneError::Input(e)
+    }
+}
 
 /// Everything a frame depends on: a mesh already centred and scaled to the unit
 /// ball ([`Mesh::normalized`]), a model rotation, the camera, the lighting and
@@ -43,20 +91,43 @@ pub struct Scene {
     pub width: u32,
     /// Image height in pixels.
     pub height: u32,
+    /// Which faces to drop ([`Cull::Back`] by default).
+    pub cull: Cull,
 }
 
 impl Scene {
     /// The DESIGN §2 scene for `mesh`: normalised to the unit ball, default
     /// camera, default light and material with shininess `shininess`, image
-    /// `size × size`.
-    pub fn new(mesh: &Mesh, size: u32, shininess: f32) -> Result<Scene, MeshError> {
+    /// `size × size`. Refuses a mesh that cannot be normalised and a
+    /// shininess outside `(0, MAX_SHININESS]` (NaN included).
+    pub fn new(mesh: &Mesh, size: u32, shininess: f32) -> Result<Scene, SceneError> {
+        let lighting = Lighting::new(Vec3::ONE, Material::with_shininess(shininess))?;
         Ok(Scene {
             mesh: mesh.normalized()?,
             model: Mat3::IDENTITY,
             camera: Camera::default(),
-            lighting: Lighting::new(Vec3::ONE, Material::with_shininess(shininess)),
+            lighting,
             width: size,
             height: size,
+            cull: Cull::Back,
+        })
+    }
+
+    /// [`Scene::new`] with a given camera, light direction and material,
+    /// all checked ([`Camera::validate`], [`Lighting::new`]).
+    pub fn with_view(
+        mesh: &Mesh,
+        size: u32,
+        camera: Camera,
+        light_dir: Vec3,
+        material: Material,
+    ) -> Result<Scene, SceneError> {
+        camera.validate()?;
+        let lighting = Lighting::new(light_dir, material)?;
+        Ok(Scene {
+            camera,
+            lighting,
+            ..Scene::new(mesh, size, material.shininess)?
         })
     }
 }

@@ -30,6 +30,70 @@ pub fn normalize_or_zero(n: Vec3) -> Vec3 {
     }
 }
 
+/// `n` multiplied by a power of two (exact in floating point) so that its
+/// largest component is in `[0.5, 1)`, when that component lies outside
+/// `[2^-20, 2^20]`; `n` itself otherwise (so unit normals are untouched,
+/// bit for bit). Zero and non-finite vectors come back unchanged.
+///
+/// Squaring a component above ~1.8e19 overflows `f32` and one below ~1e-12
+/// falls under [`MIN_NORMAL_LEN2`], which would light such a normal as zero.
+/// Rescaling first lets any finite non-zero normal light as its direction.
+#[inline]
+pub fn rescale_normal(n: Vec3) -> Vec3 {
+    n * normal_rescale_factor(n.abs().max_element())
+}
+
+/// The power of two [`rescale_normal`] multiplies by, for a vector whose
+/// largest absolute component is `m`: 1 unless `m` is finite, non-zero and
+/// outside `[2^-20, 2^20]`.
+#[inline]
+pub fn normal_rescale_factor(m: f32) -> f32 {
+    const LO: f32 = 1.0 / (1u32 << 20) as f32;
+    const HI: f32 = (1u32 << 20) as f32;
+    if !(m.is_finite() && m > 0.0) || (LO..=HI).contains(&m) {
+        return 1.0;
+    }
+    // m = f·2^e with f in [0.5, 1): multiply by 2^-e, in two steps so that
+    // neither factor overflows or is subnormal (|e| ≤ 149).
+    let e = m.log2().floor() as i32 + 1;
+    let half = -e / 2;
+    let a = 2f32.powi(half);
+    let b = 2f32.powi(-e - half);
+    let r = m * a * b;
+    // log2 may be off by one near a power of two: correct to [0.5, 1).
+    let fix = if r >= 1.0 {
+        0.5
+    } else if r < 0.5 {
+        2.0
+    } else {
+        1.0
+    };
+    a * b * fix
+}
+
+/// [`normalize_or_zero`] after [`rescale_normal`]: the unit direction of any
+/// finite non-zero vector (for a vertex normal, once per vertex; the
+/// per-pixel loops keep [`normalize_or_zero`]).
+#[inline]
+pub fn normalize_any(n: Vec3) -> Vec3 {
+    normalize_or_zero(rescale_normal(n))
+}
+
+/// A lighting, material or camera input that is not finite or out of range.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct InputError(pub String);
+
+impl std::fmt::Display for InputError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for InputError {}
+
+/// The largest shininess accepted (the sweep's end, DESIGN §2).
+pub const MAX_SHININESS: f32 = 65536.0;
+
 /// The `f64` twin of [`normalize_or_zero`], with the same threshold.
 #[inline]
 pub fn normalize_or_zero_f64(n: DVec3) -> DVec3 {
@@ -74,6 +138,35 @@ impl Material {
             color: Vec3::new(0.8, 0.3, 0.2),
         }
     }
+
+    /// Checks that the material can be lit: shininess finite in
+    /// `(0, MAX_SHININESS]`, coefficients finite in `[0, 1]`, colour
+    /// channels finite in `[0, 1]`.
+    pub fn validate(&self) -> Result<(), InputError> {
+        let s = self.shininess;
+        if !(s.is_finite() && s > 0.0 && s <= MAX_SHININESS) {
+            return Err(InputError(format!(
+                "shininess {s} is outside (0, {MAX_SHININESS}]"
+            )));
+        }
+        for (name, k) in [("ka", self.ka), ("kd", self.kd), ("ks", self.ks)] {
+            if !(0.0..=1.0).contains(&k) {
+                return Err(InputError(format!(
+                    "material coefficient {name} = {k} is outside [0, 1]"
+                )));
+            }
+        }
+        if !(self.color.is_finite()
+            && self.color.cmpge(Vec3::ZERO).all()
+            && self.color.cmple(Vec3::ONE).all())
+        {
+            return Err(InputError(format!(
+                "material colour {} is outside [0, 1]",
+                self.color
+            )));
+        }
+        Ok(())
+    }
 }
 
 /// A light and a material, with the constants every shader needs precomputed.
@@ -100,14 +193,28 @@ pub struct Lighting {
 
 impl Default for Lighting {
     fn default() -> Self {
-        Lighting::new(Vec3::ONE, Material::default())
+        Lighting::build(Vec3::ONE, Material::default())
     }
 }
 
 impl Lighting {
-    /// The lighting for a light *toward* `light_dir` (normalised here) and a viewer along +z.
-    pub fn new(light_dir: Vec3, material: Material) -> Lighting {
-        let l = light_dir.normalize();
+    /// The lighting for a light *toward* `light_dir` (normalised here) and a
+    /// viewer along +z. Refuses a light direction that is not finite or is
+    /// zero, and a material that fails [`Material::validate`] (a NaN
+    /// shininess among others).
+    pub fn new(light_dir: Vec3, material: Material) -> Result<Lighting, InputError> {
+        if !light_dir.is_finite() || normalize_any(light_dir) == Vec3::ZERO {
+            return Err(InputError(format!(
+                "light direction {light_dir} is not a finite non-zero vector"
+            )));
+        }
+        material.validate()?;
+        Ok(Lighting::build(light_dir, material))
+    }
+
+    /// [`Lighting::new`] on inputs already checked.
+    fn build(light_dir: Vec3, material: Material) -> Lighting {
+        let l = rescale_normal(light_dir).normalize();
         let h = (l + Vec3::Z).normalize();
         let s = material.shininess;
         let int_shininess = (s.fract() == 0.0 && (1.0..=65536.0).contains(&s)).then_some(s as u32);
@@ -231,8 +338,72 @@ mod tests {
     }
 
     #[test]
+    fn bad_lighting_inputs_are_refused() {
+        for s in [f32::NAN, 0.0, -3.0, f32::INFINITY, 65537.0] {
+            let e = Lighting::new(Vec3::ONE, Material::with_shininess(s)).unwrap_err();
+            assert!(e.to_string().contains("shininess"), "{e}");
+        }
+        for d in [Vec3::ZERO, Vec3::NAN, Vec3::new(f32::INFINITY, 0.0, 1.0)] {
+            let e = Lighting::new(d, Material::default()).unwrap_err();
+            assert!(e.to_string().contains("light direction"), "{e}");
+        }
+        let m = Material {
+            ks: f32::NAN,
+            ..Material::default()
+        };
+        assert!(Lighting::new(Vec3::ONE, m).is_err());
+        let m = Material {
+            color: Vec3::new(0.5, 2.0, 0.0),
+            ..Material::default()
+        };
+        assert!(Lighting::new(Vec3::ONE, m).is_err());
+        assert!(
+            Lighting::new(
+                Vec3::new(1e-30, 0.0, 0.0),
+                Material::with_shininess(65536.0)
+            )
+            .is_ok()
+        );
+    }
+
+    #[test]
+    fn rescaling_is_exact_and_leaves_ordinary_normals_alone() {
+        let n = Vec3::new(0.3, -0.5, 0.8);
+        assert_eq!(
+            rescale_normal(n).to_array().map(f32::to_bits),
+            n.to_array().map(f32::to_bits)
+        );
+        assert_eq!(
+            rescale_normal(Vec3::new(3e5, 0.0, 0.0)),
+            Vec3::new(3e5, 0.0, 0.0)
+        );
+        for k in [-140, -126, -60, -21, 21, 60, 127] {
+            let m = 0.75 * 2f32.powi(k);
+            let f = normal_rescale_factor(m);
+            assert_eq!(m * f, 0.75, "2^{k}: factor {f}");
+        }
+        for m in [
+            f32::MAX,
+            f32::MIN_POSITIVE,
+            1e-45,
+            1.0 / (1 << 21) as f32,
+            2.0e6,
+        ] {
+            let r = m * normal_rescale_factor(m);
+            assert!((0.5..1.0).contains(&r), "{m} rescaled to {r}");
+        }
+        assert_eq!(normal_rescale_factor(0.0), 1.0);
+        assert_eq!(normal_rescale_factor(f32::NAN), 1.0);
+        let u = n.normalize();
+        for s in [1e30f32, 1e-30, 3e38, 1e-40] {
+            let a = normalize_any(n * s);
+            assert!((a - u).abs().max_element() < 1e-6, "{s}: {a} vs {u}");
+        }
+    }
+
+    #[test]
     fn non_integer_shininess_uses_powf() {
-        let lit = Lighting::new(Vec3::ONE, Material::with_shininess(7.5));
+        let lit = Lighting::new(Vec3::ONE, Material::with_shininess(7.5)).unwrap();
         assert_eq!(lit.int_shininess, None);
         assert!((lit.specular_power(0.9) - 0.9f32.powf(7.5)).abs() < 1e-6);
     }

@@ -30,7 +30,8 @@ use std::str::FromStr;
 
 pub use segshade_raster::{Frame, RenderOptions, RenderStats};
 pub use segshade_scene::{
-    Camera, Figure, Lighting, Material, Mesh, MeshError, ParseFigureError, Scene, obj,
+    Camera, Cull, Figure, InputError, Lighting, MAX_SHININESS, Material, Mesh, MeshError,
+    ParseFigureError, Scene, SceneError, Winding, obj,
 };
 
 pub use segshade_simd::{Batch, ParseOptionsError, Rsqrt, SimdOptions, Strategy};
@@ -181,6 +182,15 @@ pub enum RenderError {
     Unsupported(Method, Backend),
     /// The image size is zero or too large.
     Size(u32, u32),
+    /// The frame's buffers could not be allocated.
+    Memory {
+        /// Width of the frame.
+        width: u32,
+        /// Height of the frame.
+        height: u32,
+        /// Bytes the buffers needed.
+        bytes: u64,
+    },
 }
 
 impl fmt::Display for RenderError {
@@ -193,6 +203,14 @@ impl fmt::Display for RenderError {
                     "image size {w}×{h} is outside 1..={MAX_SIZE} pixels a side"
                 )
             }
+            RenderError::Memory {
+                width,
+                height,
+                bytes,
+            } => write!(
+                f,
+                "could not allocate {bytes} bytes for a {width}×{height} frame"
+            ),
         }
     }
 }
@@ -275,6 +293,15 @@ pub fn render_into(
     if !backend.supports(method) {
         return Err(RenderError::Unsupported(method, backend));
     }
+    // Allocate fallibly here, so that the rasterizer's reset of the frame
+    // allocates nothing and a size the machine cannot hold is an error.
+    frame
+        .try_reserve_for(w, h, options.intensity)
+        .map_err(|_| RenderError::Memory {
+            width: w,
+            height: h,
+            bytes: Frame::bytes_for(w as u64 * h as u64, options.intensity),
+        })?;
     /// Renders the scene with whichever shader the pair names.
     struct Into<'a> {
         scene: &'a Scene,

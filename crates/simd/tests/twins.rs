@@ -377,7 +377,7 @@ fn widths(l: usize) -> Vec<usize> {
 }
 
 fn lighting(light: Vec3, shininess: f32) -> Lighting {
-    Lighting::new(light, Material::with_shininess(shininess))
+    Lighting::new(light, Material::with_shininess(shininess)).expect("a valid lighting")
 }
 
 /// Normal pairs: smooth, across the highlight, grazing, opposite, degenerate.

@@ -62,7 +62,8 @@ pub fn predicted_kink_error(h: u32, r: f32) -> f64 {
 /// The sphere lit from the side, so that the terminator crosses the disc.
 pub fn grazing_sphere(size: u32) -> Scene {
     let mut scene = sphere(1000, size, 32.0);
-    scene.lighting = Lighting::new(Vec3::new(1.0, 0.25, 0.3), Material::default());
+    scene.lighting =
+        Lighting::new(Vec3::new(1.0, 0.25, 0.3), Material::default()).expect("a valid lighting");
     scene
 }
 

@@ -48,7 +48,7 @@ pub fn peak_span(lighting: &Lighting, width: u32, p: u32, r: f32) -> Span {
 
 /// The lighting of the experiment at shininess `n`.
 pub fn lighting(n: f32) -> Lighting {
-    Lighting::new(Vec3::ONE, Material::with_shininess(n))
+    Lighting::new(Vec3::ONE, Material::with_shininess(n)).expect("a valid lighting")
 }
 
 /// The blue channel's loss at the peak, in 8-bit levels: `exact − method`
