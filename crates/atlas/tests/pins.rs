@@ -488,14 +488,10 @@ fn case10_normal_length_rules() {
     let rows = normals::sweep(32);
     let at = |s: f32| &rows.iter().find(|r| r.0 == s).unwrap().1;
     let unit = at(1.0);
-    // Far below 1e-12: every method, exact included, shades ambient alike.
-    let tiny = at(1e-13);
-    assert!(
-        tiny.iter().all(|r| r.2 == tiny[0].2 && r.2 > 100),
-        "{tiny:?}"
-    );
-    // In range: the scale changes nothing beyond a level of rounding.
-    for s in [1e-11f32, 1e6, 1e19] {
+    // Normals are rescaled by a power of two per triangle before squaring:
+    // every finite length lights as the unit normal does, to within a level
+    // of rounding (the scale by s itself is inexact), in every method.
+    for &s in &normals::SCALES {
         for (a, b) in at(s).iter().zip(unit) {
             assert!(
                 a.2.abs_diff(b.2) <= 1,
@@ -504,16 +500,6 @@ fn case10_normal_length_rules() {
                 a.2,
                 b.2
             );
-        }
-    }
-    // Past √f32::MAX the f32 methods go ambient; exact does not.
-    for s in [2e19f32, 1e30] {
-        for r in at(s) {
-            if r.0 == Method::Exact {
-                assert_eq!(r.2, 0, "exact at scale {s}");
-            } else {
-                assert!(r.2 > 100, "{} at scale {s}: {}", r.0, r.2);
-            }
         }
     }
 }

@@ -78,7 +78,8 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 pub fn run(a: &CompareArgs) -> Result<(), String> {
-    let (scene, figure, n) = a.scene.build()?;
+    crate::limits::check_rows(&a.methods, &a.backend)?;
+    let (scene, figure, n) = a.scene.build(crate::limits::COMPARE_BYTES_PER_PIXEL)?;
     let threads = a.threads as usize;
     let capture = segshade::RenderOptions {
         threads,
@@ -161,11 +162,11 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
     } else {
         let s = truth.stats;
         println!(
-            "{figure}: {} triangles ({} drawn, {} culled, {} skipped), {}×{} px, shininess {}, {} covered pixels, {} thread(s), median of {}",
+            "{figure}: {} triangles ({} drawn, {} culled, {}), {}×{} px, shininess {}, {} covered pixels, {} thread(s), median of {}",
             s.triangles,
             s.drawn,
             s.culled,
-            s.triangles - s.drawn - s.culled,
+            crate::skipped(&s),
             scene.width,
             scene.height,
             scene.lighting.material.shininess,

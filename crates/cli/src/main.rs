@@ -7,12 +7,13 @@
 
 mod compare;
 mod image;
+mod limits;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
-use segshade::{Backend, Figure, MAX_SIZE, Method, Scene};
+use segshade::{Backend, Cull, Figure, MAX_SIZE, Method, Scene};
 
 #[derive(Parser)]
 #[command(
@@ -51,11 +52,23 @@ pub struct SceneArgs {
     /// Phong exponent n_s (finite, 0 < S ≤ 65536).
     #[arg(long, default_value_t = 32.0, value_parser = parse_shininess)]
     shininess: f32,
+    /// Which faces to drop: back (faces wound clockwise on screen) or none.
+    #[arg(long, default_value = "back", value_parser = parse_cull)]
+    cull: Cull,
+    /// Memory the image buffers may take, in bytes or with a suffix
+    /// (K, M, G, T; KiB, MiB, GiB, TiB; KB, MB, GB, TB). Default: half of
+    /// the machine's physical memory (MemTotal in /proc/meminfo; 4 GiB
+    /// where that cannot be read).
+    #[arg(long, value_parser = limits::parse_bytes)]
+    max_memory: Option<u64>,
 }
 
 impl SceneArgs {
-    /// The scene, and the figure's name and target count for reports.
-    fn build(&self) -> Result<(Scene, String, Option<u64>), String> {
+    /// The scene, and the figure's name and target count for reports,
+    /// after checking that its image buffers (`bytes_per_pixel` for the
+    /// command) fit the memory budget: refused before any work.
+    fn build(&self, bytes_per_pixel: u64) -> Result<(Scene, String, Option<u64>), String> {
+        limits::check_memory(self.size, self.size, bytes_per_pixel, self.max_memory)?;
         let (mesh, name, n) = match &self.obj {
             Some(path) => {
                 let loaded = segshade::obj::load_with_notes(path).map_err(|e| e.to_string())?;
@@ -70,8 +83,14 @@ impl SceneArgs {
                 Some(self.n),
             ),
         };
-        let scene =
+        let mut scene =
             Scene::new(&mesh, self.size, self.shininess).map_err(|e| format!("{name}: {e}"))?;
+        scene.cull = self.cull;
+        if self.cull == Cull::Back
+            && let Some(w) = scene.mesh.winding().warning()
+        {
+            eprintln!("segshade: warning: {name}: {w}");
+        }
         Ok((scene, name, n))
     }
 }
@@ -109,6 +128,14 @@ fn parse_backend(s: &str) -> Result<Backend, String> {
         .map_err(|e: segshade::ParseMethodError| e.to_string())
 }
 
+fn parse_cull(s: &str) -> Result<Cull, String> {
+    match s {
+        "back" => Ok(Cull::Back),
+        "none" => Ok(Cull::None),
+        _ => Err(format!("unknown culling '{s}' (expected back or none)")),
+    }
+}
+
 fn parse_shininess(s: &str) -> Result<f32, String> {
     match s.parse::<f32>() {
         Ok(v) if v.is_finite() && v > 0.0 && v <= 65536.0 => Ok(v),
@@ -118,27 +145,45 @@ fn parse_shininess(s: &str) -> Result<f32, String> {
 }
 
 fn run_render(a: &RenderArgs) -> Result<(), String> {
-    let (scene, name, _) = a.scene.build()?;
+    let (scene, name, _) = a.scene.build(limits::RENDER_BYTES_PER_PIXEL)?;
     let frame = segshade::render(&scene, a.method, a.backend, a.threads as usize)
         .map_err(|e| e.to_string())?;
     image::write_png(&a.out, &frame)?;
     let s = frame.stats;
     eprintln!(
-        "{name}: {} triangles: {} drawn, {} culled, {} skipped (invalid {}, degenerate {}, offscreen {}, near {}, guard {}); {} pixels shaded; wrote {}",
+        "{name}: {} triangles: {} drawn, {} culled, {}; {} pixels shaded; wrote {}",
         s.triangles,
         s.drawn,
         s.culled,
-        s.invalid + s.degenerate + s.offscreen + s.near + s.guard,
-        s.invalid,
-        s.degenerate,
-        s.offscreen,
-        s.near,
-        s.guard,
+        skipped(&s),
         s.pixels,
         a.out.display()
     );
     warn_skipped(&s);
     Ok(())
+}
+
+/// The skipped triangles, by cause: `3 skipped (2 degenerate, 1 offscreen)`,
+/// or `0 skipped`. Shared by `render` and `compare`.
+pub(crate) fn skipped(s: &segshade::RenderStats) -> String {
+    let causes = [
+        (s.invalid, "invalid (NaN or infinite vertex)"),
+        (s.degenerate, "degenerate (zero area)"),
+        (s.offscreen, "offscreen"),
+        (s.near, "at the near plane"),
+        (s.guard, "beyond the guard band"),
+    ];
+    let total: u64 = causes.iter().map(|c| c.0).sum();
+    let parts: Vec<String> = causes
+        .iter()
+        .filter(|c| c.0 > 0)
+        .map(|(k, what)| format!("{k} {what}"))
+        .collect();
+    if parts.is_empty() {
+        format!("{total} skipped")
+    } else {
+        format!("{total} skipped ({})", parts.join(", "))
+    }
 }
 
 /// Says on stderr what was skipped for a reason the user can fix in the mesh.

@@ -411,7 +411,10 @@ fn triangles_with_nan_or_inf_vertices_are_skipped_and_counted() {
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(0), "stderr: {err}");
     assert!(err.contains("4 triangles: 2 drawn"), "{err}");
-    assert!(err.contains("invalid 2"), "{err}");
+    assert!(
+        err.contains("2 skipped (2 invalid (NaN or infinite vertex))"),
+        "{err}"
+    );
     assert!(
         err.contains("warning: 2 triangles with NaN or infinite vertices were skipped"),
         "{err}"
@@ -483,4 +486,176 @@ fn tiny_images_on_several_threads_render() {
             std::fs::remove_file(&out).unwrap();
         }
     }
+}
+
+/// An image whose buffers exceed `--max-memory` is refused before any work,
+/// naming the bytes it needs and the budget.
+#[test]
+fn an_image_over_the_memory_budget_is_refused_at_once() {
+    let dir = TempDir::new("memory");
+    let out = dir.path("x.png");
+    let start = std::time::Instant::now();
+    let o = segshade(&[
+        "render",
+        "--figure",
+        "sphere",
+        "--size",
+        "16384",
+        "--max-memory",
+        "1GiB",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_failed(&o, 1, "needs 3221225472 bytes", &dir, &[]);
+    assert!(stderr(&o).contains("memory budget of 1073741824 bytes"));
+    // Refused before the mesh is even built: far under a render's time.
+    assert!(start.elapsed().as_secs() < 20, "{:?}", start.elapsed());
+    let o = segshade(&[
+        "compare",
+        "--figure",
+        "sphere",
+        "--size",
+        "4096",
+        "--max-memory",
+        "512MiB",
+    ]);
+    assert_failed(&o, 1, "needs 805306368 bytes", &dir, &[]);
+    for bad in ["0", "lots", "1.5G", "12XB"] {
+        let o = segshade(&[
+            "render",
+            "--max-memory",
+            bad,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_failed(&o, 2, "--max-memory", &dir, &[]);
+    }
+}
+
+/// An octahedron with outward vertex normals, its faces wound clockwise seen
+/// from outside (as some exporters write them).
+const CLOCKWISE_OCTAHEDRON: &str = "\
+v 1 0 0\nv -1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nv 0 0 -1
+vn 1 0 0\nvn -1 0 0\nvn 0 1 0\nvn 0 -1 0\nvn 0 0 1\nvn 0 0 -1
+f 1//1 5//5 3//3\nf 3//3 5//5 2//2\nf 2//2 5//5 4//4\nf 4//4 5//5 1//1
+f 3//3 6//6 1//1\nf 2//2 6//6 3//3\nf 4//4 6//6 2//2\nf 1//1 6//6 4//4
+";
+
+/// A clockwise mesh warns and names `--cull none`; with it, every face
+/// facing the camera is drawn and nothing is culled.
+#[test]
+fn a_clockwise_obj_warns_and_cull_none_draws_it() {
+    let dir = TempDir::new("winding");
+    let text = CLOCKWISE_OCTAHEDRON;
+    let obj = dir.file("cw.obj", text.as_bytes());
+    let out = dir.path("out.png");
+    let o = render_obj(&obj, &out, &[]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(0), "stderr: {err}");
+    assert!(
+        err.contains("warning")
+            && err.contains("8 of 8 faces are wound against their vertex normals"),
+        "{err}"
+    );
+    assert!(err.contains("--cull none"), "{err}");
+    assert!(
+        err.contains("4 drawn, 4 culled"),
+        "the far half seen from inside: {err}"
+    );
+    let o = render_obj(&obj, &out, &["--cull", "none"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(0), "stderr: {err}");
+    assert!(!err.contains("warning"), "{err}");
+    assert!(err.contains("8 drawn, 0 culled"), "{err}");
+    // The same file wound counter-clockwise: no warning.
+    let ccw: String = text
+        .lines()
+        .map(|l| match l.strip_prefix("f ") {
+            Some(f) => {
+                let v: Vec<&str> = f.split(' ').collect();
+                format!("f {} {} {}\n", v[0], v[2], v[1])
+            }
+            None => format!("{l}\n"),
+        })
+        .collect();
+    let obj = dir.file("ccw.obj", ccw.as_bytes());
+    let o = render_obj(&obj, &out, &[]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(0), "stderr: {err}");
+    assert!(!err.contains("warning"), "{err}");
+    assert!(err.contains("4 drawn, 4 culled"), "{err}");
+    let o = render_obj(&obj, &out, &["--cull", "front"]);
+    assert_failed(
+        &o,
+        2,
+        "unknown culling 'front'",
+        &dir,
+        &["ccw.obj", "cw.obj", "out.png"],
+    );
+}
+
+/// `compare` refuses, before rendering, a method that no backend asked for
+/// can run.
+#[test]
+fn compare_refuses_a_method_that_gives_no_row() {
+    let dir = TempDir::new("norow");
+    for (methods, backend, want) in [
+        (
+            "hybrid:8@estimate",
+            "scalar",
+            "gives no row with --backend scalar: a SIMD variant runs on the simd backend only",
+        ),
+        (
+            "exact",
+            "simd",
+            "method exact gives no row with --backend simd: exact runs on scalar only",
+        ),
+        ("phong,exact", "simd", "method exact gives no row"),
+    ] {
+        let o = segshade(&[
+            "compare",
+            "--size",
+            "16",
+            "--repeat",
+            "1",
+            "--methods",
+            methods,
+            "--backend",
+            backend,
+        ]);
+        assert_failed(&o, 1, want, &dir, &[]);
+        assert!(o.stdout.is_empty(), "no header before the error");
+    }
+}
+
+/// Both commands say why triangles were skipped, by cause.
+#[test]
+fn skipped_triangles_are_counted_by_cause_in_both_commands() {
+    let dir = TempDir::new("skipped");
+    let obj = dir.file(
+        "skip.obj",
+        b"v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv 2 2 0\nv nan 0 0\nf 1 2 3\nf 1 3 4\nf 1 2 5\n",
+    );
+    let out = dir.path("out.png");
+    let o = render_obj(&obj, &out, &["--cull", "none"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(0), "stderr: {err}");
+    let want = "2 skipped (1 invalid (NaN or infinite vertex), 1 degenerate (zero area))";
+    assert!(err.contains(want), "{err}");
+    let o = segshade(&[
+        "compare",
+        "--obj",
+        obj.to_str().unwrap(),
+        "--size",
+        "16",
+        "--repeat",
+        "1",
+        "--methods",
+        "phong",
+        "--cull",
+        "none",
+    ]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "stderr: {}", stderr(&o));
+    assert!(text.contains(want), "{text}");
 }

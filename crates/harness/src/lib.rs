@@ -4,8 +4,15 @@
 //! panic, no NaN or infinite intensity, nothing outside `[0, 1]`, no write
 //! outside a span, the same coverage for every method.
 //!
+//! Each input runs the one `(method, backend)` pair its hash picks (beside
+//! the cheapest one, so that shared coverage is still compared), on a small
+//! frame; one input in [`FULL_CHECK_EVERY`] (by the same hash) runs the full
+//! cross-check instead: every method on every backend, capture against no
+//! capture, one thread against three. Fuzzing thus spends its time on new
+//! inputs, and every invariant is still checked on a fixed share of them.
+//!
 //! The fuzz targets in `fuzz/` are one line each around [`obj`],
-//! [`triangles`] and [`span`]; the workspace's tests replay the committed
+//! [`triangles`], [`span`] and [`scene`]; the workspace's tests replay the committed
 //! corpus through the same functions, so the corpus is checked on stable
 //! Rust without a fuzzer. A violated invariant panics (which libFuzzer
 //! reports as a crash); anything the code is allowed to refuse — a bad OBJ
@@ -47,6 +54,35 @@ pub const METHODS: [Method; 11] = [
     Method::Hybrid(16),
     Method::Hybrid(64),
 ];
+
+/// One input in this many (by [`input_hash`]) gets the full cross-check.
+pub const FULL_CHECK_EVERY: u64 = 16;
+
+/// A 64-bit FNV-1a hash of the input: picks the pair an input runs and
+/// whether it gets the full cross-check, the same way on every replay.
+pub fn input_hash(data: &[u8]) -> u64 {
+    data.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// What one input runs: every pair (the full cross-check), or the pair its
+/// hash picks and the cheapest pair (`flat` on the scalar backend), whose
+/// coverage and statistics must be the same.
+fn selection(data: &[u8]) -> (bool, Vec<(Method, Backend)>) {
+    let h = input_hash(data);
+    if h % FULL_CHECK_EVERY == 0 {
+        return (true, pairs().collect());
+    }
+    let all: Vec<_> = pairs().collect();
+    let chosen = all[(h / FULL_CHECK_EVERY) as usize % all.len()];
+    let floor = (Method::Flat, Backend::Scalar);
+    let mut v = vec![chosen];
+    if chosen != floor {
+        v.push(floor);
+    }
+    (false, v)
+}
 
 /// Every `(method, backend)` pair the facade implements.
 pub fn pairs() -> impl Iterator<Item = (Method, Backend)> {
@@ -111,9 +147,10 @@ pub fn variant(b: u8) -> SimdOptions {
     }
 }
 
-/// OBJ bytes → `segshade_scene::obj::load_bytes` → a 32×32 render with every
-/// method and backend. A refused file must give a message naming the file
-/// and, if it has one, a line that exists.
+/// OBJ bytes → `segshade_scene::obj::load_bytes` → a 16×16 render with the
+/// pair the input picks (32×32 with every method and backend for the full
+/// cross-check). A refused file must give a message naming the file and, if
+/// it has one, a line that exists.
 pub fn obj(data: &[u8]) {
     let name = Path::new("fuzz.obj");
     let mesh = match segshade::obj::load_bytes(data, name) {
@@ -133,23 +170,31 @@ pub fn obj(data: &[u8]) {
         }
     };
     mesh.validate().expect("a loaded mesh is valid");
-    let Ok(scene) = Scene::new(&mesh, 32, 32.0) else {
+    let (full, pairs) = selection(data);
+    let Ok(scene) = Scene::new(&mesh, if full { 32 } else { 16 }, 32.0) else {
         return;
     };
-    render_scene(&scene, 1, &SimdOptions::default());
+    render_scene(&scene, &pairs, full, 1, &SimdOptions::default());
 }
 
-/// Renders `scene` with every method and backend (the SIMD one in
-/// `variant`), capturing intensities, checks each frame and what they
-/// share, and checks one frame (chosen by `pick`) again without capture and
-/// on three threads.
-fn render_scene(scene: &Scene, pick: usize, variant: &SimdOptions) {
+/// Renders `scene` with `pairs` (the SIMD backend in `variant`), capturing
+/// intensities, checks each frame and what they share, and checks one frame
+/// (chosen by `pick`) again without capture and, with `full`, on three
+/// threads.
+fn render_scene(
+    scene: &Scene,
+    pairs: &[(Method, Backend)],
+    full: bool,
+    pick: usize,
+    variant: &SimdOptions,
+) {
     let captured = RenderOptions {
         threads: 1,
         intensity: true,
     };
-    let frames: Vec<Rendered> = pairs()
-        .map(|(method, backend)| Rendered {
+    let frames: Vec<Rendered> = pairs
+        .iter()
+        .map(|&(method, backend)| Rendered {
             method,
             backend,
             frame: segshade::render_variant(scene, method, backend, variant, &captured)
@@ -160,7 +205,7 @@ fn render_scene(scene: &Scene, pick: usize, variant: &SimdOptions) {
         check::frame(r);
     }
     check::agree(&frames);
-    let r = &frames[pick % frames.len()];
+    let r = &frames[if full { pick % frames.len() } else { 0 }];
     let plain = segshade::render_variant(
         scene,
         r.method,
@@ -170,6 +215,9 @@ fn render_scene(scene: &Scene, pick: usize, variant: &SimdOptions) {
     )
     .unwrap();
     check::capture_is_transparent(r, &plain);
+    if !full {
+        return;
+    }
     let threaded = segshade::render_variant(
         scene,
         r.method,
@@ -193,13 +241,21 @@ fn render_scene(scene: &Scene, pick: usize, variant: &SimdOptions) {
 /// intensities: NaN, inf, huge, denormal, coincident) → every method and
 /// backend, twice: drawn directly in screen space with
 /// `segshade_raster::draw` (indices may be out of range), and as a mesh in
-/// a scene (normalised, rotated, projected).
+/// a scene (normalised, rotated, projected). The pairs are those the input
+/// picks ([`FULL_CHECK_EVERY`]).
 pub fn triangles(data: &[u8]) {
+    let (full, pairs) = selection(data);
     // The SIMD variant comes from the last byte, which leaves the meaning
     // of every other byte as it was before there were variants.
     let simd = variant(data.last().copied().unwrap_or(0));
     let mut r = Bytes::new(data);
     let size = (1 + r.below(48) as u32, 1 + r.below(48) as u32);
+    // Frames up to 48 pixels a side for the full cross-check, 24 otherwise.
+    let size = if full {
+        size
+    } else {
+        (size.0.min(24), size.1.min(24))
+    };
     let flags = r.u8();
     let lit = lighting(&mut r);
     let count = 3 + r.below(10);
@@ -229,8 +285,9 @@ pub fn triangles(data: &[u8]) {
         threads: 1,
         intensity: true,
     };
-    let frames: Vec<Rendered> = pairs()
-        .map(|(method, backend)| {
+    let frames: Vec<Rendered> = pairs
+        .iter()
+        .map(|&(method, backend)| {
             let draw = Draw {
                 size,
                 verts: &verts,
@@ -249,7 +306,7 @@ pub fn triangles(data: &[u8]) {
         check::frame(f);
     }
     check::agree(&frames);
-    let r0 = &frames[pick % frames.len()];
+    let r0 = &frames[if full { pick % frames.len() } else { 0 }];
     let plain = with_shader_variant(
         r0.method,
         r0.backend,
@@ -287,7 +344,77 @@ pub fn triangles(data: &[u8]) {
         let turn = |r: &mut Bytes| r.u8() as f32 * (TAU / 256.0);
         Mat3::from_rotation_y(turn(&mut r)) * Mat3::from_rotation_x(turn(&mut r))
     };
-    render_scene(&scene, pick, &simd);
+    render_scene(&scene, &pairs, full, pick, &simd);
+}
+
+/// A random small mesh (3 to 12 vertices, tagged values: NaN, huge,
+/// coincident; 1 to 16 triangles; normals computed or given) under a
+/// camera-facing transform (its mean face normal turned toward the
+/// camera, then a turn about the view axis, a scale and a shift inside the
+/// view) → every method on the backend the input picks (both backends for
+/// the full cross-check), on an image of 1 to 24 pixels a side, with back
+/// faces culled or not.
+pub fn scene(data: &[u8]) {
+    let h = input_hash(data);
+    let full = h % FULL_CHECK_EVERY == 0;
+    let backend = Backend::ALL[(h / FULL_CHECK_EVERY) as usize % Backend::ALL.len()];
+    let simd = variant(data.last().copied().unwrap_or(0));
+    let mut r = Bytes::new(data);
+    let size = (1 + r.below(24) as u32, 1 + r.below(24) as u32);
+    let flags = r.u8();
+    let count = 3 + r.below(10);
+    let positions: Vec<Vec3> = (0..count).map(|_| r.vec3()).collect();
+    let normals: Vec<Vec3> = (0..count).map(|_| r.vec3()).collect();
+    let tris: Vec<[u32; 3]> = (0..1 + r.below(16))
+        .map(|_| [(); 3].map(|_| r.below(count) as u32))
+        .collect();
+    let mesh = if flags & 1 != 0 {
+        Mesh::with_normals(positions, normals, tris)
+    } else {
+        Mesh::from_triangles(positions, tris)
+    }
+    .expect("indices are in range");
+    let s = [32.0, 1.0, 7.5, 1024.0][r.below(4)];
+    let Ok(mut scene) = Scene::new(&mesh, size.0, s) else {
+        return;
+    };
+    scene.height = size.1;
+    scene.cull = if flags & 2 != 0 {
+        Cull::None
+    } else {
+        Cull::Back
+    };
+    // Turn the mean face normal toward the camera (+z), then about z.
+    let facing: Vec3 = scene
+        .mesh
+        .triangles
+        .iter()
+        .filter_map(|t| {
+            let [a, b, c] = t.map(|i| scene.mesh.positions[i as usize]);
+            segshade_scene::face_normal(a, b, c)
+        })
+        .sum();
+    let towards = if facing.length_squared() > 1e-12 && facing.is_finite() {
+        Mat3::from_quat(glam::Quat::from_rotation_arc(facing.normalize(), Vec3::Z))
+    } else {
+        Mat3::IDENTITY
+    };
+    let spin = Mat3::from_rotation_z(r.u8() as f32 * (TAU / 256.0));
+    let scale = [1.0, 0.5, 0.05, 1.2][r.below(4)];
+    scene.model = Mat3::from_diagonal(Vec3::splat(scale)) * spin * towards;
+    if flags & 4 != 0 {
+        // A shift inside the view, applied as a camera move.
+        let d = Vec3::new(r.u8() as f32 - 128.0, r.u8() as f32 - 128.0, 0.0) / 256.0;
+        scene.camera.eye += d;
+        scene.camera.target += d;
+    }
+    let pairs: Vec<(Method, Backend)> = scene_pairs(full, backend);
+    render_scene(&scene, &pairs, full, r.u8() as usize, &simd);
+}
+
+/// Every method on `backend`, or on every backend with `full`.
+fn scene_pairs(full: bool, backend: Backend) -> Vec<(Method, Backend)> {
+    pairs().filter(|p| full || p.1 == backend).collect()
 }
 
 /// Guard pixels on each side of the row a span is shaded into.
@@ -340,8 +467,21 @@ impl ShaderVisitor for ShadeSpan<'_> {
 /// opaque colour and a finite intensity in `[0, 1]` matching it; that
 /// capture does not change the colours; that scalar `hybrid:1` equals
 /// `phong`; and that every other backend matches the scalar one
-/// ([`backend_tolerance`]) where the span is tame.
+/// ([`backend_tolerance`]) where the span is tame. Each input shades the
+/// method its hash picks on every backend that has it (and `phong` beside
+/// `hybrid:1`); one in [`FULL_CHECK_EVERY`] shades every method.
 pub fn span(data: &[u8]) {
+    let (full, picked) = selection(data);
+    let span_pairs: Vec<(Method, Backend)> = if full {
+        picked
+    } else {
+        let m = picked[0].0;
+        let mut methods = vec![m];
+        if m == Method::Hybrid(1) {
+            methods.push(Method::Phong);
+        }
+        pairs().filter(|p| methods.contains(&p.0)).collect()
+    };
     let simd = variant(data.last().copied().unwrap_or(0));
     let mut r = Bytes::new(data);
     let width = 1 + r.below(256);
@@ -376,7 +516,7 @@ pub fn span(data: &[u8]) {
     }
 
     let mut rows: Vec<(Method, Backend, Row)> = Vec::new();
-    for (method, backend) in pairs() {
+    for (method, backend) in span_pairs {
         let what = format!("{method} on {backend} ({simd}), {span:?}");
         let mut row = start.clone();
         let shade = ShadeSpan {

@@ -79,6 +79,16 @@ fn span_corpus() {
 }
 
 #[test]
+fn scene_corpus() {
+    replay("scene", segshade_harness::scene);
+}
+
+#[test]
+fn scene_noise() {
+    noise(2000, 0x6a09_e667_f3bc_c909, segshade_harness::scene);
+}
+
+#[test]
 fn triangles_noise() {
     noise(300, 0x2545_f491_4f6c_dd1d, segshade_harness::triangles);
 }

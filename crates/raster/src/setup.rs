@@ -9,7 +9,7 @@
 
 use glam::{DVec3, Vec3};
 
-use segshade_scene::normal_rescale_factor;
+use segshade_scene::normal_rescale_exponent;
 
 use crate::Span;
 use crate::pipeline::ScreenVertex;
@@ -232,7 +232,7 @@ pub fn setup(
         .iter()
         .map(|s| s.n.abs().max_element())
         .fold(0.0f32, f32::max);
-    let k = normal_rescale_factor(big) as f64;
+    let k = 2f64.powi(normal_rescale_exponent(big));
     let normal = |f: &dyn Fn(&ScreenVertex) -> f32| plane(vv.map(|s| f(s) as f64 * k));
     Ok(TriangleSetup {
         edges,

@@ -23,10 +23,10 @@ mod winding;
 pub use camera::Camera;
 pub use figures::{Figure, ParseFigureError};
 pub use lighting::{
-    InputError, Lighting, MAX_SHININESS, MIN_NORMAL_LEN2, Material, normal_rescale_factor,
+    InputError, Lighting, MAX_SHININESS, MIN_NORMAL_LEN2, Material, normal_rescale_exponent,
     normalize_any, normalize_or_zero, normalize_or_zero_f64, rescale_normal,
 };
-pub use mesh::{Mesh, MeshError};
+pub use mesh::{Mesh, MeshError, face_normal};
 pub use winding::Winding;
 
 use glam::{Mat3, Vec3};

@@ -40,35 +40,37 @@ pub fn normalize_or_zero(n: Vec3) -> Vec3 {
 /// Rescaling first lets any finite non-zero normal light as its direction.
 #[inline]
 pub fn rescale_normal(n: Vec3) -> Vec3 {
-    n * normal_rescale_factor(n.abs().max_element())
+    let e = normal_rescale_exponent(n.abs().max_element());
+    if e == 0 {
+        return n;
+    }
+    // 2^e may not be an f32 (|e| ≤ 150): two exact steps.
+    let h = e / 2;
+    n * 2f32.powi(h) * 2f32.powi(e - h)
 }
 
-/// The power of two [`rescale_normal`] multiplies by, for a vector whose
-/// largest absolute component is `m`: 1 unless `m` is finite, non-zero and
-/// outside `[2^-20, 2^20]`.
+/// The exponent `e` of the power of two [`rescale_normal`] multiplies by,
+/// for a vector whose largest absolute component is `m`: 0 unless `m` is
+/// finite, non-zero and outside `[2^-20, 2^20]`, else the `e` that brings
+/// `m·2^e` into `[0.5, 1)`.
 #[inline]
-pub fn normal_rescale_factor(m: f32) -> f32 {
+pub fn normal_rescale_exponent(m: f32) -> i32 {
     const LO: f32 = 1.0 / (1u32 << 20) as f32;
     const HI: f32 = (1u32 << 20) as f32;
     if !(m.is_finite() && m > 0.0) || (LO..=HI).contains(&m) {
-        return 1.0;
+        return 0;
     }
-    // m = f·2^e with f in [0.5, 1): multiply by 2^-e, in two steps so that
-    // neither factor overflows or is subnormal (|e| ≤ 149).
-    let e = m.log2().floor() as i32 + 1;
-    let half = -e / 2;
-    let a = 2f32.powi(half);
-    let b = 2f32.powi(-e - half);
-    let r = m * a * b;
-    // log2 may be off by one near a power of two: correct to [0.5, 1).
-    let fix = if r >= 1.0 {
-        0.5
+    // In f64, where every 2^e needed here is a normal number.
+    let m = m as f64;
+    let mut e = -(m.log2().floor() as i32) - 1;
+    // log2 may be off by one near a power of two.
+    let r = m * 2f64.powi(e);
+    if r >= 1.0 {
+        e -= 1;
     } else if r < 0.5 {
-        2.0
-    } else {
-        1.0
-    };
-    a * b * fix
+        e += 1;
+    }
+    e
 }
 
 /// [`normalize_or_zero`] after [`rescale_normal`]: the unit direction of any
@@ -378,9 +380,13 @@ mod tests {
             Vec3::new(3e5, 0.0, 0.0)
         );
         for k in [-140, -126, -60, -21, 21, 60, 127] {
-            let m = 0.75 * 2f32.powi(k);
-            let f = normal_rescale_factor(m);
-            assert_eq!(m * f, 0.75, "2^{k}: factor {f}");
+            let m = 0.75 * 2f32.powi(k / 2) * 2f32.powi(k - k / 2);
+            let e = normal_rescale_exponent(m);
+            assert_eq!(e, -k, "0.75·2^{k}");
+            assert_eq!(
+                rescale_normal(Vec3::new(0.0, -m, 0.0)),
+                Vec3::new(0.0, -0.75, 0.0)
+            );
         }
         for m in [
             f32::MAX,
@@ -389,15 +395,17 @@ mod tests {
             1.0 / (1 << 21) as f32,
             2.0e6,
         ] {
-            let r = m * normal_rescale_factor(m);
+            let r = rescale_normal(Vec3::new(m, 0.0, 0.0)).x;
             assert!((0.5..1.0).contains(&r), "{m} rescaled to {r}");
         }
-        assert_eq!(normal_rescale_factor(0.0), 1.0);
-        assert_eq!(normal_rescale_factor(f32::NAN), 1.0);
+        assert_eq!(normal_rescale_exponent(0.0), 0);
+        assert_eq!(normal_rescale_exponent(f32::NAN), 0);
+        assert_eq!(normal_rescale_exponent(f32::INFINITY), 0);
         let u = n.normalize();
-        for s in [1e30f32, 1e-30, 3e38, 1e-40] {
+        // n·1e-40 is subnormal: its components keep only ~17 bits.
+        for (s, tol) in [(1e30f32, 1e-6), (1e-30, 1e-6), (3e38, 1e-6), (1e-40, 2e-5)] {
             let a = normalize_any(n * s);
-            assert!((a - u).abs().max_element() < 1e-6, "{s}: {a} vs {u}");
+            assert!((a - u).abs().max_element() < tol, "{s}: {a} vs {u}");
         }
     }
 

@@ -1,16 +1,14 @@
 //! Case 10: the length of the normals.
 //!
 //! Every method normalises the interpolated normal, so scaling all vertex
-//! normals by `s` should change nothing. Two rules make it matter (both
-//! finite, both by design — see `segshade_scene::MIN_NORMAL_LEN2`):
-//!
-//! - a normal with `|N|² < 10⁻²⁴` is the zero vector (ambient light), for
-//!   every method including exact: vertex normals below about `10⁻¹²` in
-//!   length shade ambient everywhere;
-//! - in `f32`, `|N|²` overflows to infinity once `|N|` exceeds about
-//!   `1.8·10¹⁹`, and a non-finite `|N|²` is also treated as zero: the `f32`
-//!   methods (and Gouraud's vertex lighting) go ambient while exact, in
-//!   `f64`, still shades — an error of the full intensity.
+//! normals by `s` should change nothing. Two rules used to make it matter:
+//! a normal with `|N|² < 10⁻²⁴` is the zero vector (ambient light), and in
+//! `f32` `|N|²` overflows once `|N|` exceeds about `1.8·10¹⁹`. The
+//! rasterizer now rescales each triangle's vertex normals by one power of
+//! two (exact) when their largest component is outside `[2⁻²⁰, 2²⁰]`, and
+//! Gouraud's vertex lighting rescales each vertex normal the same way
+//! (`segshade_scene::rescale_normal`), so every finite non-zero length lights
+//! as the unit normal; ordinary normals get the factor 1, bit for bit.
 //!
 //! Such normals come only from files (`vn` lines are used as they are).
 
@@ -21,7 +19,7 @@ use crate::cases::highlight::sphere;
 use crate::measure::{self, METHODS};
 
 /// The scales of the sweep.
-pub const SCALES: [f32; 7] = [1e-13, 1e-11, 1.0, 1e6, 1e19, 2e19, 1e30];
+pub const SCALES: [f32; 9] = [1e-30, 1e-13, 1e-11, 1.0, 1e6, 1e19, 2e19, 1e30, 1e38];
 
 /// Each method's largest 8-bit error at one scale.
 pub type Errors = Vec<(Method, Backend, u32)>;
