@@ -71,7 +71,7 @@ pub fn input_hash(data: &[u8]) -> u64 {
 /// coverage and statistics must be the same.
 fn selection(data: &[u8]) -> (bool, Vec<(Method, Backend)>) {
     let h = input_hash(data);
-    if h % FULL_CHECK_EVERY == 0 {
+    if h.is_multiple_of(FULL_CHECK_EVERY) {
         return (true, pairs().collect());
     }
     let all: Vec<_> = pairs().collect();
@@ -356,7 +356,7 @@ pub fn triangles(data: &[u8]) {
 /// faces culled or not.
 pub fn scene(data: &[u8]) {
     let h = input_hash(data);
-    let full = h % FULL_CHECK_EVERY == 0;
+    let full = h.is_multiple_of(FULL_CHECK_EVERY);
     let backend = Backend::ALL[(h / FULL_CHECK_EVERY) as usize % Backend::ALL.len()];
     let simd = variant(data.last().copied().unwrap_or(0));
     let mut r = Bytes::new(data);

@@ -50,6 +50,48 @@ prop_compose! {
     }
 }
 
+/// Renders `scene` with every method and backend and checks every frame
+/// and what they share; returns the covered pixels of the first frame.
+fn check_all(scene: &Scene, simd: &SimdOptions) -> usize {
+    let options = RenderOptions {
+        threads: 1,
+        intensity: true,
+    };
+    let frames: Vec<Rendered> = segshade_harness::pairs()
+        .map(|(method, backend)| Rendered {
+            method,
+            backend,
+            frame: segshade::render_variant(scene, method, backend, simd, &options).unwrap(),
+        })
+        .collect();
+    for f in &frames {
+        check::frame(f);
+    }
+    check::agree(&frames);
+    let f = &frames[0].frame;
+    (0..f.depth.len()).filter(|&i| f.covered(i)).count()
+}
+
+/// The property's path draws: a closed figure under the same kind of
+/// motions covers pixels every time (so the property is not vacuous).
+#[test]
+fn a_sphere_under_rigid_motions_is_drawn_and_keeps_every_invariant() {
+    let mesh = segshade::Figure::Sphere.mesh(200);
+    for k in 0..40 {
+        let t = k as f32 * 0.37;
+        let mut scene = Scene::new(&mesh, 24, 32.0).unwrap();
+        scene.model = Mat3::from_quat(Quat::from_axis_angle(
+            Vec3::new(t.sin(), t.cos(), 0.5).normalize(),
+            t * 2.0,
+        ));
+        let shift = Vec3::new(0.3 * t.cos(), -0.2 * t.sin(), 1.2 * (t * 0.5).sin());
+        scene.camera.eye += shift;
+        scene.camera.target += shift;
+        let covered = check_all(&scene, &segshade_harness::variant(k as u8));
+        assert!(covered > 50, "motion {k}: {covered} pixels covered");
+    }
+}
+
 proptest! {
     #[test]
     fn random_meshes_under_rigid_motions_keep_every_invariant(
@@ -66,18 +108,6 @@ proptest! {
         scene.camera.eye += shift;
         scene.camera.target += shift;
         scene.cull = if cull { Cull::Back } else { Cull::None };
-        let simd: SimdOptions = segshade_harness::variant(variant);
-        let options = RenderOptions { threads: 1, intensity: true };
-        let frames: Vec<Rendered> = segshade_harness::pairs()
-            .map(|(method, backend)| Rendered {
-                method,
-                backend,
-                frame: segshade::render_variant(&scene, method, backend, &simd, &options).unwrap(),
-            })
-            .collect();
-        for f in &frames {
-            check::frame(f);
-        }
-        check::agree(&frames);
+        check_all(&scene, &segshade_harness::variant(variant));
     }
 }
