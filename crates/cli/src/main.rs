@@ -86,7 +86,10 @@ impl SceneArgs {
         let mut scene =
             Scene::new(&mesh, self.size, self.shininess).map_err(|e| format!("{name}: {e}"))?;
         scene.cull = self.cull;
+        // The figures are wound counter-clockwise (pinned by the scene
+        // crate's tests); a file may be wound either way.
         if self.cull == Cull::Back
+            && self.obj.is_some()
             && let Some(w) = scene.mesh.winding().warning()
         {
             eprintln!("segshade: warning: {name}: {w}");
