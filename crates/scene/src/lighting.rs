@@ -141,6 +141,25 @@ impl Material {
         }
     }
 
+    /// A material from its coefficients, checked ([`Material::validate`]).
+    pub fn new(
+        ka: f32,
+        kd: f32,
+        ks: f32,
+        shininess: f32,
+        color: Vec3,
+    ) -> Result<Material, InputError> {
+        let m = Material {
+            ka,
+            kd,
+            ks,
+            shininess,
+            color,
+        };
+        m.validate()?;
+        Ok(m)
+    }
+
     /// Checks that the material can be lit: shininess finite in
     /// `(0, MAX_SHININESS]`, coefficients finite in `[0, 1]`, colour
     /// channels finite in `[0, 1]`.
@@ -354,6 +373,12 @@ mod tests {
             ..Material::default()
         };
         assert!(Lighting::new(Vec3::ONE, m).is_err());
+        assert!(Material::new(0.1, 0.7, f32::NAN, 32.0, Vec3::ONE).is_err());
+        assert!(Material::new(0.1, 0.7, 0.5, f32::NAN, Vec3::ONE).is_err());
+        assert_eq!(
+            Material::new(0.1, 0.7, 0.5, 32.0, Vec3::new(0.8, 0.3, 0.2)),
+            Ok(Material::default())
+        );
         let m = Material {
             color: Vec3::new(0.5, 2.0, 0.0),
             ..Material::default()
