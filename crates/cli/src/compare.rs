@@ -191,8 +191,9 @@ fn display_name(v: &Variant, b: Backend) -> String {
 }
 
 pub fn run(a: &CompareArgs) -> Result<(), String> {
+    crate::limits::check_rows(&a.methods, &a.backend)?;
     let jobs = plan(a)?;
-    let (scene, figure, n) = a.scene.build()?;
+    let (scene, figure, n) = a.scene.build(crate::limits::COMPARE_BYTES_PER_PIXEL)?;
     let threads = a.threads as usize;
     let capture = segshade::RenderOptions {
         threads,
@@ -313,11 +314,11 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
     }
     let s = truth.stats;
     println!(
-        "{figure}: {} triangles ({} drawn, {} culled, {} skipped), {}×{} px, shininess {}, {} covered pixels, {} thread(s)",
+        "{figure}: {} triangles ({} drawn, {} culled, {}), {}×{} px, shininess {}, {} covered pixels, {} thread(s)",
         s.triangles,
         s.drawn,
         s.culled,
-        s.triangles - s.drawn - s.culled,
+        crate::skipped(&s),
         scene.width,
         scene.height,
         scene.lighting.material.shininess,
