@@ -12,7 +12,7 @@ use segshade_scene::{Lighting, Material};
 use segshade_testkit::{check_row, segments, shade_row, span, widths};
 
 fn lighting(shininess: f32) -> Lighting {
-    Lighting::new(Vec3::ONE, Material::with_shininess(shininess))
+    Lighting::new(Vec3::ONE, Material::with_shininess(shininess)).expect("a valid lighting")
 }
 
 #[test]
@@ -154,7 +154,7 @@ proptest! {
         a in arb_unit(), b in arb_unit(), light in arb_unit(),
         shininess in 1u32..1024, w in 1usize..4096, l in prop::sample::select(vec![2usize, 4, 8, 16, 32]),
     ) {
-        let lit = Lighting::new(light, Material::with_shininess(shininess as f32));
+        let lit = Lighting::new(light, Material::with_shininess(shininess as f32)).expect("a valid lighting");
         let s = span(a, b, w, &lit);
         let exact = intensities(&Exact::new(lit), &s);
         let phong = intensities(&Phong::new(lit), &s);

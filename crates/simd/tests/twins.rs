@@ -260,7 +260,7 @@ fn compare(kind: Kind, lit: Lighting, spans: &[Span]) -> Result<(), TestCaseErro
 }
 
 fn lighting(light: Vec3, shininess: f32) -> Lighting {
-    Lighting::new(light, Material::with_shininess(shininess))
+    Lighting::new(light, Material::with_shininess(shininess)).expect("a valid lighting")
 }
 
 /// Normal pairs: smooth, across the highlight, grazing, opposite, degenerate.
