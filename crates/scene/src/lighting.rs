@@ -93,7 +93,7 @@ impl std::fmt::Display for InputError {
 
 impl std::error::Error for InputError {}
 
-/// The largest shininess accepted (the sweep's end, DESIGN §2).
+/// The largest shininess accepted (the sweep's end, docs/design.md §2).
 pub const MAX_SHININESS: f32 = 65536.0;
 
 /// The `f64` twin of [`normalize_or_zero`], with the same threshold.
