@@ -93,3 +93,44 @@ fn compare_json_rows_carry_the_protocols_figures() {
         assert_eq!(r["method"] == "null", r["max_err"].is_null(), "{r}");
     }
 }
+
+/// The rsqrt variant once spelled `exact` is `sqrt`: the old token is still
+/// read, runs the same variant, and `compare` says on stderr how it is
+/// spelled now; the new one runs without a note.
+#[test]
+fn the_former_spelling_of_the_sqrt_variant_is_read_with_a_note() {
+    let run = |method: &str| {
+        let o = Command::new(env!("CARGO_BIN_EXE_segshade"))
+            .args([
+                "compare",
+                "--figure",
+                "sphere",
+                "--n",
+                "100",
+                "--size",
+                "32",
+                "--repeat",
+                "1",
+                "--methods",
+                method,
+                "--backend",
+                "simd",
+                "--json",
+            ])
+            .output()
+            .expect("run the segshade binary");
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert_eq!(o.status.code(), Some(0), "stderr: {err}");
+        let out = String::from_utf8_lossy(&o.stdout).into_owned();
+        (out, err)
+    };
+    let (old, note) = run("hybrid:8@b4+exact");
+    assert!(
+        note.contains("'exact' in 'hybrid:8@b4+exact' is now spelled 'sqrt'"),
+        "{note}"
+    );
+    assert!(old.contains("b4+triangle+sqrt"), "{old}");
+    let (new, quiet) = run("hybrid:8@b4+sqrt");
+    assert!(!quiet.contains("now spelled"), "{quiet}");
+    assert!(new.contains("b4+triangle+sqrt"), "{new}");
+}
