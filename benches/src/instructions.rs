@@ -34,8 +34,7 @@ pub fn render_frames(
         segshade::render_into(
             &scene,
             config.0.method,
-            config.1,
-            &config.0.simd,
+            config.1.with_simd(config.0.simd),
             &opts,
             &mut frame,
         )

@@ -49,8 +49,7 @@ pub fn bench_frames(
             segshade::render_into(
                 std::hint::black_box(scene),
                 method,
-                backend,
-                simd,
+                backend.with_simd(*simd),
                 &opts,
                 &mut frame,
             )

@@ -150,8 +150,8 @@ fn pairs(configs: &[Config]) -> (Vec<(usize, usize)>, usize) {
     for l in SEGMENTS {
         for (bp, bh) in [
             (Backend::Scalar, Backend::Scalar),
-            (Backend::Simd, Backend::Simd),
-            (Backend::Scalar, Backend::Simd),
+            (Backend::SIMD, Backend::SIMD),
+            (Backend::Scalar, Backend::SIMD),
         ] {
             if let (Some(a), Some(b)) = (at(Method::Phong, bp), at(Method::Hybrid(l), bh)) {
                 p.push((a, b));
@@ -198,11 +198,10 @@ pub fn measure(
         errors.push(if v.method == Method::Null {
             None
         } else {
-            let f = segshade::render_variant(
+            let f = segshade::render(
                 &scene,
                 v.method,
-                *b,
-                &v.simd,
+                b.with_simd(v.simd),
                 &segshade::RenderOptions::default(),
             )
             .map_err(|e| e.to_string())?;

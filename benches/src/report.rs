@@ -465,8 +465,8 @@ fn section_heading(bp: Backend, bh: Backend) -> String {
 
 const SECTIONS: [(Backend, Backend); 3] = [
     (Backend::Scalar, Backend::Scalar),
-    (Backend::Simd, Backend::Simd),
-    (Backend::Scalar, Backend::Simd),
+    (Backend::SIMD, Backend::SIMD),
+    (Backend::Scalar, Backend::SIMD),
 ];
 
 /// `table1.md` and `table1.csv`.
@@ -840,7 +840,7 @@ fn times_section(md: &mut String, groups: &[Group]) {
                 if m == Method::Null {
                     "(same shader)".into()
                 } else {
-                    cell(Backend::Simd)
+                    cell(Backend::SIMD)
                 },
             );
         }
@@ -973,7 +973,7 @@ fn model_section(md: &mut String, cfg: &Config, groups: &[Group]) {
                 "| {f} | {n} | {} | {} | {} |",
                 ab(paper.map(|p| model::inverse_fit(&SEGMENTS, &p))),
                 ab(ours(Backend::Scalar)),
-                ab(ours(Backend::Simd))
+                ab(ours(Backend::SIMD))
             );
         }
     }
@@ -1144,13 +1144,15 @@ fn write_accuracy(cfg: &Config, out: &Path) -> Result<(), String> {
             let mesh = f.mesh(n);
             for &s in &a.shininess {
                 let scene = Scene::new(&mesh, a.size, s).map_err(|e| e.to_string())?;
-                let truth = segshade::render_with(&scene, Method::Exact, Backend::Scalar, &capture)
+                let truth = segshade::render(&scene, Method::Exact, Backend::Scalar, &capture)
                     .map_err(|e| e.to_string())?;
                 for b in Backend::ALL {
                     for m in sweep_methods().into_iter().filter(|&m| b.supports(m)) {
-                        let frame = segshade::render(&scene, m, b, 1).map_err(|e| e.to_string())?;
-                        let captured = segshade::render_with(&scene, m, b, &capture)
-                            .map_err(|e| e.to_string())?;
+                        let frame =
+                            segshade::render(&scene, m, b, &segshade::RenderOptions::default())
+                                .map_err(|e| e.to_string())?;
+                        let captured =
+                            segshade::render(&scene, m, b, &capture).map_err(|e| e.to_string())?;
                         if captured.color != frame.color {
                             return Err(format!(
                                 "{f}/{n}/{m}/{b}: capturing intensities changed the frame"
@@ -1193,8 +1195,13 @@ fn write_images(cfg: &Config, out: &Path) -> Result<(), String> {
     let n = cfg.chart_n();
     let scene =
         Scene::new(&Figure::Teapot.mesh(n), cfg.image_size, 32.0).map_err(|e| e.to_string())?;
-    let truth =
-        segshade::render(&scene, Method::Exact, Backend::Scalar, 1).map_err(|e| e.to_string())?;
+    let truth = segshade::render(
+        &scene,
+        Method::Exact,
+        Backend::Scalar,
+        &segshade::RenderOptions::default(),
+    )
+    .map_err(|e| e.to_string())?;
     let jobs: Vec<(Method, Backend)> = Backend::ALL
         .iter()
         .flat_map(|&b| {
@@ -1206,7 +1213,8 @@ fn write_images(cfg: &Config, out: &Path) -> Result<(), String> {
         .collect();
     let progress = bar(jobs.len(), "images", cfg.progress);
     for (m, b) in jobs {
-        let f = segshade::render(&scene, m, b, 1).map_err(|e| e.to_string())?;
+        let f = segshade::render(&scene, m, b, &segshade::RenderOptions::default())
+            .map_err(|e| e.to_string())?;
         let stem = format!("teapot-{}-{b}", m.to_string().replace(':', ""));
         image::write_png(
             &out.join("images").join(format!("{stem}.png")),
@@ -1236,9 +1244,9 @@ pub fn chart_variants() -> Vec<Cfg> {
     }
     let parse = |s: &str| s.parse::<Variant>().expect("known variant");
     for r in ["estimate", "newton", "sqrt"] {
-        v.push((parse(&format!("phong@{r}")), Backend::Simd));
+        v.push((parse(&format!("phong@{r}")), Backend::SIMD));
         for l in segments {
-            v.push((parse(&format!("hybrid:{l}@{r}")), Backend::Simd));
+            v.push((parse(&format!("hybrid:{l}@{r}")), Backend::SIMD));
         }
     }
     for extra in [
@@ -1248,7 +1256,7 @@ pub fn chart_variants() -> Vec<Cfg> {
         "hybrid:8@b16",
         "hybrid:8@span",
     ] {
-        v.push((parse(extra), Backend::Simd));
+        v.push((parse(extra), Backend::SIMD));
     }
     v.retain(|(m, b)| b.supports(m.method) && Backend::ALL.contains(b));
     v

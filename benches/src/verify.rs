@@ -20,8 +20,8 @@ impl<'a> Verifier<'a> {
             threads: 1,
             intensity: true,
         };
-        let exact = segshade::render_with(scene, Method::Exact, Backend::Scalar, &capture)
-            .expect("valid scene");
+        let exact =
+            segshade::render(scene, Method::Exact, Backend::Scalar, &capture).expect("valid scene");
         Verifier {
             scene,
             exact,
@@ -53,7 +53,7 @@ impl<'a> Verifier<'a> {
             threads: 1,
             intensity: backend == Backend::Scalar,
         };
-        let f = segshade::render_variant(self.scene, method, backend, simd, &opts)
+        let f = segshade::render(self.scene, method, backend.with_simd(*simd), &opts)
             .map_err(|e| e.to_string())?;
         let name = format!("{method} on {backend}");
         if method == Method::Null {
@@ -97,7 +97,13 @@ impl<'a> Verifier<'a> {
         if backend != Backend::Scalar && *simd == SimdOptions::default() {
             let scene = self.scene;
             let twin = self.scalar.entry(method).or_insert_with(|| {
-                segshade::render(scene, method, Backend::Scalar, 1).expect("valid")
+                segshade::render(
+                    scene,
+                    method,
+                    Backend::Scalar,
+                    &segshade::RenderOptions::default(),
+                )
+                .expect("valid")
             });
             let t = compare(twin, &self.exact).map_err(|e| e.to_string())?;
             if e.max_err > t.max_err + 2 {

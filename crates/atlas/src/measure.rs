@@ -3,9 +3,9 @@
 
 use glam::Vec3;
 use segshade::metrics::{Errors, compare};
-use segshade::shaders::{Draw, ShaderVisitor, with_shader, with_shader_variant};
+use segshade::seam::{Cull, ScreenVertex, Span, SpanShader, SpanTarget};
+use segshade::shaders::{Draw, ShaderVisitor, with_shader};
 use segshade::{Backend, Frame, Lighting, Method, RenderOptions, Scene, SimdOptions};
-use segshade_raster::{Cull, ScreenVertex, Span, SpanShader, SpanTarget};
 
 /// The methods every case shows: the ground truth, the two classics and the
 /// paper's four segment lengths.
@@ -85,7 +85,7 @@ pub fn render_all(scene: &Scene, methods: &[Method]) -> Vec<Run> {
         .map(|(method, backend)| Run {
             method,
             backend,
-            frame: segshade::render_with(scene, method, backend, &CAPTURE)
+            frame: segshade::render(scene, method, backend, &CAPTURE)
                 .unwrap_or_else(|e| panic!("{method} on {backend}: {e}")),
         })
         .collect()
@@ -209,7 +209,7 @@ pub fn shade_span_variant(
             intensity
         }
     }
-    with_shader_variant(method, backend, variant, lighting, One(span)).unwrap()
+    with_shader(method, backend.with_simd(*variant), lighting, One(span)).unwrap()
 }
 
 /// A span of `width` pixels from normal `n0` at pixel 0 with increment
@@ -259,7 +259,7 @@ impl<F: Fn(&Span) -> u32 + Sync> SpanShader for SpanProbe<F> {
 
 /// `probe(span)` at every pixel of `scene`; `None` where nothing is drawn.
 pub fn probe(scene: &Scene, probe: impl Fn(&Span) -> u32 + Sync) -> Vec<Option<u32>> {
-    let f = segshade_raster::render(scene, &SpanProbe(probe), &RenderOptions::default());
+    let f = segshade::seam::render_with_shader(scene, &SpanProbe(probe), &RenderOptions::default());
     (0..f.color.len())
         .map(|i| f.covered(i).then_some(f.color[i]))
         .collect()

@@ -244,7 +244,7 @@ fn case4_sliver_fans_are_watertight_with_normals_in_the_hull() {
             (ax + dx * 0.5 - dy * thin, ay + dy * 0.5 + dx * thin),
         ] {
             let n = Vec3::new(rnd() - 0.5, rnd() - 0.5, rnd() + 0.2).normalize();
-            verts.push(segshade_raster::ScreenVertex {
+            verts.push(segshade::seam::ScreenVertex {
                 x: px,
                 y: py,
                 z: 0.5,
@@ -271,7 +271,7 @@ fn case4_sliver_fans_are_watertight_with_normals_in_the_hull() {
 
 #[test]
 fn case4_degenerate_triangles_are_counted_not_drawn() {
-    let v = |x: f32, y: f32| segshade_raster::ScreenVertex {
+    let v = |x: f32, y: f32| segshade::seam::ScreenVertex {
         x,
         y,
         z: 0.5,

@@ -110,7 +110,7 @@ struct Row {
 
 /// Parses `METHOD[@VARIANT]`; a renamed variant token (`exact`, now `sqrt`)
 /// is still read, with a note on stderr naming its new spelling.
-fn parse_variant(s: &str) -> Result<Variant, String> {
+pub(crate) fn parse_variant(s: &str) -> Result<Variant, String> {
     let v = s
         .parse()
         .map_err(|e: segshade::ParseMethodError| e.to_string())?;
@@ -193,7 +193,7 @@ fn protocol(a: &CompareArgs) -> Protocol {
 
 /// The row's name in the table: `hybrid:8`, `hybrid:8@b4+estimate`.
 fn display_name(v: &Variant, b: Backend) -> String {
-    if b == Backend::Simd && !v.is_default() {
+    if matches!(b, Backend::Simd(_)) && !v.is_default() {
         v.to_string()
     } else {
         v.method.to_string()
@@ -209,7 +209,7 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
         threads,
         intensity: true,
     };
-    let truth = segshade::render_with(&scene, Method::Exact, Backend::Scalar, &capture)
+    let truth = segshade::render(&scene, Method::Exact, Backend::Scalar, &capture)
         .map_err(|e| e.to_string())?;
     crate::warn_skipped(&truth.stats);
 
@@ -217,7 +217,7 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
     let mut scores: Vec<Option<Errors>> = Vec::with_capacity(jobs.len());
     let mut sums = Vec::with_capacity(jobs.len());
     for (v, b) in &jobs {
-        let captured = segshade::render_variant(&scene, v.method, *b, &v.simd, &capture)
+        let captured = segshade::render(&scene, v.method, b.with_simd(v.simd), &capture)
             .map_err(|e| e.to_string())?;
         sums.push(captured.checksum());
         if v.method == Method::Null {
@@ -279,7 +279,7 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
                 backend: b.to_string(),
                 // Only a variant asked for by name (`hybrid:8@estimate`) adds
                 // this key: the default rows keep exactly the published keys.
-                variant: (*b == Backend::Simd
+                variant: (matches!(b, Backend::Simd(_))
                     && !v.is_default()
                     && matches!(v.method, Method::Phong | Method::Hybrid(_)))
                 .then(|| v.simd.to_string()),

@@ -127,7 +127,8 @@ pub fn check_memory(
 /// (`hybrid:8@estimate`) without the SIMD backend.
 pub fn check_rows(methods: &[Variant], backends: &[Backend]) -> Result<(), String> {
     for v in methods {
-        let runs = |b: &Backend| b.supports(v.method) && (*b == Backend::Simd || v.is_default());
+        let runs =
+            |b: &Backend| b.supports(v.method) && (matches!(b, Backend::Simd(_)) || v.is_default());
         if backends.iter().any(runs) {
             continue;
         }

@@ -13,7 +13,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
-use segshade::{Backend, Cull, Figure, MAX_SIZE, Method, Scene};
+use segshade::{Backend, Cull, Figure, MAX_SIZE, Scene, Variant};
 
 #[derive(Parser)]
 #[command(
@@ -102,9 +102,11 @@ impl SceneArgs {
 struct RenderArgs {
     #[command(flatten)]
     scene: SceneArgs,
-    /// Shading method: exact, phong, gouraud, flat or hybrid:L.
-    #[arg(long, default_value = "hybrid:8", value_parser = parse_method)]
-    method: Method,
+    /// Shading method: exact, phong, gouraud, flat or hybrid:L, optionally
+    /// with a SIMD variant after `@` (e.g. hybrid:8@b4+estimate; tokens as
+    /// in compare), which needs --backend simd.
+    #[arg(long, default_value = "hybrid:8", value_parser = compare::parse_variant)]
+    method: Variant,
     /// Backend.
     #[arg(long, default_value = "scalar", value_parser = parse_backend)]
     backend: Backend,
@@ -119,11 +121,6 @@ struct RenderArgs {
 fn parse_figure(s: &str) -> Result<Figure, String> {
     s.parse()
         .map_err(|e: segshade::ParseFigureError| e.to_string())
-}
-
-fn parse_method(s: &str) -> Result<Method, String> {
-    s.parse()
-        .map_err(|e: segshade::ParseMethodError| e.to_string())
 }
 
 fn parse_backend(s: &str) -> Result<Backend, String> {
@@ -148,9 +145,23 @@ fn parse_shininess(s: &str) -> Result<f32, String> {
 }
 
 fn run_render(a: &RenderArgs) -> Result<(), String> {
+    if a.backend == Backend::Scalar && !a.method.is_default() {
+        return Err(format!(
+            "the SIMD variant in '{}' needs --backend simd",
+            a.method
+        ));
+    }
     let (scene, name, _) = a.scene.build(limits::RENDER_BYTES_PER_PIXEL)?;
-    let frame = segshade::render(&scene, a.method, a.backend, a.threads as usize)
-        .map_err(|e| e.to_string())?;
+    let frame = segshade::render(
+        &scene,
+        a.method.method,
+        a.method.on(a.backend),
+        &segshade::RenderOptions {
+            threads: a.threads as usize,
+            intensity: false,
+        },
+    )
+    .map_err(|e| e.to_string())?;
     image::write_png(&a.out, &frame)?;
     let s = frame.stats;
     eprintln!(

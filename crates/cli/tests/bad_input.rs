@@ -319,6 +319,36 @@ fn hybrid_zero_is_rejected() {
     assert_failed(&o, 2, "segment length 0", &dir, &[]);
 }
 
+/// `render` takes a method with a SIMD variant, as `compare` does: on the
+/// SIMD backend it renders, on the scalar one (which has no variants) it is
+/// refused before any work.
+#[test]
+fn a_simd_variant_renders_on_simd_and_is_refused_on_scalar() {
+    let dir = TempDir::new("variant");
+    let out = dir.path("out.png");
+    let run = |backend: &str| {
+        segshade(&[
+            "render",
+            "--figure",
+            "sphere",
+            "--n",
+            "100",
+            "--size",
+            "32",
+            "--method",
+            "hybrid:8@b4+estimate",
+            "--backend",
+            backend,
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
+    assert_failed(&run("scalar"), 1, "needs --backend simd", &dir, &[]);
+    let o = run("simd");
+    assert_eq!(o.status.code(), Some(0), "stderr: {}", stderr(&o));
+    assert!(out.is_file(), "no PNG written");
+}
+
 #[test]
 fn size_zero_is_rejected() {
     let dir = TempDir::new("size0");

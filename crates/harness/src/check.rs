@@ -4,8 +4,8 @@
 //! and a replayed corpus file fails its test.
 
 use glam::Vec3;
+use segshade::seam::{BACKGROUND, quantize};
 use segshade::{Backend, Frame, Method};
-use segshade_raster::{BACKGROUND, quantize};
 
 /// One rendered frame with what produced it.
 pub struct Rendered {

@@ -27,12 +27,12 @@ use std::f32::consts::TAU;
 use std::path::Path;
 
 use glam::{Mat3, Vec3};
-use segshade::shaders::{Draw, ShaderVisitor, with_shader_variant};
+use segshade::seam::{Cull, ScreenVertex, Span, SpanShader};
+use segshade::shaders::{Draw, ShaderVisitor, with_shader};
 use segshade::{
     Backend, Batch, Lighting, Material, Mesh, Method, RenderOptions, Rsqrt, Scene, SimdOptions,
     Strategy,
 };
-use segshade_raster::{Cull, ScreenVertex, Span, SpanShader};
 use segshade_scene::normalize_any;
 use segshade_testkit::Row;
 
@@ -194,7 +194,7 @@ fn render_scene(
         .map(|&(method, backend)| Rendered {
             method,
             backend,
-            frame: segshade::render_variant(scene, method, backend, variant, &captured)
+            frame: segshade::render(scene, method, backend.with_simd(*variant), &captured)
                 .unwrap_or_else(|e| panic!("{method} on {backend}: {e}")),
         })
         .collect();
@@ -203,11 +203,10 @@ fn render_scene(
     }
     check::agree(&frames);
     let r = &frames[if full { pick % frames.len() } else { 0 }];
-    let plain = segshade::render_variant(
+    let plain = segshade::render(
         scene,
         r.method,
-        r.backend,
-        variant,
+        r.backend.with_simd(*variant),
         &RenderOptions::default(),
     )
     .unwrap();
@@ -215,11 +214,10 @@ fn render_scene(
     if !full {
         return;
     }
-    let threaded = segshade::render_variant(
+    let threaded = segshade::render(
         scene,
         r.method,
-        r.backend,
-        variant,
+        r.backend.with_simd(*variant),
         &RenderOptions {
             threads: 3,
             intensity: true,
@@ -237,7 +235,7 @@ fn render_scene(
 /// Arbitrary triangles (positions, normals and, sometimes, vertex
 /// intensities: NaN, inf, huge, denormal, coincident) → every method and
 /// backend, twice: drawn directly in screen space with
-/// `segshade_raster::draw` (indices may be out of range), and as a mesh in
+/// `segshade::seam::draw` (indices may be out of range), and as a mesh in
 /// a scene (normalised, rotated, projected). The pairs are those the input
 /// picks ([`FULL_CHECK_EVERY`]).
 pub fn triangles(data: &[u8]) {
@@ -295,7 +293,7 @@ pub fn triangles(data: &[u8]) {
             Rendered {
                 method,
                 backend,
-                frame: with_shader_variant(method, backend, &simd, &lit, draw).unwrap(),
+                frame: with_shader(method, backend.with_simd(simd), &lit, draw).unwrap(),
             }
         })
         .collect();
@@ -304,10 +302,9 @@ pub fn triangles(data: &[u8]) {
     }
     check::agree(&frames);
     let r0 = &frames[if full { pick % frames.len() } else { 0 }];
-    let plain = with_shader_variant(
+    let plain = with_shader(
         r0.method,
-        r0.backend,
-        &simd,
+        r0.backend.with_simd(simd),
         &lit,
         Draw {
             size,
@@ -497,11 +494,11 @@ pub fn span(data: &[u8]) {
             depth0,
             capture,
         };
-        let row = with_shader_variant(method, backend, &simd, &lit, shade(true)).unwrap();
+        let row = with_shader(method, backend.with_simd(simd), &lit, shade(true)).unwrap();
         if let Err(e) = segshade_testkit::check_row(&span, |i| depth0[i], &row) {
             panic!("{what}: {e}");
         }
-        let plain = with_shader_variant(method, backend, &simd, &lit, shade(false)).unwrap();
+        let plain = with_shader(method, backend.with_simd(simd), &lit, shade(false)).unwrap();
         assert!(
             plain.color == row.color,
             "{what}: capture changed the colours"
@@ -600,7 +597,7 @@ pub fn backend_tolerance(
 ) -> Option<f64> {
     match backend {
         Backend::Scalar => None,
-        Backend::Simd => {
+        Backend::Simd(_) => {
             let m = lighting.material();
             let s = m.shininess as f64;
             // The derivation needs `s ≥ 1`: below, `x^s` has an infinite

@@ -3,8 +3,8 @@
 //! from `fuzz/regressions/` by `corpus.rs`).
 
 use glam::Vec3;
+use segshade::seam::{Cull, ScreenVertex};
 use segshade::{Backend, Figure, Method, RenderOptions, Scene};
-use segshade_raster::{Cull, ScreenVertex};
 
 fn vertex(x: f32, y: f32) -> ScreenVertex {
     ScreenVertex {
@@ -32,7 +32,7 @@ fn a_triangle_above_the_first_row_centre_draws_on_several_threads() {
     ];
     let tris = [[0, 1, 2], [0, 4, 3]];
     let shader = segshade_reference::Phong::new(segshade::Lighting::default());
-    let one = segshade_raster::draw(
+    let one = segshade::seam::draw(
         16,
         16,
         &verts,
@@ -46,7 +46,7 @@ fn a_triangle_above_the_first_row_centre_draws_on_several_threads() {
             threads,
             intensity: false,
         };
-        let many = segshade_raster::draw(16, 16, &verts, &tris, Cull::None, &shader, &options);
+        let many = segshade::seam::draw(16, 16, &verts, &tris, Cull::None, &shader, &options);
         assert!(many == one, "{threads} threads gave another frame");
     }
     assert_eq!(one.stats.drawn, 2);
@@ -61,12 +61,21 @@ fn capturing_intensities_does_not_change_hybrid_colours() {
     let scene = Scene::new(&Figure::Teapot.mesh(1000), 1024, 32.0).unwrap();
     for l in [2, 8] {
         let m = Method::Hybrid(l);
-        let plain = segshade::render(&scene, m, Backend::Scalar, 2).unwrap();
+        let plain = segshade::render(
+            &scene,
+            m,
+            Backend::Scalar,
+            &RenderOptions {
+                threads: 2,
+                intensity: false,
+            },
+        )
+        .unwrap();
         let options = RenderOptions {
             threads: 2,
             intensity: true,
         };
-        let captured = segshade::render_with(&scene, m, Backend::Scalar, &options).unwrap();
+        let captured = segshade::render(&scene, m, Backend::Scalar, &options).unwrap();
         let differ = (0..plain.color.len())
             .filter(|&i| plain.color[i] != captured.color[i])
             .count();
@@ -86,8 +95,8 @@ fn capturing_intensities_does_not_change_hybrid_colours() {
 /// for `s ≥ 1`.
 #[test]
 fn below_shininess_1_backends_differ_by_a_hoelder_bound() {
+    use segshade::seam::{Span, SpanShader, SpanTarget};
     use segshade::shaders::{ShaderVisitor, with_shader};
-    use segshade_raster::{Span, SpanShader, SpanTarget};
     struct One<'a>(&'a Span);
     impl ShaderVisitor for One<'_> {
         type Output = Vec<(u32, Vec3)>;

@@ -61,7 +61,7 @@ fn check_all(scene: &Scene, simd: &SimdOptions) -> usize {
         .map(|(method, backend)| Rendered {
             method,
             backend,
-            frame: segshade::render_variant(scene, method, backend, simd, &options).unwrap(),
+            frame: segshade::render(scene, method, backend.with_simd(*simd), &options).unwrap(),
         })
         .collect();
     for f in &frames {

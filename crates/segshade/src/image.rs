@@ -14,8 +14,8 @@
 //! ```
 //! use segshade::{Backend, Figure, Method, Scene, image, render};
 //! let scene = Scene::new(&Figure::Sphere.mesh(200), 64, 32.0).unwrap();
-//! let exact = render(&scene, Method::Exact, Backend::Scalar, 1).unwrap();
-//! let hybrid = render(&scene, Method::Hybrid(8), Backend::Scalar, 1).unwrap();
+//! let exact = render(&scene, Method::Exact, Backend::Scalar, &segshade::RenderOptions::default()).unwrap();
+//! let hybrid = render(&scene, Method::Hybrid(8), Backend::Scalar, &segshade::RenderOptions::default()).unwrap();
 //! let map = image::error_map_with_bar(&hybrid, &exact, 64.0);
 //! assert_eq!(map.width, 160); // widened to fit the colour bar's labels
 //! assert!(map.height > 64);
@@ -554,8 +554,20 @@ mod tests {
     #[test]
     fn an_error_map_tells_zero_error_from_uncovered_and_from_error() {
         let scene = Scene::new(&Figure::Sphere.mesh(200), 48, 32.0).unwrap();
-        let exact = render(&scene, Method::Exact, Backend::Scalar, 1).unwrap();
-        let gouraud = render(&scene, Method::Gouraud, Backend::Scalar, 1).unwrap();
+        let exact = render(
+            &scene,
+            Method::Exact,
+            Backend::Scalar,
+            &crate::RenderOptions::default(),
+        )
+        .unwrap();
+        let gouraud = render(
+            &scene,
+            Method::Gouraud,
+            Backend::Scalar,
+            &crate::RenderOptions::default(),
+        )
+        .unwrap();
         let same = error_map(&exact, &exact, 64.0);
         let diff = error_map(&gouraud, &exact, 64.0);
         let count = |m: &Rgba, c: [u8; 4]| m.data.chunks_exact(4).filter(|p| **p == c).count();

@@ -337,14 +337,14 @@ pub fn check_bounds(
 #[cfg(test)]
 mod bound_tests {
     use super::*;
-    use crate::{Backend, Figure, Method, RenderOptions, Scene, render_with};
+    use crate::{Backend, Figure, Method, RenderOptions, Scene, render};
 
     fn captured(scene: &Scene, m: Method) -> Frame {
         let o = RenderOptions {
             threads: 1,
             intensity: true,
         };
-        render_with(scene, m, Backend::Scalar, &o).unwrap()
+        render(scene, m, Backend::Scalar, &o).unwrap()
     }
 
     #[test]

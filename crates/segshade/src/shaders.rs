@@ -4,16 +4,17 @@
 //!
 //! [`SpanShader`] has an associated scratch type and generic methods, so it
 //! cannot be a trait object; callers pass a [`ShaderVisitor`] instead, which
-//! is monomorphised for each concrete shader. Adding a backend adds arms to
-//! [`with_shader_variant`]'s match (which `render_into` also goes through), and every
-//! visitor covers it without a change.
+//! is monomorphised for each concrete shader. [`with_shader`]'s match is the
+//! one dispatch from `(Method, Backend)` to a shader (`render` and
+//! `render_into` go through it too): adding a backend adds arms to it, and
+//! every visitor covers it without a change.
 
 use segshade_raster::{Cull, ScreenVertex, SpanShader};
 use segshade_reference as reference;
 use segshade_scene::Lighting;
 use segshade_simd as simd;
 
-use crate::{Backend, Frame, Method, RenderError, RenderOptions, SimdOptions};
+use crate::{Backend, Frame, Method, RenderError, RenderOptions};
 
 /// Something to do with a span shader, whatever its concrete type.
 pub trait ShaderVisitor {
@@ -24,7 +25,7 @@ pub trait ShaderVisitor {
 }
 
 /// Draws screen-space triangles into a new frame with the visited shader
-/// ([`segshade_raster::draw`]): for driving the rasterizer without a scene.
+/// ([`seam::draw`](crate::seam::draw)): for driving the rasterizer without a scene.
 #[derive(Clone, Copy, Debug)]
 pub struct Draw<'a> {
     /// Image width and height.
@@ -54,31 +55,19 @@ impl ShaderVisitor for Draw<'_> {
     }
 }
 
-/// Builds the shader of `method` on `backend` for `lighting` and hands it to
-/// `visitor`; [`RenderError::Unsupported`] when the backend lacks the method.
-/// The SIMD backend runs its default variant ([`SimdOptions::default`]).
+/// Builds the shader of `method` on `backend` (the SIMD backend in the
+/// variant it carries) for `lighting` and hands it to `visitor`;
+/// [`RenderError::Unsupported`] when the backend lacks the method.
 pub fn with_shader<V: ShaderVisitor>(
     method: Method,
     backend: Backend,
     lighting: &Lighting,
     visitor: V,
 ) -> Result<V::Output, RenderError> {
-    with_shader_variant(method, backend, &SimdOptions::default(), lighting, visitor)
-}
-
-/// [`with_shader`] with the SIMD variant given (ignored by the scalar backend).
-pub fn with_shader_variant<V: ShaderVisitor>(
-    method: Method,
-    backend: Backend,
-    variant: &SimdOptions,
-    lighting: &Lighting,
-    visitor: V,
-) -> Result<V::Output, RenderError> {
-    if !backend.supports(method) {
-        return Err(RenderError::Unsupported(method, backend));
-    }
     let lit = *lighting;
     Ok(match (backend, method) {
+        // Shades nothing, so both backends share it.
+        (_, Method::Null) => visitor.visit(&Null),
         (Backend::Scalar, Method::Exact) => visitor.visit(&reference::Exact::new(lit)),
         (Backend::Scalar, Method::Phong) => visitor.visit(&reference::Phong::new(lit)),
         (Backend::Scalar, Method::Gouraud) => visitor.visit(&reference::Gouraud::new(lit)),
@@ -86,17 +75,15 @@ pub fn with_shader_variant<V: ShaderVisitor>(
             visitor.visit(&reference::Hybrid::new(lit, l as usize))
         }
         (Backend::Scalar, Method::Flat) => visitor.visit(&reference::Flat::new(lit)),
-        (Backend::Simd, Method::Exact) => return Err(RenderError::Unsupported(method, backend)),
-        (Backend::Simd, Method::Phong) => {
-            visitor.visit(&simd::Phong::with_rsqrt(lit, variant.rsqrt))
+        (Backend::Simd(_), Method::Exact) => {
+            return Err(RenderError::Unsupported(method, backend));
         }
-        (Backend::Simd, Method::Gouraud) => visitor.visit(&simd::Gouraud::new(lit)),
-        (Backend::Simd, Method::Hybrid(l)) => {
-            visitor.visit(&simd::Hybrid::with_options(lit, l as usize, *variant))
+        (Backend::Simd(o), Method::Phong) => visitor.visit(&simd::Phong::with_rsqrt(lit, o.rsqrt)),
+        (Backend::Simd(_), Method::Gouraud) => visitor.visit(&simd::Gouraud::new(lit)),
+        (Backend::Simd(o), Method::Hybrid(l)) => {
+            visitor.visit(&simd::Hybrid::with_options(lit, l as usize, o))
         }
-        (Backend::Simd, Method::Flat) => visitor.visit(&simd::Flat::new(lit)),
-        // Shades nothing, so both backends share it.
-        (_, Method::Null) => visitor.visit(&Null),
+        (Backend::Simd(_), Method::Flat) => visitor.visit(&simd::Flat::new(lit)),
     })
 }
 
@@ -142,9 +129,48 @@ impl SpanShader for SpanCounter {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Figure, RenderOptions, Scene, render_with};
+    use crate::{Batch, Figure, RenderOptions, Rsqrt, Scene, SimdOptions, Strategy, render};
 
-    /// Renders through the visitor, to check it against [`render_with`].
+    /// Both backends, and the SIMD one also in a variant far from its default.
+    fn backends() -> [Backend; 3] {
+        let far = SimdOptions {
+            rsqrt: Rsqrt::Estimate,
+            batch: Batch::Four,
+            strategy: Strategy::Span,
+        };
+        [Backend::Scalar, Backend::SIMD, Backend::Simd(far)]
+    }
+
+    /// Visits and does nothing: tells a dispatched shader from a refusal.
+    struct Visited;
+
+    impl ShaderVisitor for Visited {
+        type Output = ();
+        fn visit<S: SpanShader>(self, _: &S) {}
+    }
+
+    #[test]
+    fn the_dispatch_refuses_exactly_what_supports_denies() {
+        let lit = Lighting::default();
+        for backend in backends() {
+            for method in [
+                Method::Exact,
+                Method::Phong,
+                Method::Gouraud,
+                Method::Hybrid(3),
+                Method::Flat,
+                Method::Null,
+            ] {
+                let r = with_shader(method, backend, &lit, Visited);
+                assert_eq!(r.is_ok(), backend.supports(method), "{method} on {backend}");
+                if let Err(e) = r {
+                    assert_eq!(e, RenderError::Unsupported(method, backend));
+                }
+            }
+        }
+    }
+
+    /// Renders through the visitor, to check it against [`render`].
     struct RenderScene<'a>(&'a Scene, RenderOptions);
 
     impl ShaderVisitor for RenderScene<'_> {
@@ -158,7 +184,7 @@ mod tests {
     fn the_visited_shader_is_the_one_render_uses() {
         let scene = Scene::new(&Figure::Sphere.mesh(200), 48, 32.0).unwrap();
         let options = RenderOptions::default();
-        for backend in Backend::ALL {
+        for backend in backends() {
             for method in [
                 Method::Exact,
                 Method::Phong,
@@ -176,7 +202,7 @@ mod tests {
                     RenderScene(&scene, options),
                 )
                 .unwrap();
-                let direct = render_with(&scene, method, backend, &options).unwrap();
+                let direct = render(&scene, method, backend, &options).unwrap();
                 assert_eq!(via, direct, "{method} on {backend}");
             }
         }

@@ -4,7 +4,7 @@
 
 use glam::{DVec3, Vec3};
 use segshade::metrics::compare;
-use segshade::{Backend, Figure, Method, RenderOptions, Scene, render, render_with};
+use segshade::{Backend, Figure, Method, RenderOptions, Scene, render};
 
 fn scene(fig: Figure, n: usize, size: u32) -> Scene {
     Scene::new(&fig.mesh(n), size, 32.0).unwrap()
@@ -17,7 +17,13 @@ fn exact_at_the_sphere_centre_matches_the_analytic_sphere() {
     // analytic normal there is the hit point itself.
     let size = 255; // odd: the centre pixel's centre is on the optical axis
     let s = scene(Figure::Sphere, 100_000, size);
-    let f = render(&s, Method::Exact, Backend::Scalar, 1).unwrap();
+    let f = render(
+        &s,
+        Method::Exact,
+        Backend::Scalar,
+        &segshade::RenderOptions::default(),
+    )
+    .unwrap();
     let i = (size / 2 * size + size / 2) as usize;
     assert!(f.covered(i));
     let lit = &s.lighting;
@@ -42,8 +48,20 @@ fn exact_at_the_sphere_centre_matches_the_analytic_sphere() {
 fn hybrid_of_one_equals_phong_on_every_figure() {
     for fig in Figure::ALL {
         let s = scene(fig, 500, 96);
-        let a = render(&s, Method::Phong, Backend::Scalar, 1).unwrap();
-        let b = render(&s, Method::Hybrid(1), Backend::Scalar, 1).unwrap();
+        let a = render(
+            &s,
+            Method::Phong,
+            Backend::Scalar,
+            &segshade::RenderOptions::default(),
+        )
+        .unwrap();
+        let b = render(
+            &s,
+            Method::Hybrid(1),
+            Backend::Scalar,
+            &segshade::RenderOptions::default(),
+        )
+        .unwrap();
         assert_eq!(a.color, b.color, "{fig}");
     }
 }
@@ -58,7 +76,7 @@ fn frames_are_bit_identical_for_every_thread_count() {
         Method::Hybrid(8),
         Method::Flat,
     ] {
-        let one = render_with(
+        let one = render(
             &s,
             m,
             Backend::Scalar,
@@ -69,7 +87,7 @@ fn frames_are_bit_identical_for_every_thread_count() {
         )
         .unwrap();
         for t in [2, 3] {
-            let many = render_with(
+            let many = render(
                 &s,
                 m,
                 Backend::Scalar,
@@ -88,11 +106,23 @@ fn frames_are_bit_identical_for_every_thread_count() {
 fn exact_is_zero_against_itself_and_phong_within_one_level() {
     for fig in Figure::ALL {
         let s = scene(fig, 1000, 200);
-        let exact = render(&s, Method::Exact, Backend::Scalar, 1).unwrap();
+        let exact = render(
+            &s,
+            Method::Exact,
+            Backend::Scalar,
+            &segshade::RenderOptions::default(),
+        )
+        .unwrap();
         let e = compare(&exact, &exact).unwrap();
         assert_eq!((e.max_err, e.rmse), (0, 0.0));
         let p = compare(
-            &render(&s, Method::Phong, Backend::Scalar, 1).unwrap(),
+            &render(
+                &s,
+                Method::Phong,
+                Backend::Scalar,
+                &segshade::RenderOptions::default(),
+            )
+            .unwrap(),
             &exact,
         )
         .unwrap();
@@ -108,9 +138,9 @@ fn error_grows_with_the_segment_and_gouraud_is_worst_on_the_teapot() {
         threads: 1,
         intensity: true,
     };
-    let exact = render_with(&s, Method::Exact, Backend::Scalar, &opts).unwrap();
+    let exact = render(&s, Method::Exact, Backend::Scalar, &opts).unwrap();
     let rmse = |m| {
-        compare(&render_with(&s, m, Backend::Scalar, &opts).unwrap(), &exact)
+        compare(&render(&s, m, Backend::Scalar, &opts).unwrap(), &exact)
             .unwrap()
             .float
             .unwrap()
@@ -124,7 +154,14 @@ fn error_grows_with_the_segment_and_gouraud_is_worst_on_the_teapot() {
 #[test]
 fn render_stats_add_up() {
     let s = scene(Figure::Teapot, 1000, 128);
-    let st = render(&s, Method::Flat, Backend::Scalar, 1).unwrap().stats;
+    let st = render(
+        &s,
+        Method::Flat,
+        Backend::Scalar,
+        &segshade::RenderOptions::default(),
+    )
+    .unwrap()
+    .stats;
     assert_eq!(st.triangles as usize, s.mesh.triangles.len());
     assert_eq!(
         st.drawn + st.culled + st.invalid + st.degenerate + st.offscreen + st.near + st.guard,
@@ -139,9 +176,25 @@ fn render_stats_add_up() {
 fn bad_sizes_and_unsupported_methods_are_errors() {
     let mut s = scene(Figure::Sphere, 50, 16);
     s.width = 0;
-    assert!(render(&s, Method::Phong, Backend::Scalar, 1).is_err());
+    assert!(
+        render(
+            &s,
+            Method::Phong,
+            Backend::Scalar,
+            &segshade::RenderOptions::default()
+        )
+        .is_err()
+    );
     s.width = segshade::MAX_SIZE + 1;
-    assert!(render(&s, Method::Phong, Backend::Scalar, 1).is_err());
+    assert!(
+        render(
+            &s,
+            Method::Phong,
+            Backend::Scalar,
+            &segshade::RenderOptions::default()
+        )
+        .is_err()
+    );
     assert!("hybrid:0".parse::<Method>().is_err());
     assert!("hybrid:x".parse::<Method>().is_err());
     assert!("phang".parse::<Method>().is_err());

@@ -33,7 +33,13 @@ fn golden_images() {
     for fig in Figure::ALL {
         let scene = Scene::new(&fig.mesh(500), 64, 32.0).unwrap();
         for m in [Method::Phong, Method::Gouraud, Method::Hybrid(8)] {
-            let f = render(&scene, m, Backend::Scalar, 1).unwrap();
+            let f = render(
+                &scene,
+                m,
+                Backend::Scalar,
+                &segshade::RenderOptions::default(),
+            )
+            .unwrap();
             let path = dir.join(format!("{fig}-{}.png", m.to_string().replace(':', "")));
             if bless {
                 encode(&path, f.width, f.height, &f.rgba8());

@@ -3,8 +3,7 @@
 
 use glam::Vec3;
 use segshade::{
-    Backend, Figure, Lighting, Material, Mesh, Method, RenderOptions, Scene, SceneError,
-    render_with,
+    Backend, Figure, Lighting, Material, Mesh, Method, RenderOptions, Scene, SceneError, render,
 };
 
 /// Every method on every backend.
@@ -70,7 +69,7 @@ fn frame(scene: &Scene, m: Method, b: Backend) -> segshade::Frame {
         threads: 1,
         intensity: true,
     };
-    render_with(scene, m, b, &options).unwrap()
+    render(scene, m, b, &options).unwrap()
 }
 
 /// Normals of length 1e30 overflowed `f32` when squared per pixel (and

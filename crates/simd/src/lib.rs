@@ -154,7 +154,7 @@ pub enum Strategy {
 }
 
 /// The variant of the SIMD methods: what the measurements compare.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct SimdOptions {
     /// Reciprocal square root (Phong and Hybrid).
     pub rsqrt: Rsqrt,
@@ -162,6 +162,22 @@ pub struct SimdOptions {
     pub batch: Batch,
     /// Endpoint batching strategy (Hybrid).
     pub strategy: Strategy,
+}
+
+impl SimdOptions {
+    /// The default variant, as a constant: each field's default
+    /// (`b8+triangle+newton`).
+    pub const DEFAULT: SimdOptions = SimdOptions {
+        rsqrt: Rsqrt::Newton,
+        batch: Batch::Eight,
+        strategy: Strategy::Triangle,
+    };
+}
+
+impl Default for SimdOptions {
+    fn default() -> Self {
+        SimdOptions::DEFAULT
+    }
 }
 
 impl fmt::Display for SimdOptions {
@@ -245,6 +261,17 @@ mod tests {
             }
         }
         assert!("b5".parse::<SimdOptions>().is_err());
+    }
+
+    #[test]
+    fn the_default_variant_is_each_fields_default() {
+        let each = SimdOptions {
+            rsqrt: Rsqrt::default(),
+            batch: Batch::default(),
+            strategy: Strategy::default(),
+        };
+        assert_eq!(SimdOptions::DEFAULT, each);
+        assert_eq!(SimdOptions::default(), each);
     }
 
     #[test]

@@ -21,7 +21,13 @@ pub fn close_robot(eye: Vec3, near: f32, size: u32) -> (Scene, u64, u64, u64) {
     scene.camera.eye = eye;
     scene.camera.target = Vec3::new(0.0, 0.1, 0.0);
     scene.camera.near = near;
-    let f = segshade::render(&scene, Method::Flat, segshade::Backend::Scalar, 1).unwrap();
+    let f = segshade::render(
+        &scene,
+        Method::Flat,
+        segshade::Backend::Scalar,
+        &segshade::RenderOptions::default(),
+    )
+    .unwrap();
     let covered = (0..f.color.len()).filter(|&i| f.covered(i)).count() as u64;
     (scene, f.stats.triangles, f.stats.near, covered)
 }
@@ -39,7 +45,13 @@ pub fn generate(atlas: &mut Atlas) -> Result<(), String> {
     atlas.set("case9.table", t);
     let (scene, ..) = close_robot(eye, 0.1, 256);
     let (wide, ..) = close_robot(eye, 0.01, 256);
-    let f = segshade::render(&wide, Method::Exact, segshade::Backend::Scalar, 1).unwrap();
+    let f = segshade::render(
+        &wide,
+        Method::Exact,
+        segshade::Backend::Scalar,
+        &segshade::RenderOptions::default(),
+    )
+    .unwrap();
     let img = atlas.png(
         "case9-near001.png",
         &crate::image::Rgba::from_frame(&f),

@@ -12,8 +12,8 @@
 //! smooth intensity gives `h²/8·max|I''|`.
 
 use glam::Vec3;
+use segshade::seam::Span;
 use segshade::{Backend, Lighting, Material, Method, Scene};
-use segshade_raster::Span;
 
 use crate::cases::highlight::{lighting, peak, sphere};
 use crate::measure::{self, METHODS, SEGMENTS};

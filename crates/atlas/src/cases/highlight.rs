@@ -14,8 +14,8 @@
 //! closed form [`predicted_loss`] that [`measured_loss`] is held to.
 
 use glam::Vec3;
+use segshade::seam::Span;
 use segshade::{Backend, Figure, Lighting, Material, Method, Rsqrt, Scene, SimdOptions};
-use segshade_raster::Span;
 
 use crate::measure::{self, METHODS, SEGMENTS};
 use crate::{Atlas, num};

@@ -28,7 +28,13 @@ pub type Errors = Vec<(Method, Backend, u32)>;
 /// unit normals (same coverage), on the sphere at `size`².
 pub fn sweep(size: u32) -> Vec<(f32, Errors)> {
     let base = sphere(1000, size, 32.0);
-    let truth = segshade::render(&base, Method::Exact, Backend::Scalar, 1).unwrap();
+    let truth = segshade::render(
+        &base,
+        Method::Exact,
+        Backend::Scalar,
+        &segshade::RenderOptions::default(),
+    )
+    .unwrap();
     SCALES
         .iter()
         .map(|&s| {
@@ -39,7 +45,8 @@ pub fn sweep(size: u32) -> Vec<(f32, Errors)> {
             let rows = measure::pairs(&METHODS)
                 .into_iter()
                 .map(|(m, b)| {
-                    let f = segshade::render(&scene, m, b, 1).unwrap();
+                    let f = segshade::render(&scene, m, b, &segshade::RenderOptions::default())
+                        .unwrap();
                     let e = segshade::metrics::compare(&f, &truth).expect("same size");
                     (m, b, e.max_err)
                 })

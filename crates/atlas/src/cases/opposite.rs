@@ -18,8 +18,8 @@
 //! feature of width `c·ε` that shrinks below a pixel, then below a sample.
 
 use glam::{Quat, Vec3};
+use segshade::seam::ScreenVertex;
 use segshade::{Backend, Method};
-use segshade_raster::ScreenVertex;
 
 use crate::cases::highlight::{lighting, tangent};
 use crate::measure::{self, METHODS};
@@ -29,7 +29,7 @@ use crate::{Atlas, num};
 pub const C: u32 = 32;
 
 /// The span from `a` at pixel 0 to `b` at pixel `2C` (`2C + 1` pixels).
-pub fn span(lighting: &segshade::Lighting, a: Vec3, b: Vec3) -> segshade_raster::Span {
+pub fn span(lighting: &segshade::Lighting, a: Vec3, b: Vec3) -> segshade::seam::Span {
     measure::span_from(lighting, 2 * C + 1, a, (b - a) / (2 * C) as f32)
 }
 
@@ -40,12 +40,7 @@ pub fn near_opposite(a: Vec3, p: Vec3, eps: f32) -> Vec3 {
 }
 
 /// Per pixel, `|method − exact|` in levels (largest channel).
-pub fn span_errors(
-    method: Method,
-    backend: Backend,
-    s: &segshade_raster::Span,
-    n: f32,
-) -> Vec<f64> {
+pub fn span_errors(method: Method, backend: Backend, s: &segshade::seam::Span, n: f32) -> Vec<f64> {
     let lit = lighting(n);
     let exact = measure::shade_span(Method::Exact, Backend::Scalar, &lit, s);
     let got = measure::shade_span(method, backend, &lit, s);

@@ -17,8 +17,8 @@
 
 use glam::Vec3;
 use segshade::metrics::compare;
+use segshade::seam::ScreenVertex;
 use segshade::{Backend, Figure, Frame, Method, RenderOptions, Scene};
-use segshade_raster::ScreenVertex;
 
 use crate::cases::highlight::{lighting, sphere};
 use crate::measure::{self, METHODS, Run};
@@ -75,7 +75,7 @@ pub fn sweep(size: u32, crop: Option<(u32, u32, u32, u32)>) -> Sweep {
         threads: 2,
         intensity: true,
     };
-    let exact = segshade::render_with(&scene, Method::Exact, Backend::Scalar, &options).unwrap();
+    let exact = segshade::render(&scene, Method::Exact, Backend::Scalar, &options).unwrap();
     let covered = exact.stats.pixels;
     let mut rows = Vec::new();
     let mut kept = Vec::new();
@@ -83,7 +83,7 @@ pub fn sweep(size: u32, crop: Option<(u32, u32, u32, u32)>) -> Sweep {
         let f = if m == Method::Exact {
             exact.clone()
         } else {
-            segshade::render_with(&scene, m, b, &options).unwrap()
+            segshade::render(&scene, m, b, &options).unwrap()
         };
         let e = compare(&f, &exact).expect("same size");
         assert_eq!(e.coverage_mismatch, 0);

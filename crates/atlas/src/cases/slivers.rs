@@ -20,9 +20,9 @@
 use std::f32::consts::TAU;
 
 use glam::Vec3;
+use segshade::seam::ScreenVertex;
+use segshade::seam::setup::setup;
 use segshade::{Backend, Method};
-use segshade_raster::ScreenVertex;
-use segshade_raster::setup::setup;
 
 use crate::cases::highlight::lighting;
 use crate::measure::{self, METHODS};

@@ -1,0 +1,159 @@
+//! The backends, and a method spelled with its SIMD variant.
+
+use std::fmt;
+use std::str::FromStr;
+
+use crate::{Method, ParseMethodError, ParseOptionsError, SimdOptions};
+
+/// Which implementation of a method runs: the scalar reference, or the SIMD
+/// twin in one of its variants (reciprocal square root, endpoint batch
+/// width and batching strategy: [`SimdOptions`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Backend {
+    /// The scalar reference (`segshade-reference`), the executable spec.
+    Scalar,
+    /// The SIMD twin (`segshade-simd`, on `wide`) in a variant: every method
+    /// but `exact`.
+    Simd(SimdOptions),
+}
+
+impl Backend {
+    /// The SIMD backend in its default variant.
+    pub const SIMD: Backend = Backend::Simd(SimdOptions::DEFAULT);
+
+    /// All backends, the SIMD one in its default variant.
+    pub const ALL: [Backend; 2] = [Backend::Scalar, Backend::SIMD];
+
+    /// The backend's name (`scalar`, `simd`), without its variant.
+    pub fn name(self) -> &'static str {
+        match self {
+            Backend::Scalar => "scalar",
+            Backend::Simd(_) => "simd",
+        }
+    }
+
+    /// Whether this backend implements `method`.
+    pub fn supports(self, method: Method) -> bool {
+        match self {
+            Backend::Scalar => true,
+            Backend::Simd(_) => method != Method::Exact,
+        }
+    }
+
+    /// The SIMD variant, `None` for the scalar backend.
+    pub fn simd(self) -> Option<SimdOptions> {
+        match self {
+            Backend::Scalar => None,
+            Backend::Simd(o) => Some(o),
+        }
+    }
+
+    /// This backend in the SIMD variant `options`: the SIMD backend takes
+    /// it, the scalar backend (which has no variants) stays itself.
+    pub fn with_simd(self, options: SimdOptions) -> Backend {
+        match self {
+            Backend::Scalar => Backend::Scalar,
+            Backend::Simd(_) => Backend::Simd(options),
+        }
+    }
+}
+
+impl fmt::Display for Backend {
+    /// The name alone: the variant is spelled with the method ([`Variant`]).
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Backend {
+    type Err = ParseMethodError;
+    /// `scalar`, or `simd` in its default variant.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "scalar" => Ok(Backend::Scalar),
+            "simd" => Ok(Backend::SIMD),
+            _ => Err(ParseMethodError(format!(
+                "unknown backend '{s}' (expected scalar or simd)"
+            ))),
+        }
+    }
+}
+
+/// A method with a SIMD variant, spelled `METHOD[@VARIANT]`: `hybrid:8`
+/// (the default variant), `hybrid:8@b4+span+estimate`, `phong@sqrt`. The
+/// variant's tokens are [`SimdOptions`]'s (`estimate|newton|sqrt`,
+/// `b4|b8|b16`, `span|triangle`, any order, `+`-separated; `exact`, the
+/// former spelling of `sqrt`, is still read: [`RENAMED_TOKENS`](crate::RENAMED_TOKENS)).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Variant {
+    /// The method.
+    pub method: Method,
+    /// The SIMD variant (the scalar backend has none).
+    pub simd: SimdOptions,
+}
+
+impl Variant {
+    /// Whether the variant is the SIMD default (that of [`Backend::SIMD`]).
+    pub fn is_default(&self) -> bool {
+        self.simd == SimdOptions::default()
+    }
+
+    /// `backend` in this variant ([`Backend::with_simd`]): what to render
+    /// the variant's method on.
+    pub fn on(&self, backend: Backend) -> Backend {
+        backend.with_simd(self.simd)
+    }
+}
+
+impl From<Method> for Variant {
+    fn from(method: Method) -> Variant {
+        Variant {
+            method,
+            simd: SimdOptions::default(),
+        }
+    }
+}
+
+impl fmt::Display for Variant {
+    /// The method alone for the default variant, else `METHOD@VARIANT`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.is_default() {
+            write!(f, "{}", self.method)
+        } else {
+            write!(f, "{}@{}", self.method, self.simd)
+        }
+    }
+}
+
+impl FromStr for Variant {
+    type Err = ParseMethodError;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let (m, v) = s.split_once('@').unwrap_or((s, ""));
+        Ok(Variant {
+            method: m.parse()?,
+            simd: v
+                .parse()
+                .map_err(|e: ParseOptionsError| ParseMethodError(e.0))?,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_variant_is_an_option_of_the_simd_backend_only() {
+        let v: Variant = "hybrid:8@b4+estimate".parse().unwrap();
+        assert!(!v.is_default());
+        assert_eq!(v.on(Backend::Scalar), Backend::Scalar);
+        assert_eq!(v.on(Backend::SIMD), Backend::Simd(v.simd));
+        assert_eq!(v.on(Backend::SIMD).simd(), Some(v.simd));
+        assert_eq!(Backend::Scalar.simd(), None);
+        assert_eq!(Backend::SIMD.simd(), Some(SimdOptions::default()));
+        assert_eq!("simd".parse::<Backend>().unwrap(), Backend::SIMD);
+        // The name is the backend's; the variant is spelled with the method.
+        assert_eq!(Backend::Simd(v.simd).to_string(), "simd");
+        assert_eq!(v.to_string(), "hybrid:8@b4+triangle+estimate");
+    }
+}

@@ -1,0 +1,178 @@
+//! Rendering a scene: one call for every method and backend.
+
+use segshade_raster::{SpanShader, render_into as raster_into};
+
+use crate::shaders::{ShaderVisitor, with_shader};
+use crate::{Backend, Frame, Method, RenderOptions, Scene, Variant, timing};
+use std::fmt;
+
+/// Why a frame could not be rendered.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum RenderError {
+    /// The backend does not implement the method.
+    Unsupported(Method, Backend),
+    /// The image size is zero or too large.
+    Size(u32, u32),
+    /// The frame's buffers could not be allocated.
+    Memory {
+        /// Width of the frame.
+        width: u32,
+        /// Height of the frame.
+        height: u32,
+        /// Bytes the buffers needed.
+        bytes: u64,
+    },
+}
+
+impl fmt::Display for RenderError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RenderError::Unsupported(m, b) => write!(f, "the {b} backend has no method {m}"),
+            RenderError::Size(w, h) => {
+                write!(
+                    f,
+                    "image size {w}×{h} is outside 1..={MAX_SIZE} pixels a side"
+                )
+            }
+            RenderError::Memory {
+                width,
+                height,
+                bytes,
+            } => write!(
+                f,
+                "could not allocate {bytes} bytes for a {width}×{height} frame"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for RenderError {}
+
+/// The largest image side accepted (the rasterizer's guard band is 2^19).
+pub const MAX_SIZE: u32 = 16384;
+
+/// Renders `scene` with `method` on `backend` (the SIMD backend in the
+/// variant it carries) into a new frame. `options` sets the threads (0 or 1:
+/// the calling thread; frames are bit-identical for every count) and
+/// whether the float intensities before quantisation are kept (for
+/// [`metrics::compare`](crate::metrics::compare)'s float error).
+///
+/// Errors: an image side outside `1..=MAX_SIZE`, a method the backend
+/// lacks, buffers that cannot be allocated.
+pub fn render(
+    scene: &Scene,
+    method: Method,
+    backend: Backend,
+    options: &RenderOptions,
+) -> Result<Frame, RenderError> {
+    let mut frame = Frame::new(0, 0);
+    render_into(scene, method, backend, options, &mut frame)?;
+    Ok(frame)
+}
+
+/// [`render`] into an existing frame, which is cleared and resized first.
+/// Repeated renders (benchmarks, `compare --repeat`) reuse its memory, so
+/// that they time the clearing of the buffers — part of every frame —
+/// rather than the page faults of freshly allocated ones.
+pub fn render_into(
+    scene: &Scene,
+    method: Method,
+    backend: Backend,
+    options: &RenderOptions,
+    frame: &mut Frame,
+) -> Result<(), RenderError> {
+    let (w, h) = (scene.width, scene.height);
+    if !(1..=MAX_SIZE).contains(&w) || !(1..=MAX_SIZE).contains(&h) {
+        return Err(RenderError::Size(w, h));
+    }
+    /// Renders the scene with whichever shader the pair names.
+    struct Into<'a> {
+        scene: &'a Scene,
+        options: &'a RenderOptions,
+        frame: &'a mut Frame,
+    }
+    impl ShaderVisitor for Into<'_> {
+        type Output = Result<(), RenderError>;
+        fn visit<S: SpanShader>(self, shader: &S) -> Result<(), RenderError> {
+            let (w, h, intensity) = (self.scene.width, self.scene.height, self.options.intensity);
+            // Allocate fallibly here, so that the rasterizer's reset of the
+            // frame allocates nothing and a size the machine cannot hold is
+            // an error.
+            self.frame
+                .try_reserve_for(w, h, intensity)
+                .map_err(|_| RenderError::Memory {
+                    width: w,
+                    height: h,
+                    bytes: Frame::bytes_for(w as u64 * h as u64, intensity),
+                })?;
+            raster_into(self.scene, shader, self.options, self.frame);
+            Ok(())
+        }
+    }
+    let visitor = Into {
+        scene,
+        options,
+        frame,
+    };
+    with_shader(method, backend, &scene.lighting, visitor)?
+}
+
+/// A scene rendered by one method on one backend into a reused frame: the
+/// [`timing::Subject`] of every timed figure.
+pub struct RenderSubject<'a> {
+    scene: &'a Scene,
+    method: Method,
+    /// The backend in the variant's options.
+    backend: Backend,
+    options: RenderOptions,
+    frame: Frame,
+}
+
+impl<'a> RenderSubject<'a> {
+    /// The subject rendering `scene` with `variant` on `backend` (no
+    /// intensity capture); [`RenderError::Unsupported`] up front when the
+    /// backend lacks the method.
+    pub fn new(
+        scene: &'a Scene,
+        variant: Variant,
+        backend: Backend,
+        threads: usize,
+    ) -> Result<RenderSubject<'a>, RenderError> {
+        let backend = variant.on(backend);
+        if !backend.supports(variant.method) {
+            return Err(RenderError::Unsupported(variant.method, backend));
+        }
+        Ok(RenderSubject {
+            scene,
+            method: variant.method,
+            backend,
+            options: RenderOptions {
+                threads,
+                intensity: false,
+            },
+            frame: Frame::new(0, 0),
+        })
+    }
+
+    /// The last frame rendered.
+    pub fn last_frame(&self) -> &Frame {
+        &self.frame
+    }
+}
+
+impl timing::Subject for RenderSubject<'_> {
+    fn frame(&mut self) -> Result<(), String> {
+        render_into(
+            self.scene,
+            self.method,
+            self.backend,
+            &self.options,
+            &mut self.frame,
+        )
+        .map_err(|e| e.to_string())
+    }
+
+    fn checksum(&self) -> u64 {
+        self.frame.checksum()
+    }
+}
