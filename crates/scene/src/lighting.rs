@@ -262,15 +262,7 @@ impl Lighting {
         } else {
             0.0
         };
-        Lighting {
-            l,
-            h,
-            material,
-            ambient: material.color * material.ka,
-            diffuse: material.color * material.kd,
-            int_shininess,
-            spec_cutoff,
-        }
+        Lighting::unchecked(l, h, material, int_shininess, spec_cutoff)
     }
 
     /// Unit direction toward the light, `L`.

@@ -6,6 +6,11 @@ use glam::{DVec3, Vec3};
 use segshade::metrics::compare;
 use segshade::{Backend, Figure, Method, RenderOptions, Scene, render};
 
+/// `method`'s frame of `s` on the scalar backend, default options.
+fn scalar(s: &Scene, method: Method) -> segshade::Frame {
+    render(s, method, Backend::Scalar, &RenderOptions::default()).unwrap()
+}
+
 fn scene(fig: Figure, n: usize, size: u32) -> Scene {
     Scene::new(&fig.mesh(n), size, 32.0).unwrap()
 }
@@ -17,13 +22,7 @@ fn exact_at_the_sphere_centre_matches_the_analytic_sphere() {
     // analytic normal there is the hit point itself.
     let size = 255; // odd: the centre pixel's centre is on the optical axis
     let s = scene(Figure::Sphere, 100_000, size);
-    let f = render(
-        &s,
-        Method::Exact,
-        Backend::Scalar,
-        &segshade::RenderOptions::default(),
-    )
-    .unwrap();
+    let f = scalar(&s, Method::Exact);
     let i = (size / 2 * size + size / 2) as usize;
     assert!(f.covered(i));
     let lit = &s.lighting;
@@ -48,20 +47,8 @@ fn exact_at_the_sphere_centre_matches_the_analytic_sphere() {
 fn hybrid_of_one_equals_phong_on_every_figure() {
     for fig in Figure::ALL {
         let s = scene(fig, 500, 96);
-        let a = render(
-            &s,
-            Method::Phong,
-            Backend::Scalar,
-            &segshade::RenderOptions::default(),
-        )
-        .unwrap();
-        let b = render(
-            &s,
-            Method::Hybrid(1),
-            Backend::Scalar,
-            &segshade::RenderOptions::default(),
-        )
-        .unwrap();
+        let a = scalar(&s, Method::Phong);
+        let b = scalar(&s, Method::Hybrid(1));
         assert_eq!(a.color, b.color, "{fig}");
     }
 }
@@ -106,26 +93,10 @@ fn frames_are_bit_identical_for_every_thread_count() {
 fn exact_is_zero_against_itself_and_phong_within_one_level() {
     for fig in Figure::ALL {
         let s = scene(fig, 1000, 200);
-        let exact = render(
-            &s,
-            Method::Exact,
-            Backend::Scalar,
-            &segshade::RenderOptions::default(),
-        )
-        .unwrap();
+        let exact = scalar(&s, Method::Exact);
         let e = compare(&exact, &exact).unwrap();
         assert_eq!((e.max_err, e.rmse), (0, 0.0));
-        let p = compare(
-            &render(
-                &s,
-                Method::Phong,
-                Backend::Scalar,
-                &segshade::RenderOptions::default(),
-            )
-            .unwrap(),
-            &exact,
-        )
-        .unwrap();
+        let p = compare(&scalar(&s, Method::Phong), &exact).unwrap();
         assert!(p.max_err <= 1, "{fig}: {}", p.max_err);
         assert_eq!(p.coverage_mismatch, 0);
     }
@@ -154,14 +125,7 @@ fn error_grows_with_the_segment_and_gouraud_is_worst_on_the_teapot() {
 #[test]
 fn render_stats_add_up() {
     let s = scene(Figure::Teapot, 1000, 128);
-    let st = render(
-        &s,
-        Method::Flat,
-        Backend::Scalar,
-        &segshade::RenderOptions::default(),
-    )
-    .unwrap()
-    .stats;
+    let st = scalar(&s, Method::Flat).stats;
     assert_eq!(st.triangles as usize, s.mesh.triangles.len());
     assert_eq!(
         st.drawn + st.culled + st.invalid + st.degenerate + st.offscreen + st.near + st.guard,
@@ -181,7 +145,7 @@ fn bad_sizes_and_unsupported_methods_are_errors() {
             &s,
             Method::Phong,
             Backend::Scalar,
-            &segshade::RenderOptions::default()
+            &RenderOptions::default()
         )
         .is_err()
     );
@@ -191,7 +155,7 @@ fn bad_sizes_and_unsupported_methods_are_errors() {
             &s,
             Method::Phong,
             Backend::Scalar,
-            &segshade::RenderOptions::default()
+            &RenderOptions::default()
         )
         .is_err()
     );
