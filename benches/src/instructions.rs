@@ -11,7 +11,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::process::Command;
 
-use segshade::{Backend, Figure, Frame, RenderOptions, Scene, Variant};
+use segshade::timing::Subject;
+use segshade::{Backend, Figure, RenderSubject, Scene, Variant};
 
 use crate::protocol::{Config, Reading, table1_configs};
 
@@ -28,19 +29,14 @@ pub fn render_frames(
 ) -> Result<u64, String> {
     let (tris, side) = reading.scene_of(n, size);
     let scene = Scene::new(&figure.mesh(tris), side, shininess).map_err(|e| e.to_string())?;
-    let mut frame = Frame::new(0, 0);
-    let opts = RenderOptions::default();
+    // The subject the protocol times (a floor's coverage is found when it
+    // is made, before the first frame).
+    let mut subject =
+        RenderSubject::new(&scene, config.0, config.1, 1).map_err(|e| e.to_string())?;
     for _ in 0..frames {
-        segshade::render_into(
-            &scene,
-            config.0.method,
-            config.1.with_simd(config.0.simd),
-            &opts,
-            &mut frame,
-        )
-        .map_err(|e| e.to_string())?;
+        subject.frame()?;
     }
-    Ok(frame.checksum())
+    Ok(subject.checksum())
 }
 
 /// Instructions of `exe --frames … k` under callgrind, and the checksum of

@@ -9,7 +9,7 @@
 
 use segshade::metrics::{compare, span_widths};
 use segshade::timing::{Measurement, Protocol, Ratio, Subject, Timing};
-use segshade::{Backend, Figure, Method, RenderStats, RenderSubject, Scene, Variant};
+use segshade::{Backend, Figure, Method, RenderStats, RenderSubject, Scene, SharedFrame, Variant};
 
 use crate::table1::SEGMENTS;
 use crate::verify::Verifier;
@@ -59,10 +59,14 @@ impl std::str::FromStr for Reading {
 /// One timed configuration: a method (with its SIMD variant) on a backend.
 pub type Config = (Variant, Backend);
 
-/// The configurations of a Table 1 row: `null` (the frame's fixed cost),
-/// Phong and the hybrid's columns, on both backends.
+/// The configurations of a Table 1 row: `floor` (the frame's memory
+/// traffic alone), `null` (the frame's fixed cost), Phong and the hybrid's
+/// columns, on both backends.
 pub fn table1_configs() -> Vec<Config> {
-    let mut v: Vec<Config> = vec![(Method::Null.into(), Backend::Scalar)];
+    let mut v: Vec<Config> = vec![
+        (Method::Floor.into(), Backend::Scalar),
+        (Method::Null.into(), Backend::Scalar),
+    ];
     for b in Backend::ALL {
         v.push((Method::Phong.into(), b));
         for l in SEGMENTS {
@@ -169,33 +173,64 @@ fn pairs(configs: &[Config]) -> (Vec<(usize, usize)>, usize) {
     (p, table)
 }
 
-/// Verifies every configuration of `scene` (coverage, bounds, twins), then
-/// times them all in one protocol run. A timed frame that is not the
-/// verified one is an error.
-#[allow(clippy::too_many_arguments)]
-pub fn measure(
-    protocol: &Protocol,
-    reading: Reading,
-    figure: Figure,
-    n: usize,
-    size: u32,
-    shininess: f32,
-    configs: &[Config],
-) -> Result<Group, String> {
-    let (tris, side) = reading.scene_of(n, size);
-    let mesh = figure.mesh(tris);
-    let scene = Scene::new(&mesh, side, shininess).map_err(|e| e.to_string())?;
-    let name = format!("{figure}/{}/{n}", reading.name());
+/// One scene to measure: a Table 1 row's scene with its configurations.
+#[derive(Clone, Debug)]
+pub struct Spec {
+    /// The reading of `n`.
+    pub reading: Reading,
+    /// The figure.
+    pub figure: Figure,
+    /// The row's `n`.
+    pub n: usize,
+    /// Image side of the triangle reading.
+    pub size: u32,
+    /// Shininess.
+    pub shininess: f32,
+    /// The configurations.
+    pub configs: Vec<Config>,
+}
+
+impl Spec {
+    fn name(&self) -> String {
+        format!("{}/{}/{}", self.figure, self.reading.name(), self.n)
+    }
+}
+
+/// Kept rounds per visit of a scene in [`measure_all`]: the first look of
+/// the stopping rule (12 rounds) comes after three visits, so that even a
+/// scene that stops at its first look has its rounds taken at three times
+/// spread over the run.
+pub const VISIT_ROUNDS: usize = 4;
+
+/// A scene verified and ready to time.
+struct Prepared {
+    spec: Spec,
+    side: u32,
+    triangles: usize,
+    scene: Scene,
+    expected: Vec<u64>,
+    errors: Vec<Option<(f64, u32)>>,
+    stats: RenderStats,
+    widths: Vec<u64>,
+}
+
+/// Verifies every configuration of the spec's scene (coverage, bounds,
+/// twins) and scores it against exact, untimed.
+fn prepare(spec: &Spec) -> Result<Prepared, String> {
+    let (tris, side) = spec.reading.scene_of(spec.n, spec.size);
+    let mesh = spec.figure.mesh(tris);
+    let scene = Scene::new(&mesh, side, spec.shininess).map_err(|e| e.to_string())?;
+    let name = spec.name();
     let mut verifier = Verifier::new(&scene);
-    let mut expected = Vec::with_capacity(configs.len());
-    let mut errors = Vec::with_capacity(configs.len());
-    for (v, b) in configs {
+    let mut expected = Vec::with_capacity(spec.configs.len());
+    let mut errors = Vec::with_capacity(spec.configs.len());
+    for (v, b) in &spec.configs {
         expected.push(
             verifier
                 .check(v.method, *b, &v.simd)
                 .map_err(|e| format!("{name}: {e}"))?,
         );
-        errors.push(if v.method == Method::Null {
+        errors.push(if !v.method.is_lit() {
             None
         } else {
             let f = segshade::render(
@@ -209,34 +244,104 @@ pub fn measure(
             Some((e.rmse, e.max_err))
         });
     }
-    let mut subjects: Vec<RenderSubject<'_>> = configs
+    let stats = verifier.exact().stats;
+    drop(verifier);
+    Ok(Prepared {
+        spec: spec.clone(),
+        side,
+        triangles: mesh.triangles.len(),
+        widths: span_widths(&scene),
+        scene,
+        expected,
+        errors,
+        stats,
+    })
+}
+
+/// Measures several scenes under the protocol, **interleaved**: every
+/// scene is verified and warmed up first, then the scenes are visited in
+/// turn, [`VISIT_ROUNDS`] kept rounds a visit, until each one's stopping
+/// rule is met or its cap reached. A scene's rounds are thus spread over
+/// the whole run, so a slow spell of the machine (a neighbour's memory
+/// traffic, which no gate sees) falls on a few rounds of every scene
+/// rather than on all rounds of one. Within a scene, all configurations
+/// render into one shared frame ([`SharedFrame`]), so every block starts
+/// with the buffers the previous block left warm — the cache state of a
+/// benchmark of one configuration. `visited(i, done)` is called after each
+/// visit of scene `i`.
+pub fn measure_all(
+    protocol: &Protocol,
+    specs: &[Spec],
+    mut visited: impl FnMut(usize, bool),
+) -> Result<Vec<Group>, String> {
+    let prepared: Vec<Prepared> = specs.iter().map(prepare).collect::<Result<_, _>>()?;
+    let frames: Vec<SharedFrame> = prepared
         .iter()
-        .map(|&(v, b)| RenderSubject::new(&scene, v, b, 1).map_err(|e| e.to_string()))
+        .map(|_| SharedFrame::new(segshade::Frame::new(0, 0).into()))
+        .collect();
+    let mut subjects: Vec<Vec<RenderSubject<'_>>> = prepared
+        .iter()
+        .zip(&frames)
+        .map(|(p, f)| {
+            p.spec
+                .configs
+                .iter()
+                .map(|&(v, b)| RenderSubject::sharing(&p.scene, v, b, 1, f))
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| format!("{}: {e}", p.spec.name()))
+        })
         .collect::<Result<_, _>>()?;
-    let mut dyns: Vec<&mut dyn Subject> =
-        subjects.iter_mut().map(|s| s as &mut dyn Subject).collect();
-    let (pairs, watched) = pairs(configs);
-    let m = protocol
-        .measure_watching(&mut dyns, &pairs, watched)
-        .map_err(|e| format!("{name}: {e}"))?;
-    for (i, t) in m.timings.iter().enumerate() {
-        if t.checksum != expected[i] {
-            let (v, b) = &configs[i];
-            return Err(format!(
-                "{name}: {v} on {b}: the timed frame is not the verified one"
-            ));
+    let plans: Vec<(Vec<(usize, usize)>, usize)> =
+        prepared.iter().map(|p| pairs(&p.spec.configs)).collect();
+    let mut runs = Vec::with_capacity(prepared.len());
+    for (i, s) in subjects.iter_mut().enumerate() {
+        let mut dyns: Vec<&mut dyn Subject> = s.iter_mut().map(|s| s as &mut dyn Subject).collect();
+        runs.push(
+            protocol
+                .start(&mut dyns, &plans[i].0, plans[i].1)
+                .map_err(|e| format!("{}: {e}", prepared[i].spec.name()))?,
+        );
+    }
+    while runs.iter().any(|r| !r.is_done()) {
+        for (i, run) in runs.iter_mut().enumerate() {
+            if run.is_done() {
+                continue;
+            }
+            let mut dyns: Vec<&mut dyn Subject> = subjects[i]
+                .iter_mut()
+                .map(|s| s as &mut dyn Subject)
+                .collect();
+            let done = run
+                .advance(&mut dyns, VISIT_ROUNDS)
+                .map_err(|e| format!("{}: {e}", prepared[i].spec.name()))?;
+            visited(i, done);
         }
     }
-    Ok(Group {
-        reading,
-        figure,
-        n,
-        size: side,
-        triangles: mesh.triangles.len(),
-        configs: configs.to_vec(),
-        m,
-        stats: verifier.exact().stats,
-        widths: span_widths(&scene),
-        errors,
-    })
+    drop(subjects);
+    let mut groups = Vec::with_capacity(prepared.len());
+    for (p, run) in prepared.into_iter().zip(runs) {
+        let name = p.spec.name();
+        let m = run.finish().map_err(|e| format!("{name}: {e}"))?;
+        for (i, t) in m.timings.iter().enumerate() {
+            if t.checksum != p.expected[i] {
+                let (v, b) = &p.spec.configs[i];
+                return Err(format!(
+                    "{name}: {v} on {b}: the timed frame is not the verified one"
+                ));
+            }
+        }
+        groups.push(Group {
+            reading: p.spec.reading,
+            figure: p.spec.figure,
+            n: p.spec.n,
+            size: p.side,
+            triangles: p.triangles,
+            configs: p.spec.configs,
+            m,
+            stats: p.stats,
+            widths: p.widths,
+            errors: p.errors,
+        });
+    }
+    Ok(groups)
 }

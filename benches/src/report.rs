@@ -203,11 +203,9 @@ fn settings(cfg: &Config, groups: &[Group]) -> String {
 /// so that their times come from the same rounds as the table's.
 pub fn measure_groups(cfg: &Config, chart: bool) -> Result<Vec<Group>, String> {
     let p = &cfg.table1;
-    let total = cfg.readings.len() * p.figures.len() * p.ns.len();
-    let progress = bar(total, "protocol: Table 1", cfg.progress);
-    let mut groups = Vec::with_capacity(total);
+    let mut specs = Vec::new();
     for &reading in &cfg.readings {
-        for &f in &p.figures {
+        for &figure in &p.figures {
             for &n in &p.ns {
                 let mut configs = protocol::table1_configs();
                 configs.retain(|(_, b)| p.backends.contains(b));
@@ -218,22 +216,39 @@ pub fn measure_groups(cfg: &Config, chart: bool) -> Result<Vec<Group>, String> {
                         }
                     }
                 }
-                let g =
-                    protocol::measure(&cfg.protocol, reading, f, n, p.size, p.shininess, &configs)?;
-                progress.println(format!(
-                    "{f}/{}/{n}: {} rounds, {} redone, load {:.2}{}",
-                    reading.name(),
-                    g.m.rounds,
-                    g.m.redone,
-                    g.m.load,
-                    if g.m.capped { ", capped" } else { "" }
-                ));
-                groups.push(g);
-                progress.inc(1);
+                specs.push(protocol::Spec {
+                    reading,
+                    figure,
+                    n,
+                    size: p.size,
+                    shininess: p.shininess,
+                    configs,
+                });
             }
         }
     }
+    let progress = bar(specs.len(), "protocol: Table 1", cfg.progress);
+    let groups = protocol::measure_all(&cfg.protocol, &specs, |i, done| {
+        if done {
+            let s = &specs[i];
+            progress.println(format!("{}/{}/{}: done", s.figure, s.reading.name(), s.n));
+            progress.inc(1);
+        }
+    })?;
     progress.finish();
+    for g in &groups {
+        progress.println(format!(
+            "{}/{}/{}: {} rounds in {} visits, {} redone, load {:.2}{}",
+            g.figure,
+            g.reading.name(),
+            g.n,
+            g.m.rounds,
+            g.m.visits,
+            g.m.redone,
+            g.m.load,
+            if g.m.capped { ", capped" } else { "" }
+        ));
+    }
     Ok(groups)
 }
 

@@ -13,7 +13,7 @@
 use clap::Args;
 use segshade::metrics::{Errors, compare};
 use segshade::timing::{Measurement, Protocol, Subject};
-use segshade::{Backend, Method, RenderSubject, Variant};
+use segshade::{Backend, Method, RenderSubject, SharedFrame, Variant};
 use serde::Serialize;
 
 use crate::{SceneArgs, parse_backend};
@@ -25,7 +25,8 @@ pub struct CompareArgs {
     /// Methods, comma-separated, each optionally with a SIMD variant after
     /// `@` (tokens joined by `+`: estimate|newton|sqrt, b4|b8|b16, span|triangle;
     /// `exact`, the former spelling of `sqrt`, is read with a note).
-    /// `null` shades nothing: the frame's fixed cost.
+    /// `null` shades nothing: the frame's fixed cost; `floor` is its memory
+    /// traffic alone (clearing plus a depth-tested write of the covered pixels).
     #[arg(long, value_delimiter = ',', value_parser = parse_variant,
           default_value = "exact,phong,gouraud,hybrid:2,hybrid:4,hybrid:8,hybrid:16")]
     methods: Vec<Variant>,
@@ -220,7 +221,7 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
         let captured = segshade::render(&scene, v.method, b.with_simd(v.simd), &capture)
             .map_err(|e| e.to_string())?;
         sums.push(captured.checksum());
-        if v.method == Method::Null {
+        if !v.method.is_lit() {
             scores.push(None);
             continue;
         }
@@ -235,10 +236,14 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
     }
 
     // Times: one protocol run over every row, ratios against the first row
-    // of each backend.
+    // of each backend; every row renders into one shared frame, so that each
+    // block starts with the buffers warm, as the previous block left them.
+    let frame = SharedFrame::new(segshade::Frame::new(0, 0).into());
     let mut subjects: Vec<RenderSubject<'_>> = jobs
         .iter()
-        .map(|&(v, b)| RenderSubject::new(&scene, v, b, threads).map_err(|e| e.to_string()))
+        .map(|&(v, b)| {
+            RenderSubject::sharing(&scene, v, b, threads, &frame).map_err(|e| e.to_string())
+        })
         .collect::<Result<_, _>>()?;
     let reference: Vec<usize> = jobs
         .iter()

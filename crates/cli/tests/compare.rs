@@ -45,7 +45,7 @@ fn compare_json_rows_carry_the_protocols_figures() {
             "--repeat",
             "6",
             "--methods",
-            "phong,hybrid:8,null",
+            "phong,hybrid:8,null,floor",
             "--backend",
             "scalar,simd",
             "--json",
@@ -55,7 +55,7 @@ fn compare_json_rows_carry_the_protocols_figures() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(0), "stderr: {err}");
     let rows: Vec<serde_json::Value> = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(rows.len(), 6);
+    assert_eq!(rows.len(), 8);
     for (i, r) in rows.iter().enumerate() {
         for k in [
             "median_ms",
@@ -77,7 +77,7 @@ fn compare_json_rows_carry_the_protocols_figures() {
         assert!(t("min_ms") <= t("median_ms") && t("ci_lo_ms") <= t("median_ms"));
         assert!(t("median_ms") <= t("ci_hi_ms"));
         assert_eq!(r["rounds"], 6);
-        let first_of_backend = i % 3 == 0;
+        let first_of_backend = i % 4 == 0;
         assert_eq!(r.get("ratio").is_none(), first_of_backend, "{r}");
         if !first_of_backend {
             assert!(
@@ -89,8 +89,13 @@ fn compare_json_rows_carry_the_protocols_figures() {
                 format!("phong/{}", r["backend"].as_str().unwrap())
             );
         }
-        // null draws nothing, so it has no error against exact.
-        assert_eq!(r["method"] == "null", r["max_err"].is_null(), "{r}");
+        // null draws nothing and floor lights nothing, so neither has an
+        // error against exact; floor covers what every method covers.
+        let unlit = r["method"] == "null" || r["method"] == "floor";
+        assert_eq!(unlit, r["max_err"].is_null(), "{r}");
+        if r["method"] == "floor" {
+            assert!(r["pixels"].as_u64().unwrap() > 1000, "{r}");
+        }
     }
 }
 

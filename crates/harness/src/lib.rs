@@ -609,7 +609,7 @@ pub fn backend_tolerance(
                 return None;
             }
             match method {
-                Method::Flat | Method::Gouraud | Method::Null => Some(0.0),
+                Method::Flat | Method::Gouraud | Method::Null | Method::Floor => Some(0.0),
                 Method::Exact => None,
                 Method::Phong | Method::Hybrid(_) => {
                     Some(segshade::twin_tolerance(variant.rsqrt, lighting))

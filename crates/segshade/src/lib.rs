@@ -31,6 +31,7 @@
 #![warn(missing_docs)]
 
 mod backend;
+pub mod floor;
 pub mod image;
 mod method;
 pub mod metrics;
@@ -40,7 +41,7 @@ pub mod timing;
 
 pub use backend::{Backend, Variant};
 pub use method::{MAX_SEGMENT, Method, ParseMethodError};
-pub use render::{MAX_SIZE, RenderError, RenderSubject, render, render_into};
+pub use render::{MAX_SIZE, RenderError, RenderSubject, SharedFrame, render, render_into};
 
 pub use segshade_raster::{Frame, RenderOptions, RenderStats};
 pub use segshade_scene::{

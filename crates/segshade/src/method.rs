@@ -20,9 +20,20 @@ pub enum Method {
     /// fixed cost (clearing, transform, setup, span generation), to set
     /// every other method against. Its frames stay empty, so it has no error.
     Null,
+    /// No pipeline at all: the frame's memory traffic alone — clearing what
+    /// the pipeline clears plus a depth-tested constant write of the pixels
+    /// the scene covers (coverage found once, untimed; [`crate::floor`]).
+    /// The floor every frame is set against; it has no error either.
+    Floor,
 }
 
 impl Method {
+    /// Whether the method's frames are lit (and so have an error against
+    /// exact): every method but [`Method::Null`] and [`Method::Floor`].
+    pub fn is_lit(self) -> bool {
+        !matches!(self, Method::Null | Method::Floor)
+    }
+
     /// The segment length of a hybrid method.
     pub fn segment(self) -> Option<u32> {
         match self {
@@ -40,6 +51,7 @@ impl Method {
             Method::Hybrid(_) => "hybrid",
             Method::Flat => "flat",
             Method::Null => "null",
+            Method::Floor => "floor",
         }
     }
 }
@@ -79,6 +91,7 @@ impl FromStr for Method {
             "gouraud" => Ok(Method::Gouraud),
             "flat" => Ok(Method::Flat),
             "null" => Ok(Method::Null),
+            "floor" => Ok(Method::Floor),
             _ => match s.strip_prefix("hybrid:") {
                 Some(l) => match l.parse::<u32>() {
                     Ok(l) if (1..=MAX_SEGMENT).contains(&l) => Ok(Method::Hybrid(l)),
@@ -90,7 +103,7 @@ impl FromStr for Method {
                     )),
                 },
                 None => err(format!(
-                    "unknown method '{s}' (expected exact, phong, gouraud, flat, null or hybrid:L)"
+                    "unknown method '{s}' (expected exact, phong, gouraud, flat, null, floor or hybrid:L)"
                 )),
             },
         }

@@ -2,6 +2,7 @@
 
 use segshade_raster::{SpanShader, render_into as raster_into};
 
+use crate::floor::Coverage;
 use crate::shaders::{ShaderVisitor, with_shader};
 use crate::{Backend, Frame, Method, RenderOptions, Scene, Variant, timing};
 use std::fmt;
@@ -85,6 +86,10 @@ pub fn render_into(
     if !(1..=MAX_SIZE).contains(&w) || !(1..=MAX_SIZE).contains(&h) {
         return Err(RenderError::Size(w, h));
     }
+    if method == Method::Floor {
+        let coverage = Coverage::of_scene(scene)?;
+        return draw_floor(&coverage, options, frame);
+    }
     /// Renders the scene with whichever shader the pair names.
     struct Into<'a> {
         scene: &'a Scene,
@@ -117,6 +122,31 @@ pub fn render_into(
     with_shader(method, backend, &scene.lighting, visitor)?
 }
 
+/// The floor's frame into `frame`, allocated fallibly.
+fn draw_floor(
+    coverage: &Coverage,
+    options: &RenderOptions,
+    frame: &mut Frame,
+) -> Result<(), RenderError> {
+    let (w, h) = coverage.size();
+    frame
+        .try_reserve_for(w, h, options.intensity)
+        .map_err(|_| RenderError::Memory {
+            width: w,
+            height: h,
+            bytes: Frame::bytes_for(w as u64 * h as u64, options.intensity),
+        })?;
+    coverage.draw(frame, options.intensity);
+    Ok(())
+}
+
+/// A frame several [`RenderSubject`]s render into in turn: the
+/// configurations of one scene timed together share it, so that every
+/// block starts with the frame buffers the previous block left in the
+/// cache (as a benchmark of one configuration has them), not with buffers
+/// of its own that the other configurations evicted.
+pub type SharedFrame = std::rc::Rc<std::cell::RefCell<Frame>>;
+
 /// A scene rendered by one method on one backend into a reused frame: the
 /// [`timing::Subject`] of every timed figure.
 pub struct RenderSubject<'a> {
@@ -125,18 +155,41 @@ pub struct RenderSubject<'a> {
     /// The backend in the variant's options.
     backend: Backend,
     options: RenderOptions,
-    frame: Frame,
+    frame: SharedFrame,
+    /// [`Method::Floor`]'s coverage, found once (untimed) when the subject
+    /// is made.
+    coverage: Option<Coverage>,
 }
 
 impl<'a> RenderSubject<'a> {
     /// The subject rendering `scene` with `variant` on `backend` (no
-    /// intensity capture); [`RenderError::Unsupported`] up front when the
-    /// backend lacks the method.
+    /// intensity capture) into a frame of its own;
+    /// [`RenderError::Unsupported`] up front when the backend lacks the
+    /// method.
     pub fn new(
         scene: &'a Scene,
         variant: Variant,
         backend: Backend,
         threads: usize,
+    ) -> Result<RenderSubject<'a>, RenderError> {
+        RenderSubject::sharing(
+            scene,
+            variant,
+            backend,
+            threads,
+            &SharedFrame::new(Frame::new(0, 0).into()),
+        )
+    }
+
+    /// The subject rendering into `frame`, which other subjects may share
+    /// (each frame is checksummed before the next subject renders). A
+    /// [`Method::Floor`] subject finds its coverage here, untimed.
+    pub fn sharing(
+        scene: &'a Scene,
+        variant: Variant,
+        backend: Backend,
+        threads: usize,
+        frame: &SharedFrame,
     ) -> Result<RenderSubject<'a>, RenderError> {
         let backend = variant.on(backend);
         if !backend.supports(variant.method) {
@@ -150,29 +203,38 @@ impl<'a> RenderSubject<'a> {
                 threads,
                 intensity: false,
             },
-            frame: Frame::new(0, 0),
+            frame: frame.clone(),
+            coverage: match variant.method {
+                Method::Floor => Some(Coverage::of_scene(scene)?),
+                _ => None,
+            },
         })
     }
 
-    /// The last frame rendered.
-    pub fn last_frame(&self) -> &Frame {
-        &self.frame
+    /// The last frame rendered into this subject's frame (by it, or by a
+    /// subject sharing the frame).
+    pub fn last_frame(&self) -> std::cell::Ref<'_, Frame> {
+        self.frame.borrow()
     }
 }
 
 impl timing::Subject for RenderSubject<'_> {
     fn frame(&mut self) -> Result<(), String> {
+        if let Some(c) = &self.coverage {
+            return draw_floor(c, &self.options, &mut self.frame.borrow_mut())
+                .map_err(|e| e.to_string());
+        }
         render_into(
             self.scene,
             self.method,
             self.backend,
             &self.options,
-            &mut self.frame,
+            &mut self.frame.borrow_mut(),
         )
         .map_err(|e| e.to_string())
     }
 
     fn checksum(&self) -> u64 {
-        self.frame.checksum()
+        self.frame.borrow().checksum()
     }
 }

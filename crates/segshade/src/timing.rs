@@ -166,6 +166,9 @@ pub struct Measurement {
     /// Fewer than [`Protocol::min_rounds`] quiet rounds could be had before
     /// the time cap, so noisy rounds were kept too.
     pub noisy: bool,
+    /// Visits the rounds were taken in ([`Run::advance`]; 1 for
+    /// [`Protocol::measure`]).
+    pub visits: usize,
 }
 
 /// Half the width of `lo..hi` as a share of `mid`.
@@ -317,6 +320,23 @@ impl Protocol {
         pairs: &[(usize, usize)],
         watched: usize,
     ) -> Result<Measurement, String> {
+        let mut run = self.start(subjects, pairs, watched)?;
+        run.advance(subjects, usize::MAX)?;
+        run.finish()
+    }
+
+    /// Starts a measurement that can be taken in several visits: checks
+    /// the pairs, warms every subject up and sizes its block. Between
+    /// visits ([`Run::advance`]) the caller may measure other things, so
+    /// that a long measurement of many scenes spreads each scene's rounds
+    /// over the whole run instead of one stretch of it; the time cap counts
+    /// only the run's own time.
+    pub fn start(
+        &self,
+        subjects: &mut [&mut dyn Subject],
+        pairs: &[(usize, usize)],
+        watched: usize,
+    ) -> Result<Run, String> {
         let m = subjects.len();
         if m == 0 {
             return Err("nothing to time".into());
@@ -355,40 +375,125 @@ impl Protocol {
             .iter()
             .map(|&t| frames_for(self.block.as_secs_f64() * stretch, t))
             .collect();
-
-        let mut kept: Vec<Vec<f64>> = Vec::new(); // per round, per subject
-        let mut fastest = vec![f64::INFINITY; m];
-        let mut noisy_rounds: Vec<(Vec<f64>, Vec<f64>, f64)> = Vec::new();
-        let mut loads = Vec::new();
-        let (mut redone, mut round, mut capped) = (0usize, 0usize, false);
         let min_rounds = self.min_rounds.clamp(1, self.max_rounds.max(1));
-        // Fixed rounds (min = max): no stopping rule, so reaching them is no cap.
-        let fixed = min_rounds >= self.max_rounds;
+        Ok(Run {
+            protocol: self.clone(),
+            pairs: pairs.to_vec(),
+            watched: watched.min(pairs.len()),
+            checksums,
+            frames,
+            kept: Vec::new(),
+            fastest: vec![f64::INFINITY; m],
+            noisy_rounds: Vec::new(),
+            loads: Vec::new(),
+            redone: 0,
+            round: 0,
+            capped: false,
+            done: false,
+            min_rounds,
+            // Fixed rounds (min = max): no stopping rule, so reaching them is no cap.
+            fixed: min_rounds >= self.max_rounds,
+            spent: start.elapsed(),
+            visits: 1,
+        })
+    }
+}
+
+/// A measurement under way ([`Protocol::start`]): the rounds kept so far.
+#[derive(Clone, Debug)]
+pub struct Run {
+    protocol: Protocol,
+    pairs: Vec<(usize, usize)>,
+    watched: usize,
+    checksums: Vec<u64>,
+    frames: Vec<usize>,
+    /// Per kept round, per subject: the block's median frame time, ms.
+    kept: Vec<Vec<f64>>,
+    fastest: Vec<f64>,
+    noisy_rounds: Vec<(Vec<f64>, Vec<f64>, f64)>,
+    loads: Vec<f64>,
+    redone: usize,
+    round: usize,
+    capped: bool,
+    done: bool,
+    min_rounds: usize,
+    fixed: bool,
+    /// Time spent in this run (warm-up and visits), for the time cap.
+    spent: Duration,
+    visits: usize,
+}
+
+impl Run {
+    /// Whether the stopping rule is met or a cap was reached.
+    pub fn is_done(&self) -> bool {
+        self.done
+    }
+
+    /// Rounds kept so far.
+    pub fn rounds(&self) -> usize {
+        self.kept.len()
+    }
+
+    /// Visits so far (the warm-up's included).
+    pub fn visits(&self) -> usize {
+        self.visits
+    }
+
+    /// Takes up to `rounds` more kept rounds (rounds the quiet gate
+    /// discards do not count), stopping early when the stopping rule is met
+    /// or a cap is reached. A visit after the first starts with one untimed
+    /// frame of every subject, so that a visit's first block does not pay
+    /// for what the caller did in between. Returns whether the run is done.
+    pub fn advance(
+        &mut self,
+        subjects: &mut [&mut dyn Subject],
+        rounds: usize,
+    ) -> Result<bool, String> {
+        let m = self.frames.len();
+        if subjects.len() != m {
+            return Err(format!("{} subjects given to a run of {m}", subjects.len()));
+        }
+        if self.done {
+            return Ok(true);
+        }
+        let t0 = Instant::now();
+        let spent = self.spent;
+        if self.round > 0 {
+            self.visits += 1;
+            for (s, &sum) in subjects.iter_mut().zip(&self.checksums) {
+                s.frame()?;
+                check(s.checksum(), sum)?;
+            }
+        }
+        let p = &self.protocol;
+        let target = self.kept.len().saturating_add(rounds);
         let mut block_times = Vec::new();
-        loop {
-            if kept.len() >= self.max_rounds {
-                capped = !fixed;
+        while self.kept.len() < target {
+            if self.kept.len() >= p.max_rounds {
+                self.capped = !self.fixed;
+                self.done = true;
                 break;
             }
-            if start.elapsed() >= self.max_time {
-                capped = true;
+            if spent + t0.elapsed() >= p.max_time {
+                self.capped = true;
+                self.done = true;
                 break;
             }
-            let order = round_order(m, round);
-            round += 1;
+            let order = round_order(m, self.round);
+            self.round += 1;
             let before = CpuSample::read();
             let mut values = vec![0.0; m];
             let mut mins = vec![f64::INFINITY; m];
             for &i in &order {
                 block_times.clear();
-                for _ in 0..frames[i] {
+                for _ in 0..self.frames[i] {
                     let t = Instant::now();
                     subjects[i].frame()?;
                     block_times.push(t.elapsed().as_secs_f64() * 1e3);
                 }
                 // The block's last frame is checked, untimed (as criterion's
                 // benches check each sample's last frame).
-                check(subjects[i].checksum(), checksums[i])?;
+                check(subjects[i].checksum(), self.checksums[i])?;
                 values[i] = median(&block_times);
                 mins[i] = block_times.iter().copied().fold(f64::INFINITY, f64::min);
             }
@@ -396,34 +501,45 @@ impl Protocol {
                 (Some(a), Some(b)) => other_cores(&a, &b),
                 _ => f64::NAN,
             };
-            if load > self.quiet {
-                redone += 1;
-                noisy_rounds.push((values, mins, load));
+            if load > p.quiet {
+                self.redone += 1;
+                self.noisy_rounds.push((values, mins, load));
                 continue;
             }
             for i in 0..m {
-                fastest[i] = fastest[i].min(mins[i]);
+                self.fastest[i] = self.fastest[i].min(mins[i]);
             }
-            kept.push(values);
-            loads.push(load);
-            if !fixed
-                && is_look(kept.len(), min_rounds)
-                && stopping_met(&kept, &pairs[..watched.min(pairs.len())], self.target)
+            self.kept.push(values);
+            self.loads.push(load);
+            if !self.fixed
+                && is_look(self.kept.len(), self.min_rounds)
+                && stopping_met(&self.kept, &self.pairs[..self.watched], p.target)
             {
+                self.done = true;
                 break;
             }
         }
+        self.spent = spent + t0.elapsed();
+        Ok(self.done)
+    }
+
+    /// The measurement: every subject's time and every pair's ratio with
+    /// their intervals. A run that was not done is marked capped.
+    pub fn finish(mut self) -> Result<Measurement, String> {
+        let m = self.frames.len();
+        let capped = self.capped || !self.done;
         // Too few quiet rounds before the cap: keep the noisy ones, and say so.
-        let noisy = kept.len() < min_rounds && redone > 0;
+        let noisy = self.kept.len() < self.min_rounds && self.redone > 0;
         if noisy {
-            for (values, mins, load) in noisy_rounds {
+            for (values, mins, load) in std::mem::take(&mut self.noisy_rounds) {
                 for i in 0..m {
-                    fastest[i] = fastest[i].min(mins[i]);
+                    self.fastest[i] = self.fastest[i].min(mins[i]);
                 }
-                kept.push(values);
-                loads.push(load);
+                self.kept.push(values);
+                self.loads.push(load);
             }
         }
+        let kept = &self.kept;
         if kept.is_empty() {
             return Err("no round could be timed before the time cap".into());
         }
@@ -432,19 +548,20 @@ impl Protocol {
                 let v: Vec<f64> = kept.iter().map(|r| r[i]).collect();
                 let (lo, hi) = median_interval(&v);
                 Timing {
-                    frames_per_round: frames[i],
-                    min_ms: fastest[i],
+                    frames_per_round: self.frames[i],
+                    min_ms: self.fastest[i],
                     median_ms: median(&v),
                     ci_lo_ms: lo,
                     ci_hi_ms: hi,
-                    checksum: checksums[i],
+                    checksum: self.checksums[i],
                 }
             })
             .collect();
-        let ratios = pairs
+        let ratios = self
+            .pairs
             .iter()
             .map(|&(a, b)| {
-                let v = round_ratios(&kept, a, b);
+                let v = round_ratios(kept, a, b);
                 let (lo, hi) = median_interval(&v);
                 Ratio {
                     a,
@@ -455,12 +572,17 @@ impl Protocol {
                 }
             })
             .collect();
-        let finite: Vec<f64> = loads.iter().copied().filter(|x| x.is_finite()).collect();
+        let finite: Vec<f64> = self
+            .loads
+            .iter()
+            .copied()
+            .filter(|x| x.is_finite())
+            .collect();
         Ok(Measurement {
             timings,
             ratios,
             rounds: kept.len(),
-            redone,
+            redone: self.redone,
             load: if finite.is_empty() {
                 f64::NAN
             } else {
@@ -469,6 +591,7 @@ impl Protocol {
             load_max: finite.iter().copied().fold(f64::NAN, f64::max),
             capped,
             noisy,
+            visits: self.visits,
         })
     }
 }
@@ -746,5 +869,42 @@ mod tests {
         }
         let bad = Protocol::quick().measure(&mut [&mut a], &[(0, 3)]);
         assert!(bad.is_err());
+    }
+
+    #[test]
+    fn a_run_taken_in_visits_keeps_its_rounds_and_checks_every_visit() {
+        let sleeper = |ms, sum| Sleeper {
+            ms,
+            sum,
+            flip_after: None,
+            frames: 0,
+        };
+        let (mut a, mut b) = (sleeper(0.2, 1), sleeper(0.1, 2));
+        let p = Protocol {
+            max_rounds: 10,
+            min_rounds: 10,
+            ..Protocol::quick()
+        };
+        let mut run = p.start(&mut [&mut a, &mut b], &[(0, 1)], 1).unwrap();
+        assert!(!run.advance(&mut [&mut a, &mut b], 4).unwrap());
+        assert_eq!((run.rounds(), run.visits()), (4, 1));
+        // Another subject list of the wrong length is refused.
+        assert!(run.advance(&mut [&mut a], 4).is_err());
+        assert!(!run.advance(&mut [&mut a, &mut b], 4).unwrap());
+        assert!(run.advance(&mut [&mut a, &mut b], 4).unwrap());
+        assert_eq!((run.rounds(), run.visits()), (10, 3));
+        let m = run.finish().unwrap();
+        assert_eq!((m.rounds, m.visits, m.capped), (10, 3, false));
+        assert!(m.ratios[0].median > 1.2, "{:?}", m.ratios[0]);
+        let mut run = p.start(&mut [&mut a, &mut b], &[(0, 1)], 1).unwrap();
+        run.advance(&mut [&mut a, &mut b], 2).unwrap();
+        // A visit's re-entry frame is checked like every other.
+        b.sum ^= 1;
+        assert!(run.advance(&mut [&mut a, &mut b], 2).is_err());
+        // A run left before it was done says so.
+        let mut run = p.start(&mut [&mut a], &[], 0).unwrap();
+        run.advance(&mut [&mut a], 7).unwrap();
+        let m = run.finish().unwrap();
+        assert!(m.capped && m.rounds == 7);
     }
 }

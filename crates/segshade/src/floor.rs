@@ -1,0 +1,143 @@
+//! [`Method::Floor`](crate::Method::Floor): a frame's memory traffic alone.
+//!
+//! Every method's frame clears the colour and depth buffers and writes the
+//! pixels its triangles cover, each behind a depth test. The floor does
+//! exactly that and nothing else: it clears what the pipeline clears
+//! ([`Frame::reset`]), then writes a constant colour and depth, depth-tested,
+//! to every pixel the scene covers — its coverage found once, untimed, by a
+//! flat render, and kept as runs of covered pixels. No transform, no setup,
+//! no spans, no shading: what is left of a frame's time above the floor is
+//! what the pipeline and the shader add.
+
+use crate::{Backend, Frame, Method, RenderOptions, Scene};
+use segshade_raster::RenderStats;
+
+/// The floor's colour (opaque mid grey).
+pub const FLOOR_COLOR: u32 = 0xff80_8080;
+/// The floor's depth, in the depth buffer's `[0, 1]` range.
+pub const FLOOR_DEPTH: f32 = 0.5;
+
+/// A scene's covered pixels as runs `(start, len)` of row-major indices,
+/// with the frame's size.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Coverage {
+    width: u32,
+    height: u32,
+    runs: Vec<(usize, usize)>,
+    stats: RenderStats,
+}
+
+impl Coverage {
+    /// The pixels `frame` covers (depth below infinity), as runs.
+    pub fn of(frame: &Frame) -> Coverage {
+        let w = frame.width as usize;
+        let mut runs = Vec::new();
+        for (y, row) in frame.depth.chunks(w.max(1)).enumerate() {
+            let mut x = 0;
+            while x < row.len() {
+                if row[x] != f32::INFINITY {
+                    let start = x;
+                    while x < row.len() && row[x] != f32::INFINITY {
+                        x += 1;
+                    }
+                    runs.push((y * w + start, x - start));
+                } else {
+                    x += 1;
+                }
+            }
+        }
+        Coverage {
+            width: frame.width,
+            height: frame.height,
+            runs,
+            stats: frame.stats,
+        }
+    }
+
+    /// The coverage of `scene` as every method draws it (a flat render on
+    /// the scalar backend: coverage and depth are the rasterizer's, the same
+    /// for every method).
+    pub fn of_scene(scene: &Scene) -> Result<Coverage, crate::RenderError> {
+        let flat = crate::render(
+            scene,
+            Method::Flat,
+            Backend::Scalar,
+            &RenderOptions::default(),
+        )?;
+        Ok(Coverage::of(&flat))
+    }
+
+    /// The frame's width and height.
+    pub fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    /// Covered pixels.
+    pub fn pixels(&self) -> usize {
+        self.runs.iter().map(|r| r.1).sum()
+    }
+
+    /// Runs of covered pixels.
+    pub fn runs(&self) -> usize {
+        self.runs.len()
+    }
+
+    /// The floor's frame: `frame` cleared to this coverage's size, then
+    /// [`FLOOR_COLOR`] and [`FLOOR_DEPTH`] written, depth-tested, to every
+    /// covered pixel. The frame's statistics are those of the render the
+    /// coverage came from. `frame` must have room for the size
+    /// ([`Frame::try_reserve_for`]) if the caller wants no allocation here.
+    pub fn draw(&self, frame: &mut Frame, intensity: bool) {
+        frame.reset(self.width, self.height, intensity);
+        let (color, depth) = (&mut frame.color, &mut frame.depth);
+        for &(start, len) in &self.runs {
+            let c = &mut color[start..start + len];
+            let d = &mut depth[start..start + len];
+            for (c, d) in c.iter_mut().zip(d.iter_mut()) {
+                if FLOOR_DEPTH < *d {
+                    *d = FLOOR_DEPTH;
+                    *c = FLOOR_COLOR;
+                }
+            }
+        }
+        frame.stats = self.stats;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Figure;
+
+    #[test]
+    fn the_floor_covers_what_every_method_covers() {
+        let scene = Scene::new(&Figure::Teapot.mesh(300), 96, 32.0).unwrap();
+        let cov = Coverage::of_scene(&scene).unwrap();
+        let mut floor = Frame::new(0, 0);
+        cov.draw(&mut floor, false);
+        let phong = crate::render(
+            &scene,
+            Method::Phong,
+            Backend::SIMD,
+            &RenderOptions::default(),
+        )
+        .unwrap();
+        assert_eq!((floor.width, floor.height), (96, 96));
+        let mut covered = 0;
+        for i in 0..floor.depth.len() {
+            assert_eq!(floor.covered(i), phong.covered(i), "pixel {i}");
+            if floor.covered(i) {
+                covered += 1;
+                assert_eq!((floor.color[i], floor.depth[i]), (FLOOR_COLOR, FLOOR_DEPTH));
+            } else {
+                assert_eq!(floor.color[i], segshade_raster::BACKGROUND);
+            }
+        }
+        assert!(covered > 1000 && covered == cov.pixels(), "{covered}");
+        assert!(cov.runs() >= 50, "{}", cov.runs());
+        // A second draw into the same frame gives the same frame.
+        let first = floor.checksum();
+        cov.draw(&mut floor, false);
+        assert_eq!(floor.checksum(), first);
+    }
+}
