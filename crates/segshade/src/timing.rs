@@ -506,8 +506,8 @@ impl Run {
                 self.noisy_rounds.push((values, mins, load));
                 continue;
             }
-            for i in 0..m {
-                self.fastest[i] = self.fastest[i].min(mins[i]);
+            for (f, &t) in self.fastest.iter_mut().zip(&mins) {
+                *f = f.min(t);
             }
             self.kept.push(values);
             self.loads.push(load);
@@ -532,8 +532,8 @@ impl Run {
         let noisy = self.kept.len() < self.min_rounds && self.redone > 0;
         if noisy {
             for (values, mins, load) in std::mem::take(&mut self.noisy_rounds) {
-                for i in 0..m {
-                    self.fastest[i] = self.fastest[i].min(mins[i]);
+                for (f, &t) in self.fastest.iter_mut().zip(&mins) {
+                    *f = f.min(t);
                 }
                 self.kept.push(values);
                 self.loads.push(load);
