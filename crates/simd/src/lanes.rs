@@ -22,7 +22,7 @@
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Sub};
 
 use segshade_scene::MIN_NORMAL_LEN2;
-use wide::{f32x4, f32x8, f32x16, u32x8};
+use wide::{f32x4, f32x8, f32x16, u32x4, u32x8, u32x16};
 
 /// Eight `f32` lanes: one vector of pixels.
 pub(crate) type F8 = f32x8;
@@ -77,14 +77,24 @@ pub(crate) trait Lanes:
     fn rsqrt_estimate(self) -> Self;
     /// Square root (correctly rounded).
     fn sqrt(self) -> Self;
-    /// `self^e` for positive `self` (`wide`'s `powf_simd`), for non-integer shininess.
+    /// `self^e` for positive `self` (`wide`'s `powf_simd`: full range, slow),
+    /// for non-integer shininess below 1, whose bases may be subnormal.
     fn powf(self, e: Self) -> Self;
+    /// For positive normal `self`: `(e, m)` with `self = m·2^e`, `e` an
+    /// integer (as `f32`) and `m ∈ [1, 2)` — the exponent and mantissa
+    /// fields, read off the bits (exact).
+    fn split_exponent(self) -> (Self, Self);
+    /// `2^self` for integer-valued lanes in `[-126, 127]`, built from the
+    /// bits (exact).
+    fn pow2_int(self) -> Self;
+    /// Rounds to the nearest integer, ties to even.
+    fn round(self) -> Self;
     /// Lane `j` (`j < N`).
     fn lane(self, j: usize) -> f32;
 }
 
 macro_rules! impl_lanes {
-    ($t:ty, $n:literal) => {
+    ($t:ty, $u:ty, $n:literal) => {
         impl Lanes for $t {
             const N: usize = $n;
             #[inline(always)]
@@ -145,6 +155,26 @@ macro_rules! impl_lanes {
                 self.powf_simd(e)
             }
             #[inline(always)]
+            fn split_exponent(self) -> (Self, Self) {
+                let bits = self.to_bits();
+                // The biased exponent as a float: OR it into the mantissa of
+                // 2^23 and subtract 2^23 + 127 (exact).
+                let e = <$t>::from_bits((bits >> 23) | <$u>::splat(0x4b00_0000))
+                    - <$t>::splat(8_388_608.0 + 127.0);
+                let m = <$t>::from_bits((bits & <$u>::splat(0x007f_ffff)) | <$u>::splat(0x3f80_0000));
+                (e, m)
+            }
+            #[inline(always)]
+            fn pow2_int(self) -> Self {
+                // k + 127 + 2^23 holds k + 127 in its low mantissa bits.
+                let biased = (self + <$t>::splat(8_388_608.0 + 127.0)).to_bits();
+                <$t>::from_bits(biased << 23)
+            }
+            #[inline(always)]
+            fn round(self) -> Self {
+                self.round()
+            }
+            #[inline(always)]
             fn lane(self, j: usize) -> f32 {
                 self.as_array()[j]
             }
@@ -152,9 +182,9 @@ macro_rules! impl_lanes {
     };
 }
 
-impl_lanes!(f32x4, 4);
-impl_lanes!(f32x8, 8);
-impl_lanes!(f32x16, 16);
+impl_lanes!(f32x4, u32x4, 4);
+impl_lanes!(f32x8, u32x8, 8);
+impl_lanes!(f32x16, u32x16, 16);
 
 /// Four lanes (one xmm register): the narrow endpoint batch.
 pub(crate) type F4 = f32x4;
@@ -236,6 +266,61 @@ pub(crate) fn powi<V: Lanes>(b: V, mut e: u32) -> V {
     }
     acc.unwrap_or(V::splat(1.0))
 }
+
+/// `b^s` for bases `b` in `[1e-7^(1/s), 1 + 2^-10]` and real `s ≥ 1` (other
+/// lanes give finite garbage the caller masks), as `2^(s·log2 b)`
+/// (docs/method.md §3.6 derives the error bound, [`POW_ABS_ERR`]):
+///
+/// - `log2 b = e + log2 m` with `m ∈ [√½, √2)` from the bits, and
+///   `log2 m = (2/ln 2)·atanh(t)`, `t = (m − 1)/(m + 1)`, `|t| ≤ 0.1716`,
+///   by its odd series to `t^9` (truncation below `1.1e-9`);
+/// - `2^y = 2^k · 2^f`, `k = round(y)`, `f ∈ [−½, ½]`, with `2^f =
+///   exp(f·ln 2)` by its Taylor series to degree 7 (truncation below
+///   `7.5e-9` relative) and `2^k` from the bits.
+///
+/// `y = s·log2 b` lies in `[log2 1e-7, s·2^-10·1.45]`; it is clamped to
+/// `[−126, 126]` so that no lane, masked or not, builds an exponent out
+/// of range.
+#[inline(always)]
+pub(crate) fn pow_real<V: Lanes>(b: V, s: f32) -> V {
+    let c = V::splat;
+    let (e, m) = b.split_exponent();
+    // m ∈ [1, 2) → [√½, √2): halve the mantissas above √2.
+    let big = m.gt(c(std::f32::consts::SQRT_2));
+    let half = big & c(0.5);
+    let m = m.fnma(half, m); // m − m/2 where big: exact
+    let e = e + (big & c(1.0));
+    let t = (m - c(1.0)) / (m + c(1.0));
+    let t2 = t * t;
+    // (2/ln 2)·(t + t³/3 + t⁵/5 + t⁷/7 + t⁹/9), Horner in t².
+    const K: f32 = 2.0 * std::f32::consts::LOG2_E;
+    let p = t2.fma(c(K / 9.0), c(K / 7.0));
+    let p = t2.fma(p, c(K / 5.0));
+    let p = t2.fma(p, c(K / 3.0));
+    let p = t2.fma(p, c(K));
+    let log2b = t.fma(p, e);
+    let y = (log2b * c(s)).max_or(c(-126.0)).min(c(126.0));
+    let k = y.round();
+    let g = (y - k) * c(std::f32::consts::LN_2);
+    // exp(g), |g| ≤ ln2/2: Horner to g⁷/7!.
+    let q = g.fma(c(1.0 / 5040.0), c(1.0 / 720.0));
+    let q = g.fma(q, c(1.0 / 120.0));
+    let q = g.fma(q, c(1.0 / 24.0));
+    let q = g.fma(q, c(1.0 / 6.0));
+    let q = g.fma(q, c(0.5));
+    let q = g.fma(q, c(1.0));
+    let q = g.fma(q, c(1.0));
+    q * k.pow2_int()
+}
+
+/// The largest error of [`pow_real`] against the exact `b^s`, for `s ≥ 1`
+/// and `b` in `[1e-7^(1/s), 1]`: `POW_ABS_ERR.0 + POW_ABS_ERR.1·s`, in
+/// units of the power (whose largest value is 1), derived in
+/// docs/method.md §3.6: the roundings of `log2 b` and of `s·log2 b` move
+/// `y` by at most `3.7e-7·|y|`, which moves `2^y` by `ln 2·3.7e-7·2^y·|y| ≤
+/// 1.4e-7` (as `2^y·|y| ≤ 1/(e·ln 2)`); the exponential's series and its
+/// roundings add `3e-7`; the logarithm's truncation `1.1e-9·s·ln 2`.
+pub const POW_ABS_ERR: (f64, f64) = (5e-7, 8e-10);
 
 /// Linear interpolation in slope form, `a + slope · t` (fused).
 #[inline(always)]
@@ -337,6 +422,56 @@ impl Rgba8 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`pow_real`] against `f64` on every lane width, over the whole base
+    /// range of each exponent (bases from the cutoff to 1, geometric and
+    /// near 1), within [`POW_ABS_ERR`]; and where the base exceeds 1 (an
+    /// rsqrt's error), within its relative form.
+    #[test]
+    fn the_real_power_is_within_its_derived_bound() {
+        fn check<V: Lanes>() {
+            for s in [1.0f32, 1.5, 2.7, 7.5, 31.7, 100.3, 1000.1, 12345.6, 65535.5] {
+                let cutoff = (1e-7f64).powf(1.0 / s as f64);
+                let bound = POW_ABS_ERR.0 + POW_ABS_ERR.1 * s as f64;
+                let mut bases: Vec<f32> = (0..20_000)
+                    .map(|i| (cutoff.powf(1.0 - i as f64 / 20_000.0)) as f32)
+                    .collect();
+                bases.extend((0..4_000).map(|i| 1.0 - i as f32 * f32::EPSILON / 2.0));
+                bases.extend((1..200).map(|i| 1.0 + i as f32 * f32::EPSILON));
+                for chunk in bases.chunks(V::N) {
+                    let mut lanes = vec![chunk[0]; V::N];
+                    lanes[..chunk.len()].copy_from_slice(chunk);
+                    let got = pow_real(V::load(&lanes), s);
+                    for (j, &b) in lanes.iter().enumerate() {
+                        let exact = (b as f64).powf(s as f64);
+                        let g = got.lane(j) as f64;
+                        let err = (g - exact).abs();
+                        let allowed = if b <= 1.0 { bound } else { bound * exact.max(1.0) };
+                        assert!(
+                            err <= allowed,
+                            "s = {s}, b = {b}: {g} against {exact} ({err:e} > {allowed:e})"
+                        );
+                    }
+                }
+            }
+        }
+        check::<F4>();
+        check::<F8>();
+        check::<f32x16>();
+    }
+
+    /// Lanes below the cutoff, zero, negative or NaN give finite values
+    /// (the caller masks them) or NaN, never a trap or an out-of-range
+    /// exponent: the clamp of `y` keeps `2^k` built from valid bits.
+    #[test]
+    fn the_real_power_stays_finite_where_it_is_masked() {
+        let v = F8::new([0.0, -1.0, 1e-30, f32::MIN_POSITIVE, 1e-45, 2.0, 1e30, 0.5]);
+        let got = pow_real(v, 31.7);
+        for j in [0usize, 1, 2, 3, 4, 7] {
+            assert!(got.lane(j).is_finite() || got.lane(j).is_nan(), "{j}: {}", got.lane(j));
+        }
+        assert!(got.lane(5).is_finite() && got.lane(5) > 1e9);
+    }
     use segshade_raster::{pack_rgba, quantize, quantize_levels};
 
     #[test]

@@ -51,6 +51,7 @@ use std::str::FromStr;
 pub use flat::Flat;
 pub use gouraud::Gouraud;
 pub use hybrid::{Hybrid, HybridScratch};
+pub use lanes::POW_ABS_ERR;
 pub use phong::Phong;
 
 /// How the reciprocal square root of a normal's squared length is computed.
@@ -104,7 +105,9 @@ impl Rsqrt {
 /// `255·(kd·C_max·ε + ks·((1 + ε)^s − 1))` levels — `(N̂·H)^s` amplifies it
 /// about `s` times. `ε` is the variant's error plus `4e-7` for the two
 /// sides' `f32` rounding of the normalisation and the dot products; a
-/// further `1e-3` level covers the power's and the fill's rounding. Two
+/// further `1e-3` level covers the power's and the fill's rounding, and for
+/// a non-integer `s` the vector power's own error ([`POW_ABS_ERR`],
+/// `docs/method.md` §3.6) is added to the specular term. Two
 /// values that close quantise at most `⌊tolerance⌋ + 1` levels apart. The
 /// derivation holds for shininess `s ≥ 1`. `flat` and `gouraud` compute
 /// exactly what the scalar code computes: their tolerance is 0.
@@ -112,8 +115,15 @@ pub fn twin_tolerance(rsqrt: Rsqrt, lighting: &segshade_scene::Lighting) -> f64 
     let m = lighting.material();
     let eps = rsqrt.relative_error() + 4e-7;
     let s = m.shininess as f64;
+    // A real exponent is taken as 2^(s·log2 b) (POW_ABS_ERR); an integer one
+    // by the same squarings as the scalar code.
+    let power = match lighting.int_shininess() {
+        Some(_) => 0.0,
+        None => POW_ABS_ERR.0 + POW_ABS_ERR.1 * s,
+    };
     255.0
-        * ((m.kd * m.color.max_element()) as f64 * eps + m.ks as f64 * ((1.0 + eps).powf(s) - 1.0))
+        * ((m.kd * m.color.max_element()) as f64 * eps
+            + m.ks as f64 * ((1.0 + eps).powf(s) - 1.0 + power))
         + 1e-3
 }
 

@@ -12,7 +12,7 @@
 
 use segshade_scene::Lighting;
 
-use crate::lanes::{Lanes, RsqrtMode, clamp0, inv_length, powi};
+use crate::lanes::{Lanes, RsqrtMode, clamp0, inv_length, pow_real, powi};
 
 /// [`Lighting`] with every constant a shader needs, in levels (× 255).
 #[derive(Clone, Copy, Debug)]
@@ -23,8 +23,19 @@ pub(crate) struct Light {
     diffuse: [f32; 3],
     specular: f32,
     cutoff: f32,
-    exponent: Option<u32>,
-    shininess: f32,
+    power: Power,
+}
+
+/// How the specular power is taken.
+#[derive(Clone, Copy, Debug)]
+enum Power {
+    /// An integer exponent: repeated squaring.
+    Int(u32),
+    /// A real exponent `s ≥ 1`: [`pow_real`] (`2^(s·log2 b)`).
+    Real(f32),
+    /// A real exponent below 1 (or NaN, from unchecked lightings), whose
+    /// bases may be subnormal: `wide`'s full-range `powf_simd`.
+    Wide(f32),
 }
 
 impl Light {
@@ -38,8 +49,11 @@ impl Light {
             diffuse: (lighting.diffuse() * 255.0).to_array(),
             specular: m.ks * 255.0,
             cutoff: lighting.spec_cutoff(),
-            exponent: lighting.int_shininess(),
-            shininess: m.shininess,
+            power: match lighting.int_shininess() {
+                Some(e) => Power::Int(e),
+                None if m.shininess >= 1.0 && m.shininess.is_finite() => Power::Real(m.shininess),
+                None => Power::Wide(m.shininess),
+            },
         }
     }
 
@@ -58,11 +72,12 @@ impl Light {
         let diff = nl.max_or(s(0.0));
         let above = nh.gt(s(self.cutoff));
         let base = above & nh;
-        let spec = match self.exponent {
-            Some(e) => powi(base, e),
-            // `powf_simd(0, 0)` is 1: mask again so that bases at or below
-            // the cutoff give 0 for every exponent.
-            None => above & base.powf(s(self.shininess)),
+        let spec = match self.power {
+            Power::Int(e) => powi(base, e),
+            // Masked again: lanes at or below the cutoff hold garbage (or
+            // `powf_simd(0, 0) = 1`) and must give 0 for every exponent.
+            Power::Real(e) => above & pow_real(base, e),
+            Power::Wide(e) => above & base.powf(s(e)),
         };
         let spec = spec * s(self.specular);
         std::array::from_fn(|c| {

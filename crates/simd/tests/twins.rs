@@ -370,11 +370,13 @@ proptest! {
     #[test]
     fn simd_errors_against_exact_stay_within_the_derived_bounds(
         a in arb_unit(), b in arb_unit(), light in arb_unit(),
-        shininess in 1u32..=1024, w in 0usize..4096,
+        // Integer exponents (squaring) and real ones (the vector power).
+        shininess in prop_oneof![(1u32..=1024).prop_map(|s| s as f32), 1.0f32..1024.0],
+        w in 0usize..4096,
         l in prop::sample::select(vec![1usize, 2, 3, 4, 8, 16, 32]),
         o in arb_variant(),
     ) {
-        let lit = lighting(light, shininess as f32);
+        let lit = lighting(light, shininess);
         let s = span(a, b, w, &lit);
         for kind in [Kind::Phong(o.rsqrt), Kind::Hybrid(l, o)] {
             let extra = kind.tolerance(&lit) / 255.0;
