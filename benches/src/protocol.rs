@@ -146,7 +146,8 @@ pub fn lit_points(widths: &[u64], l: u32) -> u64 {
 
 /// The pairs whose ratios a group reports: Table 1's cells (scalar/scalar,
 /// SIMD/SIMD, scalar Phong / SIMD hybrid) first, then every other
-/// configuration against scalar Phong; and how many of them are the
+/// configuration against scalar Phong, then every configuration against
+/// the floor (`T(x) / T(floor)`); and how many of them are the
 /// table's (the stopping rule watches those).
 fn pairs(configs: &[Config]) -> (Vec<(usize, usize)>, usize) {
     let at = |m: Method, b: Backend| configs.iter().position(|c| *c == (m.into(), b));
@@ -167,6 +168,14 @@ fn pairs(configs: &[Config]) -> (Vec<(usize, usize)>, usize) {
         for b in 0..configs.len() {
             if b != a && !p.contains(&(a, b)) {
                 p.push((a, b));
+            }
+        }
+    }
+    // Every frame against its floor.
+    if let Some(f) = at(Method::Floor, Backend::Scalar) {
+        for a in 0..configs.len() {
+            if a != f && !p.contains(&(a, f)) {
+                p.push((a, f));
             }
         }
     }

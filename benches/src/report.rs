@@ -160,7 +160,7 @@ fn settings(cfg: &Config, groups: &[Group]) -> String {
         .iter()
         .fold((0, 0), |(a, b), g| (a + g.m.rounds, b + g.m.redone));
     format!(
-        "protocol: warm-up {:?}, blocks of {:?}, rounds of at least {:?}, {}..{} rounds, stop at a 95 % half-width of {} %, quiet gate {} cores, cap {:?} per scene\n\
+        "protocol: warm-up {:?}, blocks of {:?}, rounds of at least {:?}, {}..{} rounds, stop at a 95 % half-width of {} %, quiet gate {} cores, cap {:?} per scene; scenes interleaved, {} kept rounds a visit, each scene's configurations sharing one frame\n\
          protocol load: {} scenes, {rounds} rounds kept, {redone} redone; other processes' mean CPU use per scene {}\n\
          criterion: {}, warm-up {:?}, measurement {:?}, {} samples per benchmark (median and its interval reported)\n\
          table1: figures {:?}, n {:?}, readings {:?} (triangles at {}²; pixels: n × n at 1000 triangles), shininess {}, one thread\n\
@@ -173,6 +173,7 @@ fn settings(cfg: &Config, groups: &[Group]) -> String {
         pr.target * 100.0,
         pr.quiet,
         pr.max_time,
+        protocol::VISIT_ROUNDS,
         groups.len(),
         if loads.is_empty() {
             "not measured".to_string()
@@ -274,6 +275,7 @@ fn write_timings(groups: &[Group], path: &Path) -> Result<(), String> {
         "capped",
         "noisy",
         "checksum",
+        "visits",
     ])
     .map_err(|e| e.to_string())?;
     for g in groups {
@@ -297,6 +299,7 @@ fn write_timings(groups: &[Group], path: &Path) -> Result<(), String> {
                 g.m.capped.to_string(),
                 g.m.noisy.to_string(),
                 format!("{:016x}", t.checksum),
+                g.m.visits.to_string(),
             ])
             .map_err(|e| e.to_string())?;
         }
@@ -586,6 +589,7 @@ fn write_table1(
     trends(&mut md, cfg, groups);
     instructions_section(&mut md, cfg, groups, instr);
     times_section(&mut md, groups);
+    floors_section(&mut md, groups);
     criterion_section(&mut md, cfg, groups, crit);
     model_section(&mut md, cfg, groups);
 
@@ -828,7 +832,7 @@ fn times_section(md: &mut String, groups: &[Group]) {
          | reading | figure | n | size | triangles | rounds (redone) | load | method | scalar | simd |\n|---|---|---|---|---|---|---|---|---|---|"
     );
     for g in groups {
-        let mut methods = vec![Method::Null, Method::Phong];
+        let mut methods = vec![Method::Floor, Method::Null, Method::Phong];
         methods.extend(SEGMENTS.map(Method::Hybrid));
         for m in methods {
             let cell = |b: Backend| {
@@ -852,8 +856,8 @@ fn times_section(md: &mut String, groups: &[Group]) {
                 if g.m.capped { ", capped" } else { "" },
                 g.m.load,
                 cell(Backend::Scalar),
-                if m == Method::Null {
-                    "(same shader)".into()
+                if !m.is_lit() {
+                    "(no backend)".into()
                 } else {
                     cell(Backend::SIMD)
                 },
@@ -1365,4 +1369,39 @@ fn write_chart(cfg: &Config, groups: &[Group], out: &Path) -> Result<(), String>
         .map_err(|e| e.to_string())?;
     }
     w.flush().map_err(io(&path))
+}
+
+/// Every frame against its floor: `T(x) / T(floor)` within rounds, for the
+/// frame's fixed cost (`null`) and the Table 1 methods.
+fn floors_section(md: &mut String, groups: &[Group]) {
+    let _ = writeln!(
+        md,
+        "## Frames against their floor\n\n\
+         `T(x) / T(floor)` formed within rounds, median [95 % interval]: `floor` is the frame's memory \
+         traffic alone (clearing plus a depth-tested constant write of the covered pixels), `null` the \
+         whole pipeline shading nothing (`docs/method.md` §5.2).\n\n\
+         | reading | figure | n | floor ms | null | scalar phong | scalar hybrid:8 | simd phong | simd hybrid:8 |\n|---|---|---|---|---|---|---|---|---|"
+    );
+    let floor: Cfg = (Method::Floor.into(), Backend::Scalar);
+    for g in groups {
+        let r = |m: Method, b: Backend| fmt_ratio(g.ratio(&(m.into(), b), &floor));
+        let t = g.timing(Method::Floor, Backend::Scalar);
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            g.reading.name(),
+            g.figure,
+            g.n,
+            t.map_or("–".into(), |t| format!(
+                "{:.3} [{:.3}, {:.3}]",
+                t.median_ms, t.ci_lo_ms, t.ci_hi_ms
+            )),
+            r(Method::Null, Backend::Scalar),
+            r(Method::Phong, Backend::Scalar),
+            r(Method::Hybrid(8), Backend::Scalar),
+            r(Method::Phong, Backend::SIMD),
+            r(Method::Hybrid(8), Backend::SIMD),
+        );
+    }
+    let _ = writeln!(md);
 }
