@@ -1118,7 +1118,12 @@ fn title(f: Figure) -> &'static str {
 
 /// The methods of the accuracy sweep, on every backend that has them.
 fn sweep_methods() -> Vec<Method> {
-    let mut v = vec![Method::Exact, Method::Phong, Method::Gouraud];
+    let mut v = vec![
+        Method::Exact,
+        Method::Phong,
+        Method::Taylor,
+        Method::Gouraud,
+    ];
     v.extend(SEGMENTS.map(Method::Hybrid));
     v.push(Method::Flat);
     v
@@ -1255,9 +1260,15 @@ fn write_images(cfg: &Config, out: &Path) -> Result<(), String> {
 pub fn chart_variants() -> Vec<Cfg> {
     let mut v: Vec<(Variant, Backend)> = Vec::new();
     let segments = [2u32, 4, 8, 16, 32, 64];
-    for m in [Method::Exact, Method::Phong, Method::Gouraud, Method::Flat]
-        .into_iter()
-        .chain(segments.map(Method::Hybrid))
+    for m in [
+        Method::Exact,
+        Method::Phong,
+        Method::Taylor,
+        Method::Gouraud,
+        Method::Flat,
+    ]
+    .into_iter()
+    .chain(segments.map(Method::Hybrid))
     {
         v.push((m.into(), Backend::Scalar));
     }

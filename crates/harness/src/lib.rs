@@ -42,11 +42,12 @@ use input::Bytes;
 /// Every method, with the segment lengths at the boundaries: 1 (which must
 /// equal `phong`), 2, 3 (not a power of two), 4, 8 and 16 (the paper's) and
 /// 64 (longer than most spans).
-pub const METHODS: [Method; 11] = [
+pub const METHODS: [Method; 12] = [
     Method::Exact,
     Method::Phong,
     Method::Gouraud,
     Method::Flat,
+    Method::Taylor,
     Method::Hybrid(1),
     Method::Hybrid(2),
     Method::Hybrid(3),
@@ -610,7 +611,7 @@ pub fn backend_tolerance(
             }
             match method {
                 Method::Flat | Method::Gouraud | Method::Null | Method::Floor => Some(0.0),
-                Method::Exact => None,
+                Method::Exact | Method::Taylor => None,
                 Method::Phong | Method::Hybrid(_) => {
                     Some(segshade::twin_tolerance(variant.rsqrt, lighting))
                 }

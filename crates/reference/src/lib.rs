@@ -13,7 +13,9 @@
 //!      lights their ends by Phong and fills between by Gouraud interpolation.
 //!
 //! The baselines are [`exact`] (the ground truth, `f64` throughout), [`phong`]
-//! (classic per-pixel Phong in `f32`), [`gouraud`] (intensities at the
+//! (classic per-pixel Phong in `f32`), [`taylor`] (Bishop & Weimer's fast
+//! Phong: the normalised dot products expanded to second order along the
+//! span, by forward differences), [`gouraud`] (intensities at the
 //! vertices only) and [`flat`] (a constant colour with the same coverage and
 //! depth test: the cost of touching the pixels at all).
 //!
@@ -33,12 +35,14 @@ pub mod gouraud;
 pub mod hybrid;
 pub mod phong;
 pub mod pixels;
+pub mod taylor;
 
 pub use exact::Exact;
 pub use flat::Flat;
 pub use gouraud::Gouraud;
 pub use hybrid::Hybrid;
 pub use phong::Phong;
+pub use taylor::Taylor;
 
 use glam::Vec3;
 use segshade_raster::Span;

@@ -16,6 +16,10 @@ pub enum Method {
     Hybrid(u32),
     /// Constant colour with the same coverage and depth test: the floor.
     Flat,
+    /// Bishop & Weimer's fast Phong (SIGGRAPH '86): `N̂·L` and `N̂·H`
+    /// expanded to second order along each span, by forward differences
+    /// (scalar only).
+    Taylor,
     /// The whole pipeline with a shader that writes nothing: the frame's
     /// fixed cost (clearing, transform, setup, span generation), to set
     /// every other method against. Its frames stay empty, so it has no error.
@@ -50,6 +54,7 @@ impl Method {
             Method::Gouraud => "gouraud",
             Method::Hybrid(_) => "hybrid",
             Method::Flat => "flat",
+            Method::Taylor => "taylor",
             Method::Null => "null",
             Method::Floor => "floor",
         }
@@ -90,6 +95,7 @@ impl FromStr for Method {
             "phong" => Ok(Method::Phong),
             "gouraud" => Ok(Method::Gouraud),
             "flat" => Ok(Method::Flat),
+            "taylor" => Ok(Method::Taylor),
             "null" => Ok(Method::Null),
             "floor" => Ok(Method::Floor),
             _ => match s.strip_prefix("hybrid:") {
@@ -103,7 +109,7 @@ impl FromStr for Method {
                     )),
                 },
                 None => err(format!(
-                    "unknown method '{s}' (expected exact, phong, gouraud, flat, null, floor or hybrid:L)"
+                    "unknown method '{s}' (expected exact, phong, gouraud, taylor, flat, null, floor or hybrid:L)"
                 )),
             },
         }

@@ -77,7 +77,8 @@ pub fn with_shader<V: ShaderVisitor>(
             visitor.visit(&reference::Hybrid::new(lit, l as usize))
         }
         (Backend::Scalar, Method::Flat) => visitor.visit(&reference::Flat::new(lit)),
-        (Backend::Simd(_), Method::Exact) => {
+        (Backend::Scalar, Method::Taylor) => visitor.visit(&reference::Taylor::new(lit)),
+        (Backend::Simd(_), Method::Exact | Method::Taylor) => {
             return Err(RenderError::Unsupported(method, backend));
         }
         (Backend::Simd(o), Method::Phong) => visitor.visit(&simd::Phong::with_rsqrt(lit, o.rsqrt)),
