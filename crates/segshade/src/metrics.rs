@@ -4,8 +4,13 @@
 //! reference frame covers. A pixel that one frame covers and the other does
 //! not counts as a coverage mismatch (and is excluded from the error figures);
 //! with the shared rasterizer there are none.
+//!
+//! Beside them, a perceptual figure: the mean of LDR-FLIP ([`flip`]) over
+//! the whole image, filled in by [`compare_with_flip`].
 
 use crate::Frame;
+
+pub mod flip;
 
 /// Error of a frame against a reference frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -27,6 +32,10 @@ pub struct Errors {
     /// The same figures on the float intensity before quantisation, when
     /// both frames captured it ([`crate::RenderOptions::intensity`]).
     pub float: Option<FloatErrors>,
+    /// The mean LDR-FLIP of the 8-bit colours, in `[0, 1]`, over the whole
+    /// image (coverage and background alike, as FLIP is defined): filled
+    /// in by [`compare_with_flip`], `None` from [`compare`].
+    pub flip_mean: Option<f64>,
 }
 
 /// Error of the float intensity before quantisation, in 8-bit levels
@@ -75,8 +84,35 @@ impl std::fmt::Display for SizeMismatch {
 
 impl std::error::Error for SizeMismatch {}
 
+/// [`compare`], and the mean FLIP of `frame` against `reference` seen at
+/// `ppd` ([`flip::mean`]) in [`Errors::flip_mean`].
+///
+/// ```
+/// use segshade::metrics::{compare_with_flip, flip::PixelsPerDegree};
+/// use segshade::{Backend, Figure, Method, RenderOptions, Scene, render};
+/// let scene = Scene::new(&Figure::Sphere.mesh(200), 64, 32.0)?;
+/// let o = RenderOptions::default();
+/// let exact = render(&scene, Method::Exact, Backend::Scalar, &o)?;
+/// let hybrid = render(&scene, Method::Hybrid(8), Backend::Scalar, &o)?;
+/// let gouraud = render(&scene, Method::Gouraud, Backend::Scalar, &o)?;
+/// let flip = |f| compare_with_flip(f, &exact, PixelsPerDegree::DEFAULT).map(|e| e.flip_mean);
+/// assert_eq!(flip(&exact)?, Some(0.0));
+/// assert!(flip(&hybrid)? < flip(&gouraud)?);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn compare_with_flip(
+    frame: &Frame,
+    reference: &Frame,
+    ppd: flip::PixelsPerDegree,
+) -> Result<Errors, SizeMismatch> {
+    let mut e = compare(frame, reference)?;
+    e.flip_mean = Some(flip::mean(frame, reference, ppd)?);
+    Ok(e)
+}
+
 /// Compares `frame` against `reference` over the reference's coverage;
-/// [`SizeMismatch`] when their sizes differ.
+/// [`SizeMismatch`] when their sizes differ. [`Errors::flip_mean`] is left
+/// `None` (FLIP filters the whole image: [`compare_with_flip`]).
 pub fn compare(frame: &Frame, reference: &Frame) -> Result<Errors, SizeMismatch> {
     if (frame.width, frame.height) != (reference.width, reference.height) {
         return Err(SizeMismatch {
