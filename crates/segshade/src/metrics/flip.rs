@@ -7,8 +7,8 @@
 //! High-Performance Graphics 2020. Its constants, its separable filters and
 //! the order of its floating-point operations follow NVIDIA's reference
 //! implementation (the `NVlabs/flip` repository, version 1.2 and later), so
-//! that the two agree to the precision of `f32` (checked against it, through
-//! the `nv-flip` crate, by the tests of this module).
+//! that the two agree to the last bits of `f32` (checked against it, through
+//! the `nv-flip` crate's bindings, in `crates/segshade/tests/flip_reference.rs`).
 //!
 //! Per pixel, FLIP is `ΔE_c^(1 − ΔE_f)` in `[0, 1]`:
 //!
@@ -37,9 +37,10 @@
 //! the paper recommends ([`mean`]); [`map`] keeps the values.
 //!
 //! The images are processed row by row, keeping only the rows the filters
-//! reach (`2R + 1` rows of seven filtered channels per image, `R ≤ 10` pixels
-//! at the default distance), so the working memory is a few hundred bytes per
-//! pixel of width, whatever the height.
+//! reach (`2R + 1` rows of seven channels filtered along x, per image, with
+//! `R = 10` pixels at the default distance), so the working memory is about
+//! 1.3 KB per pixel of width, whatever the height ([`map`] adds 4 bytes per
+//! pixel for the values).
 
 use super::SizeMismatch;
 use crate::Frame;
@@ -231,8 +232,14 @@ const B_CZ2: f32 = 0.025;
 /// and red–green channels, `b = 10⁻⁵`, which never win).
 const B_MAX: f32 = 0.04;
 
+// The colour constants are written with the nine significant digits the
+// reference implementation publishes (nine digits name an `f32` exactly),
+// more than the shortest spelling of the same `f32`.
+
 /// The D65 white point in XYZ and its reciprocal.
+#[allow(clippy::excessive_precision)]
 const WHITE: [f32; 3] = [0.950428545, 1.000000000, 1.088900371];
+#[allow(clippy::excessive_precision)]
 const INV_WHITE: [f32; 3] = [1.052156925, 1.000000000, 0.918357670];
 
 /// Linear sRGB to XYZ (D65), as exact ratios.
@@ -255,6 +262,7 @@ const RGB_TO_XYZ: [[f32; 3]; 3] = [
 ];
 
 /// XYZ (D65) to linear sRGB.
+#[allow(clippy::excessive_precision)]
 const XYZ_TO_RGB: [[f32; 3]; 3] = [
     [3.241003275, -1.537398934, -0.498615861],
     [-0.969224334, 1.875930071, 0.041554224],
@@ -468,11 +476,12 @@ impl Rows {
         let w = img.width as usize;
         for x in 0..w {
             let [r, g, b] = img.rgb(x, y).map(|c| lut[c as usize]);
-            let ycc = xyz_to_ycxcz(mat(&RGB_TO_XYZ, [r, g, b]));
-            for c in 0..3 {
-                self.padded[c][pad + x] = ycc[c];
+            let [l, cx, cz] = xyz_to_ycxcz(mat(&RGB_TO_XYZ, [r, g, b]));
+            // The achromatic channel for the features: luminance, in [0, 1].
+            let grey = l * (1.0 / 116.0) + 16.0 / 116.0;
+            for (p, v) in self.padded.iter_mut().zip([l, cx, cz, grey]) {
+                p[pad + x] = v;
             }
-            self.padded[3][pad + x] = ycc[0] * (1.0 / 116.0) + 16.0 / 116.0;
         }
         for p in &mut self.padded {
             let (first, last) = (p[pad], p[pad + w - 1]);
@@ -596,4 +605,82 @@ fn run(
         total += row;
     }
     Ok(total / (w * h) as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_distance_is_flips() {
+        let d = PixelsPerDegree::DEFAULT.get();
+        assert!((d - 67.020_64).abs() < 1e-4, "{d}");
+        assert_eq!(PixelsPerDegree::default(), PixelsPerDegree::DEFAULT);
+        let m = PixelsPerDegree::for_display(0.7, 3840.0, 0.7).unwrap().get();
+        assert!((m - d).abs() < 1e-4, "{m}");
+    }
+
+    #[test]
+    fn distances_outside_the_range_are_refused() {
+        for p in [f32::NAN, f32::INFINITY, -1.0, 0.0, 1.9, 1000.5] {
+            assert_eq!(PixelsPerDegree::new(p), None, "{p}");
+        }
+        for p in [PixelsPerDegree::MIN, 67.0, PixelsPerDegree::MAX] {
+            assert_eq!(PixelsPerDegree::new(p).map(|p| p.get()), Some(p));
+        }
+    }
+
+    #[test]
+    fn the_filters_have_the_papers_sizes_and_sums() {
+        // At 67.02 ppd: colour radius ⌈3 · √(0.04 / 2π²) · ppd⌉ = 10,
+        // feature radius ⌈3 · 0.041 · ppd⌉ = 9.
+        let f = Filters::new(PixelsPerDegree::DEFAULT.get());
+        assert_eq!((f.rs, f.rf), (10, 9));
+        let sum = |v: &[f32]| v.iter().map(|&w| w as f64).sum::<f64>();
+        for v in [&f.y, &f.cx, &f.g] {
+            assert!((sum(v) - 1.0).abs() < 1e-6);
+        }
+        let (s1, s2) = (sum(&f.cz1), sum(&f.cz2));
+        assert!((s1 * s1 + s2 * s2 - 1.0).abs() < 1e-6);
+        for v in [&f.dg, &f.ddg] {
+            let pos: f64 = v.iter().filter(|&&w| w > 0.0).map(|&w| w as f64).sum();
+            let neg: f64 = v.iter().filter(|&&w| w < 0.0).map(|&w| w as f64).sum();
+            assert!((pos - 1.0).abs() < 1e-6 && (neg + 1.0).abs() < 1e-6);
+        }
+        // c_max: HyAB between Hunt-adjusted green and blue, to the power 0.7.
+        // (About 41.28; the agreement with the reference implementation is
+        // tested in tests/flip_reference.rs.)
+        assert!((cmax() - 41.276).abs() < 1e-3, "{}", cmax());
+    }
+
+    #[test]
+    fn sizes_and_lengths_are_checked() {
+        let px = [0u8; 12];
+        assert!(Image::from_rgb8(2, 2, &px).is_some());
+        assert!(Image::from_rgb8(2, 3, &px).is_none());
+        assert!(Image::from_rgb8(u32::MAX, u32::MAX, &px).is_none());
+        let (a, b) = (Frame::new(3, 2), Frame::new(2, 3));
+        let e = mean(&a, &b, PixelsPerDegree::DEFAULT).unwrap_err();
+        assert_eq!((e.frame, e.reference), ((3, 2), (2, 3)));
+        let empty = Frame::new(0, 0);
+        assert_eq!(mean(&empty, &empty, PixelsPerDegree::DEFAULT), Ok(0.0));
+    }
+
+    #[test]
+    fn flip_is_zero_on_identical_images_and_grows_with_a_difference() {
+        let grey = vec![128u8; 3 * 40 * 30];
+        let img = Image::from_rgb8(40, 30, &grey).unwrap();
+        let ppd = PixelsPerDegree::DEFAULT;
+        assert_eq!(mean(img, img, ppd), Ok(0.0));
+        let mut last = 0.0;
+        for d in [1u8, 4, 16, 64] {
+            let lighter = vec![128 + d; 3 * 40 * 30];
+            let m = map(Image::from_rgb8(40, 30, &lighter).unwrap(), img, ppd).unwrap();
+            assert!(m.mean > last, "+{d}: {}", m.mean);
+            assert!(m.values.iter().all(|v| (0.0..=1.0).contains(v)));
+            // A uniform difference: the same value everywhere.
+            assert!(m.values.iter().all(|&v| v == m.values[0]));
+            last = m.mean;
+        }
+    }
 }
