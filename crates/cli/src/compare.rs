@@ -11,7 +11,8 @@
 //! such a method runs on the SIMD backend only.
 
 use clap::Args;
-use segshade::metrics::{Errors, compare};
+use segshade::metrics::flip::PixelsPerDegree;
+use segshade::metrics::{Errors, compare_with_flip};
 use segshade::timing::{Measurement, Protocol, Subject};
 use segshade::{Backend, Method, RenderSubject, SharedFrame, Variant};
 use serde::Serialize;
@@ -107,6 +108,9 @@ struct Row {
     float_mean_err: Option<f64>,
     float_rmse: Option<f64>,
     float_psnr_db: Option<f64>,
+    /// Mean LDR-FLIP of the colours over the whole image, at the default
+    /// 67.02 pixels per degree (`null` where the errors above are).
+    flip_mean: Option<f64>,
 }
 
 /// Parses `METHOD[@VARIANT]`; a renamed variant token (`exact`, now `sqrt`)
@@ -225,7 +229,8 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
             scores.push(None);
             continue;
         }
-        let e = compare(&captured, &truth).map_err(|e| e.to_string())?;
+        let e = compare_with_flip(&captured, &truth, PixelsPerDegree::DEFAULT)
+            .map_err(|e| e.to_string())?;
         if e.coverage_mismatch != 0 {
             return Err(format!(
                 "{v} on {b}: coverage differs from exact in {} pixels",
@@ -316,6 +321,7 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
                 float_mean_err: fl.map(|f| f.mean_err),
                 float_rmse: fl.map(|f| f.rmse),
                 float_psnr_db: fl.map(|f| f.psnr_db),
+                flip_mean: e.and_then(|e| e.flip_mean),
             }
         })
         .collect();
@@ -366,7 +372,7 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
     );
     print!("{}", table(&jobs, &rows, m.rounds));
     println!(
-        "(times: median over rounds of each round's median frame, [95 % interval]; ratio: T(first method of the backend) / T(this), within rounds;\n errors in 8-bit levels against exact; float: the intensity before quantisation, ×255)"
+        "(times: median over rounds of each round's median frame, [95 % interval]; ratio: T(first method of the backend) / T(this), within rounds;\n errors in 8-bit levels against exact; float: the intensity before quantisation, ×255;\n flip: mean LDR-FLIP over the whole image at 67.02 pixels per degree, 0 = identical)"
     );
     Ok(())
 }
@@ -392,6 +398,7 @@ fn table(jobs: &[(Variant, Backend)], rows: &[Row], rounds: usize) -> String {
         "float max",
         "float rmse",
         "float psnr",
+        "flip",
     ];
     let mut cells: Vec<Vec<String>> = vec![header.iter().map(|s| s.to_string()).collect()];
     for ((v, b), r) in jobs.iter().zip(rows) {
@@ -415,6 +422,7 @@ fn table(jobs: &[(Variant, Backend)], rows: &[Row], rounds: usize) -> String {
             opt(r.float_max_err, 3),
             opt(r.float_rmse, 4),
             opt(r.float_psnr_db, 2),
+            opt(r.flip_mean, 5),
         ]);
     }
     let widths: Vec<usize> = (0..header.len())

@@ -31,6 +31,13 @@ enum Command {
     /// Render one frame to a PNG file.
     Render(RenderArgs),
     /// Time methods and score them against `exact`.
+    ///
+    /// Errors are against scalar `exact`: per colour channel in 8-bit levels
+    /// over the covered pixels (max, mean, RMSE, PSNR, share over 1 level;
+    /// `float` on the intensity before quantisation), and `flip`
+    /// (`flip_mean` in JSON), the mean LDR-FLIP of the colours over the
+    /// whole image at 67.02 pixels per degree (a perceptual difference in
+    /// [0, 1], 0 for identical frames; Andersson et al., HPG 2020).
     Compare(compare::CompareArgs),
 }
 

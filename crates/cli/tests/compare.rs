@@ -70,6 +70,7 @@ fn compare_json_rows_carry_the_protocols_figures() {
             "max_err",
             "share_over_1",
             "float_rmse",
+            "flip_mean",
         ] {
             assert!(r.get(k).is_some(), "row {i} lacks {k}: {r}");
         }
@@ -93,6 +94,10 @@ fn compare_json_rows_carry_the_protocols_figures() {
         // error against exact; floor covers what every method covers.
         let unlit = r["method"] == "null" || r["method"] == "floor";
         assert_eq!(unlit, r["max_err"].is_null(), "{r}");
+        assert_eq!(unlit, r["flip_mean"].is_null(), "{r}");
+        if let Some(f) = r["flip_mean"].as_f64() {
+            assert!((0.0..1.0).contains(&f), "{r}");
+        }
         if r["method"] == "floor" {
             assert!(r["pixels"].as_u64().unwrap() > 1000, "{r}");
         }

@@ -161,7 +161,8 @@ macro_rules! impl_lanes {
                 // 2^23 and subtract 2^23 + 127 (exact).
                 let e = <$t>::from_bits((bits >> 23) | <$u>::splat(0x4b00_0000))
                     - <$t>::splat(8_388_608.0 + 127.0);
-                let m = <$t>::from_bits((bits & <$u>::splat(0x007f_ffff)) | <$u>::splat(0x3f80_0000));
+                let m =
+                    <$t>::from_bits((bits & <$u>::splat(0x007f_ffff)) | <$u>::splat(0x3f80_0000));
                 (e, m)
             }
             #[inline(always)]
@@ -446,7 +447,11 @@ mod tests {
                         let exact = (b as f64).powf(s as f64);
                         let g = got.lane(j) as f64;
                         let err = (g - exact).abs();
-                        let allowed = if b <= 1.0 { bound } else { bound * exact.max(1.0) };
+                        let allowed = if b <= 1.0 {
+                            bound
+                        } else {
+                            bound * exact.max(1.0)
+                        };
                         assert!(
                             err <= allowed,
                             "s = {s}, b = {b}: {g} against {exact} ({err:e} > {allowed:e})"
@@ -468,7 +473,11 @@ mod tests {
         let v = F8::new([0.0, -1.0, 1e-30, f32::MIN_POSITIVE, 1e-45, 2.0, 1e30, 0.5]);
         let got = pow_real(v, 31.7);
         for j in [0usize, 1, 2, 3, 4, 7] {
-            assert!(got.lane(j).is_finite() || got.lane(j).is_nan(), "{j}: {}", got.lane(j));
+            assert!(
+                got.lane(j).is_finite() || got.lane(j).is_nan(),
+                "{j}: {}",
+                got.lane(j)
+            );
         }
         assert!(got.lane(5).is_finite() && got.lane(5) > 1e9);
     }

@@ -616,7 +616,9 @@ mod tests {
         let d = PixelsPerDegree::DEFAULT.get();
         assert!((d - 67.020_64).abs() < 1e-4, "{d}");
         assert_eq!(PixelsPerDegree::default(), PixelsPerDegree::DEFAULT);
-        let m = PixelsPerDegree::for_display(0.7, 3840.0, 0.7).unwrap().get();
+        let m = PixelsPerDegree::for_display(0.7, 3840.0, 0.7)
+            .unwrap()
+            .get();
         assert!((m - d).abs() < 1e-4, "{m}");
     }
 
