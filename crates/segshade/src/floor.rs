@@ -1,4 +1,4 @@
-//! [`Method::Floor`](crate::Method::Floor): a frame's memory traffic alone.
+//! [`Method::Floor`]: a frame's memory traffic alone.
 //!
 //! Every method's frame clears the colour and depth buffers and writes the
 //! pixels its triangles cover, each behind a depth test. The floor does

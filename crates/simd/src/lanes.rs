@@ -314,7 +314,7 @@ pub(crate) fn pow_real<V: Lanes>(b: V, s: f32) -> V {
     q * k.pow2_int()
 }
 
-/// The largest error of [`pow_real`] against the exact `b^s`, for `s ≥ 1`
+/// The largest error of the vector power (`pow_real`) against the exact `b^s`, for `s ≥ 1`
 /// and `b` in `[1e-7^(1/s), 1]`: `POW_ABS_ERR.0 + POW_ABS_ERR.1·s`, in
 /// units of the power (whose largest value is 1), derived in
 /// docs/method.md §3.6: the roundings of `log2 b` and of `s·log2 b` move
