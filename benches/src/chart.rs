@@ -43,6 +43,8 @@ pub struct Point {
     pub rmse: f64,
     /// Max error against exact, 8-bit levels.
     pub max_err: f64,
+    /// Mean FLIP against exact (Andersson et al. 2020), in `[0, 1]`.
+    pub flip: f64,
     /// The paper's method (hybrid on the scalar backend): ringed.
     pub paper: bool,
 }
@@ -286,7 +288,7 @@ fn bounds(v: impl Iterator<Item = f64>) -> (f64, f64) {
 }
 
 /// The chart's size: one row per figure under a header with the legend.
-const WIDTH: u32 = 1600;
+const WIDTH: u32 = 2280;
 const HEADER: u32 = 70;
 const ROW: u32 = 560;
 
@@ -304,8 +306,8 @@ fn register_font() -> Result<(), String> {
 }
 
 /// Draws the chart into `stem.svg` and `stem.png` (an extension `stem` has
-/// is replaced): one row per figure (in order of first appearance), RMSE
-/// and max error side by side.
+/// is replaced): one row per figure (in order of first appearance), RMSE,
+/// max error and mean FLIP side by side.
 pub fn draw(points: &[Point], stem: &Path) -> Result<(), String> {
     register_font()?;
     let mut figures: Vec<&str> = Vec::new();
@@ -362,9 +364,13 @@ fn draw_on<DB: DrawingBackend>(
     root.fill(&WHITE).map_err(e)?;
     let (header, body) = root.split_vertically(HEADER);
     legend(&header).map_err(e)?;
-    let rows = body.split_evenly((figures.len().max(1), 2));
+    let rows = body.split_evenly((figures.len().max(1), 3));
     type Err = fn(&Point) -> f64;
-    let columns: [(&str, Err); 2] = [("RMSE", |p| p.rmse), ("max error", |p| p.max_err)];
+    let columns: [(&str, Err); 3] = [
+        ("RMSE", |p| p.rmse),
+        ("max error", |p| p.max_err),
+        ("mean FLIP", |p| p.flip),
+    ];
     for (r, fig) in figures.iter().enumerate() {
         let pts: Vec<Point> = points
             .iter()
@@ -372,7 +378,7 @@ fn draw_on<DB: DrawingBackend>(
             .cloned()
             .collect();
         for (c, (name, err)) in columns.iter().enumerate() {
-            panel(&rows[r * 2 + c], root, fig, name, &pts, *err)?;
+            panel(&rows[r * 3 + c], root, fig, name, &pts, *err)?;
         }
     }
     Ok(())
@@ -618,6 +624,7 @@ mod tests {
             ms_hi: ms * 1.04,
             rmse,
             max_err: rmse,
+            flip: rmse / 100.0,
             paper: false,
         }
     }
@@ -735,6 +742,7 @@ mod tests {
                     ms_hi: ms * 1.05,
                     rmse,
                     max_err,
+                    flip: rmse / 200.0,
                     paper: series == "scalar" && label.starts_with("hybrid"),
                 })
             };

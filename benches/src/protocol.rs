@@ -7,7 +7,8 @@
 //! [`Reading::Pixels`] — an `n × n` image of the figure at its
 //! 1000-triangle tessellation.
 
-use segshade::metrics::{compare, span_widths};
+use segshade::metrics::flip::PixelsPerDegree;
+use segshade::metrics::{compare_with_flip, span_widths};
 use segshade::timing::{Measurement, Protocol, Ratio, Subject, Timing};
 use segshade::{Backend, Figure, Method, RenderStats, RenderSubject, Scene, SharedFrame, Variant};
 
@@ -97,8 +98,9 @@ pub struct Group {
     pub stats: RenderStats,
     /// Spans by width ([`span_widths`]).
     pub widths: Vec<u64>,
-    /// Untimed error of each configuration against exact (8-bit RMSE and max).
-    pub errors: Vec<Option<(f64, u32)>>,
+    /// Untimed error of each configuration against exact (8-bit RMSE and
+    /// max, mean FLIP).
+    pub errors: Vec<Option<(f64, u32, f64)>>,
 }
 
 impl Group {
@@ -218,7 +220,7 @@ struct Prepared {
     triangles: usize,
     scene: Scene,
     expected: Vec<u64>,
-    errors: Vec<Option<(f64, u32)>>,
+    errors: Vec<Option<(f64, u32, f64)>>,
     stats: RenderStats,
     widths: Vec<u64>,
 }
@@ -249,8 +251,9 @@ fn prepare(spec: &Spec) -> Result<Prepared, String> {
                 &segshade::RenderOptions::default(),
             )
             .map_err(|e| e.to_string())?;
-            let e = compare(&f, verifier.exact()).map_err(|e| e.to_string())?;
-            Some((e.rmse, e.max_err))
+            let e = compare_with_flip(&f, verifier.exact(), PixelsPerDegree::DEFAULT)
+                .map_err(|e| e.to_string())?;
+            Some((e.rmse, e.max_err, e.flip_mean.unwrap_or(f64::NAN)))
         });
     }
     let stats = verifier.exact().stats;

@@ -17,7 +17,8 @@ use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressStyle};
 use segshade::image;
-use segshade::metrics::compare;
+use segshade::metrics::compare_with_flip;
+use segshade::metrics::flip::PixelsPerDegree;
 use segshade::timing::{Protocol, Ratio};
 use segshade::{Backend, Figure, Method, RenderOptions, Scene, SimdOptions, Variant};
 
@@ -1155,6 +1156,7 @@ fn write_accuracy(cfg: &Config, out: &Path) -> Result<(), String> {
         "float_mean_err",
         "float_rmse",
         "float_psnr_db",
+        "flip_mean",
     ])
     .map_err(|e| e.to_string())?;
     let scenes = a.figures.len() * a.ns.len() * a.shininess.len();
@@ -1182,7 +1184,8 @@ fn write_accuracy(cfg: &Config, out: &Path) -> Result<(), String> {
                                 "{f}/{n}/{m}/{b}: capturing intensities changed the frame"
                             ));
                         }
-                        let e = compare(&captured, &truth).map_err(|e| e.to_string())?;
+                        let e = compare_with_flip(&captured, &truth, PixelsPerDegree::DEFAULT)
+                            .map_err(|e| e.to_string())?;
                         let fl = e.float.unwrap_or_default();
                         w.write_record([
                             f.name().to_string(),
@@ -1203,6 +1206,7 @@ fn write_accuracy(cfg: &Config, out: &Path) -> Result<(), String> {
                             format!("{:.6}", fl.mean_err),
                             format!("{:.6}", fl.rmse),
                             format!("{:.3}", fl.psnr_db),
+                            format!("{:.6}", e.flip_mean.unwrap_or(f64::NAN)),
                         ])
                         .map_err(|e| e.to_string())?;
                     }
@@ -1325,7 +1329,7 @@ fn write_chart(cfg: &Config, groups: &[Group], out: &Path) -> Result<(), String>
     {
         for (i, c) in g.configs.iter().enumerate() {
             let (v, b) = c;
-            let Some((rmse, max_err)) = g.errors[i] else {
+            let Some((rmse, max_err, flip)) = g.errors[i] else {
                 continue; // null: nothing drawn, no error
             };
             if !chart_variants().contains(c) {
@@ -1343,6 +1347,7 @@ fn write_chart(cfg: &Config, groups: &[Group], out: &Path) -> Result<(), String>
                 ms_hi: t.ci_hi_ms,
                 rmse,
                 max_err: max_err as f64,
+                flip,
                 paper: *b == Backend::Scalar && matches!(v.method, Method::Hybrid(_)),
             });
         }
@@ -1362,6 +1367,7 @@ fn write_chart(cfg: &Config, groups: &[Group], out: &Path) -> Result<(), String>
         "rmse",
         "max_err",
         "paper_method",
+        "flip_mean",
     ])
     .map_err(|e| e.to_string())?;
     for p in &points {
@@ -1376,6 +1382,7 @@ fn write_chart(cfg: &Config, groups: &[Group], out: &Path) -> Result<(), String>
             &format!("{:.6}", p.rmse),
             &p.max_err.to_string(),
             &p.paper.to_string(),
+            &format!("{:.6}", p.flip),
         ])
         .map_err(|e| e.to_string())?;
     }

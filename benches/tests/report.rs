@@ -97,7 +97,7 @@ fn a_quick_report_writes_every_file_well_formed() {
     // accuracy.csv: every method × backend × figure × n × shininess.
     let (head, rows) = records(&out.join("accuracy.csv"));
     let a = &cfg.accuracy;
-    let methods_per_scene = 8 + 7; // exact and 7 more on scalar, the 7 on simd
+    let methods_per_scene = 9 + 7; // exact, taylor and 7 more on scalar, the 7 on simd
     assert_eq!(Backend::ALL.len(), 2);
     assert_eq!(
         rows.len(),
@@ -107,6 +107,8 @@ fn a_quick_report_writes_every_file_well_formed() {
         let psnr: f64 = r[col(&head, "psnr_db")].parse().unwrap();
         let rmse: f64 = r[col(&head, "float_rmse")].parse().unwrap();
         assert!(psnr > 0.0 && rmse.is_finite() && rmse >= 0.0, "{r:?}");
+        let flip: f64 = r[col(&head, "flip_mean")].parse().unwrap();
+        assert!((0.0..1.0).contains(&flip), "{r:?}");
         if r[col(&head, "method")] == "exact" {
             assert_eq!(r[col(&head, "max_err")], "0");
         }
@@ -126,7 +128,7 @@ fn a_quick_report_writes_every_file_well_formed() {
         .unwrap()
         .map(|e| e.unwrap().path())
         .collect();
-    assert_eq!(images.len(), 15 + 14, "{images:?}");
+    assert_eq!(images.len(), 16 + 15, "{images:?}");
     for p in &images {
         let d = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(p).unwrap()));
         let info = d.read_info().unwrap();

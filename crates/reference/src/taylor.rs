@@ -89,7 +89,7 @@ impl Quadratic {
     }
 }
 
-/// Forward differences of a [`Quadratic`]: each [`Stepper::next`] returns
+/// Forward differences of a [`Quadratic`]: each [`Stepper::step`] returns
 /// the current value and advances by one pixel with two additions.
 #[derive(Clone, Copy, Debug)]
 pub struct Stepper {
@@ -101,7 +101,7 @@ pub struct Stepper {
 impl Stepper {
     /// The value at the current pixel; then steps to the next.
     #[inline]
-    pub fn next(&mut self) -> f64 {
+    pub fn step(&mut self) -> f64 {
         let v = self.q;
         self.q += self.dq;
         self.dq += self.ddq;
@@ -156,7 +156,7 @@ impl Shade for Taylor {
         let ks = lit.material().ks;
         for i in 0..span.len() {
             // Both steppers advance at every pixel, drawn or not.
-            let (d, h) = (nl.next() as f32, nh.next() as f32);
+            let (d, h) = (nl.step() as f32, nh.step() as f32);
             if px.test(i, depth_at(span, i)) {
                 // `max(0, ·)` also maps NaN to 0; the power's cutoff does too.
                 let diff = d.max(0.0);
@@ -219,7 +219,7 @@ mod tests {
         };
         let mut s = q.stepper();
         for x in 0..2000 {
-            let v = s.next();
+            let v = s.step();
             assert!((v - q.at(x as f64)).abs() < 1e-9, "{x}: {v}");
         }
     }
