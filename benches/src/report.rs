@@ -1286,6 +1286,7 @@ pub fn chart_variants() -> Vec<Cfg> {
     for extra in [
         "gouraud",
         "flat",
+        "taylor",
         "hybrid:8@b4",
         "hybrid:8@b16",
         "hybrid:8@span",

@@ -97,7 +97,7 @@ fn a_quick_report_writes_every_file_well_formed() {
     // accuracy.csv: every method × backend × figure × n × shininess.
     let (head, rows) = records(&out.join("accuracy.csv"));
     let a = &cfg.accuracy;
-    let methods_per_scene = 9 + 7; // exact, taylor and 7 more on scalar, the 7 on simd
+    let methods_per_scene = 9 + 8; // exact and 8 more on scalar, the 8 on simd
     assert_eq!(Backend::ALL.len(), 2);
     assert_eq!(
         rows.len(),
@@ -128,7 +128,7 @@ fn a_quick_report_writes_every_file_well_formed() {
         .unwrap()
         .map(|e| e.unwrap().path())
         .collect();
-    assert_eq!(images.len(), 16 + 15, "{images:?}");
+    assert_eq!(images.len(), 17 + 16, "{images:?}");
     for p in &images {
         let d = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(p).unwrap()));
         let info = d.read_info().unwrap();

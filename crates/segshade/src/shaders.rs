@@ -78,7 +78,8 @@ pub fn with_shader<V: ShaderVisitor>(
         }
         (Backend::Scalar, Method::Flat) => visitor.visit(&reference::Flat::new(lit)),
         (Backend::Scalar, Method::Taylor) => visitor.visit(&reference::Taylor::new(lit)),
-        (Backend::Simd(_), Method::Exact | Method::Taylor) => {
+        (Backend::Simd(_), Method::Taylor) => visitor.visit(&simd::Taylor::new(lit)),
+        (Backend::Simd(_), Method::Exact) => {
             return Err(RenderError::Unsupported(method, backend));
         }
         (Backend::Simd(o), Method::Phong) => visitor.visit(&simd::Phong::with_rsqrt(lit, o.rsqrt)),

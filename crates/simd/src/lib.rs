@@ -44,6 +44,7 @@ mod lanes;
 mod light;
 pub mod phong;
 mod pixels;
+pub mod taylor;
 
 use std::fmt;
 use std::str::FromStr;
@@ -53,6 +54,7 @@ pub use gouraud::Gouraud;
 pub use hybrid::{Hybrid, HybridScratch};
 pub use lanes::POW_ABS_ERR;
 pub use phong::Phong;
+pub use taylor::{Taylor, taylor_tolerance};
 
 /// How the reciprocal square root of a normal's squared length is computed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]

@@ -69,6 +69,17 @@ impl Light {
         // inf·0) and the inf of rsqrt(0).
         let nl = valid & (dot(self.l) * r);
         let nh = valid & (dot(self.h) * r);
+        self.levels_of_dots(nl, nh)
+    }
+
+    /// The RGB levels of the normalised dot products `N̂·L` (`nl`) and
+    /// `N̂·H` (`nh`): `max(0, ·)` on the diffuse one (NaN → 0), the cutoff
+    /// and the power on the specular one, each channel clamped to
+    /// `[0, 255]`. [`Light::levels`] ends in it; `taylor` calls it on its
+    /// expanded dot products.
+    #[inline(always)]
+    pub(crate) fn levels_of_dots<V: Lanes>(&self, nl: V, nh: V) -> [V; 3] {
+        let s = V::splat;
         let diff = nl.max_or(s(0.0));
         let above = nh.gt(s(self.cutoff));
         let base = above & nh;
