@@ -41,7 +41,8 @@ pub struct Sample {
     pub name: String,
     /// The terms' counts.
     pub x: [f64; 7],
-    /// Measured median frame time, ms.
+    /// The measured value: median frame time in ms (or, for a model of
+    /// instructions, the instructions per frame).
     pub ms: f64,
 }
 
@@ -64,9 +65,22 @@ impl Fit {
     }
 }
 
-/// The samples of `backend` in `groups` (null frames included for both
-/// backends: the same shader runs on either).
+/// The samples of `backend` in `groups`, valued by their median frame
+/// time (null frames included for both backends: the same shader runs on
+/// either).
 pub fn samples(groups: &[Group], backend: Backend) -> Vec<Sample> {
+    samples_of(groups, backend, |g, m, b| {
+        g.timing(m, b).map(|t| t.median_ms)
+    })
+}
+
+/// The samples of `backend` in `groups`, each valued by `value(group,
+/// method, backend)` (a time, or an instruction count), where it has one.
+pub fn samples_of(
+    groups: &[Group],
+    backend: Backend,
+    value: impl Fn(&Group, Method, Backend) -> Option<f64>,
+) -> Vec<Sample> {
     let mut out = Vec::new();
     for g in groups {
         let area = g.size as f64 * g.size as f64;
@@ -74,14 +88,14 @@ pub fn samples(groups: &[Group], backend: Backend) -> Vec<Sample> {
         let pixels = g.stats.pixels as f64;
         let base = [1.0, area, g.triangles as f64, spans];
         let mut push = |m: Method, b: Backend, rest: [f64; 3]| {
-            if let Some(t) = g.timing(m, b) {
+            if let Some(v) = value(g, m, b) {
                 let mut x = [0.0; 7];
                 x[..4].copy_from_slice(&base);
                 x[4..].copy_from_slice(&rest);
                 out.push(Sample {
                     name: format!("{}/{}/{}/{m}", g.figure, g.reading.name(), g.n),
                     x,
-                    ms: t.median_ms,
+                    ms: v,
                 });
             }
         };

@@ -592,7 +592,7 @@ fn write_table1(
     times_section(&mut md, groups);
     floors_section(&mut md, groups);
     criterion_section(&mut md, cfg, groups, crit);
-    model_section(&mut md, cfg, groups);
+    model_section(&mut md, cfg, groups, instr);
 
     // table1.csv: the published columns first, then the protocol's.
     let csv_path = out.join("table1.csv");
@@ -922,7 +922,7 @@ fn criterion_section(
     );
 }
 
-fn model_section(md: &mut String, cfg: &Config, groups: &[Group]) {
+fn model_section(md: &mut String, cfg: &Config, groups: &[Group], instr: &Instructions) {
     let _ = writeln!(
         md,
         "## A cost model of the frame\n\n\
@@ -952,6 +952,45 @@ fn model_section(md: &mut String, cfg: &Config, groups: &[Group]) {
                         format!("{:.1}", c * 1e3)
                     } else {
                         format!("{:.3}", c * 1e6)
+                    }
+                })
+                .collect();
+            let _ = writeln!(
+                md,
+                "| {f} | {b} | {} | {cell} | {:.1} % |",
+                cs.join(" | "),
+                worst * 100.0
+            );
+        }
+    }
+    let _ = writeln!(
+        md,
+        "\n### The same model of instructions\n\n\
+         The seven terms fitted, per figure and backend, to callgrind's instructions per frame of the same \
+         cells (`table1-instructions.csv`; repeatable, so a misfit here is the model's, not the machine's). \
+         Coefficients in instructions per unit (c₀ in thousands).\n\n\
+         | figure | backend | {} | worst cell | its error |\n|---|---|{}---|---|",
+        model::TERMS.join(" | "),
+        "---|".repeat(model::TERMS.len())
+    );
+    for &f in &cfg.table1.figures {
+        let gs: Vec<Group> = groups.iter().filter(|g| g.figure == f).cloned().collect();
+        for &b in &cfg.table1.backends {
+            let s = model::samples_of(&gs, b, |g, m, b| instr_of(instr, g, m, b));
+            let Some(fit) = model::fit(&s) else {
+                let _ = writeln!(md, "| {f} | {b} | (too few cells to fit) |");
+                continue;
+            };
+            let (worst, cell) = fit.worst();
+            let cs: Vec<String> = fit
+                .c
+                .iter()
+                .enumerate()
+                .map(|(k, c)| {
+                    if k == 0 {
+                        format!("{:.1}", c / 1e3)
+                    } else {
+                        format!("{:.2}", c)
                     }
                 })
                 .collect();
