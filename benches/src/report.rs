@@ -1351,11 +1351,14 @@ fn short_label(v: &Variant, b: Backend) -> (String, String) {
         label.push_str(" per-span");
     }
     let series = match v.simd.rsqrt {
-        segshade::Rsqrt::Newton => "simd newton",
-        segshade::Rsqrt::Estimate => "simd estimate",
-        segshade::Rsqrt::Sqrt => "simd sqrt rsqrt",
+        segshade::Rsqrt::Newton => "simd newton".to_string(),
+        segshade::Rsqrt::Estimate => "simd estimate".to_string(),
+        segshade::Rsqrt::Sqrt => "simd sqrt rsqrt".to_string(),
+        // AVX-512 builds have one more.
+        #[allow(unreachable_patterns)]
+        other => format!("simd {}", other.name()),
     };
-    (label, series.into())
+    (label, series)
 }
 
 /// The chart's points: every chart variant of the chart's scenes, timed in

@@ -139,7 +139,7 @@ fn lighting(r: &mut Bytes) -> Lighting {
 /// from one byte: 18 combinations, the default among them.
 pub fn variant(b: u8) -> SimdOptions {
     SimdOptions {
-        rsqrt: [Rsqrt::Estimate, Rsqrt::Newton, Rsqrt::Sqrt][b as usize % 3],
+        rsqrt: Rsqrt::all()[b as usize % Rsqrt::all().len()],
         batch: [Batch::Four, Batch::Eight, Batch::Sixteen][b as usize / 3 % 3],
         strategy: [Strategy::Span, Strategy::Triangle][b as usize / 9 % 2],
     }

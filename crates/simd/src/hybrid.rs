@@ -570,6 +570,12 @@ macro_rules! dispatch {
             (Batch::Sixteen, Rsqrt::Estimate) => $self.$f::<F16, Estimate>($($arg),*),
             (Batch::Sixteen, Rsqrt::Newton) => $self.$f::<F16, Newton>($($arg),*),
             (Batch::Sixteen, Rsqrt::Sqrt) => $self.$f::<F16, Sqrt>($($arg),*),
+            #[cfg(all(target_arch = "x86_64", target_feature = "avx512f", target_feature = "avx512vl"))]
+            (Batch::Four, Rsqrt::Rsqrt14) => $self.$f::<F4, crate::lanes::Rsqrt14>($($arg),*),
+            #[cfg(all(target_arch = "x86_64", target_feature = "avx512f", target_feature = "avx512vl"))]
+            (Batch::Eight, Rsqrt::Rsqrt14) => $self.$f::<F8, crate::lanes::Rsqrt14>($($arg),*),
+            #[cfg(all(target_arch = "x86_64", target_feature = "avx512f", target_feature = "avx512vl"))]
+            (Batch::Sixteen, Rsqrt::Rsqrt14) => $self.$f::<F16, crate::lanes::Rsqrt14>($($arg),*),
         }
     };
 }

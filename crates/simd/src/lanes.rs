@@ -89,12 +89,19 @@ pub(crate) trait Lanes:
     fn pow2_int(self) -> Self;
     /// Rounds to the nearest integer, ties to even.
     fn round(self) -> Self;
+    /// AVX-512's reciprocal square root estimate (`vrsqrt14ps`).
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx512f",
+        target_feature = "avx512vl"
+    ))]
+    fn rsqrt14(self) -> Self;
     /// Lane `j` (`j < N`).
     fn lane(self, j: usize) -> f32;
 }
 
 macro_rules! impl_lanes {
-    ($t:ty, $u:ty, $n:literal) => {
+    ($t:ty, $u:ty, $n:literal, $r14:ident) => {
         impl Lanes for $t {
             const N: usize = $n;
             #[inline(always)]
@@ -175,6 +182,15 @@ macro_rules! impl_lanes {
             fn round(self) -> Self {
                 self.round()
             }
+            #[cfg(all(
+                target_arch = "x86_64",
+                target_feature = "avx512f",
+                target_feature = "avx512vl"
+            ))]
+            #[inline(always)]
+            fn rsqrt14(self) -> Self {
+                avx512::$r14(self)
+            }
             #[inline(always)]
             fn lane(self, j: usize) -> f32 {
                 self.as_array()[j]
@@ -183,9 +199,9 @@ macro_rules! impl_lanes {
     };
 }
 
-impl_lanes!(f32x4, u32x4, 4);
-impl_lanes!(f32x8, u32x8, 8);
-impl_lanes!(f32x16, u32x16, 16);
+impl_lanes!(f32x4, u32x4, 4, rsqrt14_4);
+impl_lanes!(f32x8, u32x8, 8, rsqrt14_8);
+impl_lanes!(f32x16, u32x16, 16, rsqrt14_16);
 
 /// Four lanes (one xmm register): the narrow endpoint batch.
 pub(crate) type F4 = f32x4;
@@ -223,6 +239,76 @@ impl RsqrtMode for Newton {
         let y = x.rsqrt_estimate();
         let hx = x * V::splat(0.5);
         y * (hx * y).fnma(y, V::splat(1.5))
+    }
+}
+
+/// AVX-512's `vrsqrt14ps` estimate (relative error below `2^-14`).
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "avx512f",
+    target_feature = "avx512vl"
+))]
+pub(crate) struct Rsqrt14;
+
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "avx512f",
+    target_feature = "avx512vl"
+))]
+impl RsqrtMode for Rsqrt14 {
+    #[inline(always)]
+    fn rsqrt<V: Lanes>(x: V) -> V {
+        x.rsqrt14()
+    }
+}
+
+/// The island of `unsafe` (crate docs): AVX-512's reciprocal square root
+/// estimate on each lane width, compiled only where the build enables the
+/// features.
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "avx512f",
+    target_feature = "avx512vl"
+))]
+#[allow(unsafe_code)]
+pub(crate) mod avx512 {
+    use core::arch::x86_64::{
+        __m128, __m256, __m512, _mm_rsqrt14_ps, _mm256_rsqrt14_ps, _mm512_rsqrt14_ps,
+    };
+    use wide::{f32x4, f32x8, f32x16};
+
+    #[target_feature(enable = "avx512f,avx512vl")]
+    fn r4(x: __m128) -> __m128 {
+        _mm_rsqrt14_ps(x)
+    }
+    #[target_feature(enable = "avx512f,avx512vl")]
+    fn r8(x: __m256) -> __m256 {
+        _mm256_rsqrt14_ps(x)
+    }
+    #[target_feature(enable = "avx512f")]
+    fn r16(x: __m512) -> __m512 {
+        _mm512_rsqrt14_ps(x)
+    }
+
+    /// `vrsqrt14ps` on 4 lanes.
+    #[inline(always)]
+    pub(crate) fn rsqrt14_4(x: f32x4) -> f32x4 {
+        // SAFETY: this module exists only in builds that enable avx512f and
+        // avx512vl for the whole crate (the cfg above), so any CPU running
+        // this code has them, which is all `r4` requires.
+        unsafe { r4(x.into()) }.into()
+    }
+    /// `vrsqrt14ps` on 8 lanes.
+    #[inline(always)]
+    pub(crate) fn rsqrt14_8(x: f32x8) -> f32x8 {
+        // SAFETY: as in `rsqrt14_4`: the build enables avx512f and avx512vl.
+        unsafe { r8(x.into()) }.into()
+    }
+    /// `vrsqrt14ps` on 16 lanes.
+    #[inline(always)]
+    pub(crate) fn rsqrt14_16(x: f32x16) -> f32x16 {
+        // SAFETY: as in `rsqrt14_4`: the build enables avx512f.
+        unsafe { r16(x.into()) }.into()
     }
 }
 
@@ -423,6 +509,33 @@ impl Rgba8 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `vrsqrt14ps` within Intel's documented `2^-14` on every lane width,
+    /// over a wide range of squared lengths.
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx512f",
+        target_feature = "avx512vl"
+    ))]
+    #[test]
+    fn rsqrt14_meets_its_documented_error() {
+        fn check<V: Lanes>() {
+            let bound = crate::Rsqrt::Rsqrt14.relative_error();
+            let mut worst = 0.0f64;
+            for k in 0..20_000 {
+                let x = 10f32.powf(-20.0 + 40.0 * k as f32 / 20_000.0);
+                let got = Rsqrt14::rsqrt(V::splat(x)).lane(0) as f64;
+                let want = 1.0 / (x as f64).sqrt();
+                worst = worst.max((got / want - 1.0).abs());
+            }
+            assert!(worst < bound, "{worst:e} ≥ {bound:e}");
+            // It is an estimate, not the correctly rounded value.
+            assert!(worst > 1e-7, "{worst:e}");
+        }
+        check::<F4>();
+        check::<F8>();
+        check::<f32x16>();
+    }
 
     /// [`pow_real`] against `f64` on every lane width, over the whole base
     /// range of each exponent (bases from the cutoff to 1, geometric and

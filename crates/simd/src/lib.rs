@@ -34,7 +34,16 @@
 //! [`Hybrid`] lights segment endpoints in batches of 4, 8 or 16 lanes
 //! ([`Batch`]) and either per span or after collecting the endpoints of all
 //! spans of a triangle ([`Strategy`]); both exist so that both can be measured.
-#![forbid(unsafe_code)]
+//!
+//! ## `unsafe`
+//!
+//! One island: the AVX-512 reciprocal square root estimate (`vrsqrt14ps`,
+//! [`Rsqrt::Rsqrt14`]) is reached through `core::arch`, whose AVX-512
+//! functions are safe to call only from functions that enable the feature
+//! themselves, even in a build that enables it everywhere; `lanes::avx512`
+//! wraps each in one commented `unsafe` call, and exists only in builds with
+//! AVX-512F and AVX-512VL. Everything else is safe code.
+#![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod flat;
@@ -67,7 +76,25 @@ pub enum Rsqrt {
     /// `1 / sqrt(x)`: correctly rounded square root and division. Spelled
     /// `sqrt`; the former spelling `exact` is still read ([`RENAMED_TOKENS`]).
     Sqrt,
+    /// AVX-512's estimate (`vrsqrt14ps`, every batch width): relative error
+    /// below `2^-14`, four times tighter than [`Rsqrt::Estimate`], and fast
+    /// at 16 lanes, where `wide`'s `f32x16` has no estimate. Exists only in
+    /// builds with AVX-512F and AVX-512VL (`-C target-cpu=native` on such a
+    /// CPU); elsewhere the token `rsqrt14` is refused with a message.
+    #[cfg(all(
+        target_arch = "x86_64",
+        target_feature = "avx512f",
+        target_feature = "avx512vl"
+    ))]
+    Rsqrt14,
 }
+
+/// Whether this build has [`Rsqrt::Rsqrt14`] (AVX-512F and AVX-512VL).
+pub const HAS_RSQRT14: bool = cfg!(all(
+    target_arch = "x86_64",
+    target_feature = "avx512f",
+    target_feature = "avx512vl"
+));
 
 /// Variant tokens that were renamed, as `(old, new)`: [`SimdOptions`]'s
 /// parser still reads the old spelling, and front ends can name the new one.
@@ -92,6 +119,41 @@ impl Rsqrt {
             Rsqrt::Estimate => 1.5 / 4096.0,
             Rsqrt::Newton => 5e-7,
             Rsqrt::Sqrt => 1.2e-7,
+            // Intel's documented bound for VRSQRT14PS.
+            #[cfg(all(
+                target_arch = "x86_64",
+                target_feature = "avx512f",
+                target_feature = "avx512vl"
+            ))]
+            Rsqrt::Rsqrt14 => 1.0 / 16384.0,
+        }
+    }
+
+    /// Every variant this build has.
+    pub fn all() -> Vec<Rsqrt> {
+        #[allow(unused_mut)]
+        let mut v = vec![Rsqrt::Estimate, Rsqrt::Newton, Rsqrt::Sqrt];
+        #[cfg(all(
+            target_arch = "x86_64",
+            target_feature = "avx512f",
+            target_feature = "avx512vl"
+        ))]
+        v.push(Rsqrt::Rsqrt14);
+        v
+    }
+
+    /// The variant's token.
+    pub fn name(self) -> &'static str {
+        match self {
+            Rsqrt::Estimate => "estimate",
+            Rsqrt::Newton => "newton",
+            Rsqrt::Sqrt => "sqrt",
+            #[cfg(all(
+                target_arch = "x86_64",
+                target_feature = "avx512f",
+                target_feature = "avx512vl"
+            ))]
+            Rsqrt::Rsqrt14 => "rsqrt14",
         }
     }
 }
@@ -195,11 +257,7 @@ impl Default for SimdOptions {
 impl fmt::Display for SimdOptions {
     /// `b8+triangle+newton`: the tokens [`SimdOptions::from_str`] reads.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let r = match self.rsqrt {
-            Rsqrt::Estimate => "estimate",
-            Rsqrt::Newton => "newton",
-            Rsqrt::Sqrt => "sqrt",
-        };
+        let r = self.rsqrt.name();
         let s = match self.strategy {
             Strategy::Span => "span",
             Strategy::Triangle => "triangle",
@@ -223,7 +281,8 @@ impl std::error::Error for ParseOptionsError {}
 impl FromStr for SimdOptions {
     type Err = ParseOptionsError;
     /// `+`-separated tokens in any order, each setting one field over the
-    /// default: `estimate`, `newton`, `sqrt`; `b4`, `b8`, `b16`; `span`,
+    /// default: `estimate`, `newton`, `sqrt`, `rsqrt14` (AVX-512 builds
+    /// only; an error elsewhere); `b4`, `b8`, `b16`; `span`,
     /// `triangle`. The empty string is the default. The former spelling
     /// `exact` of `sqrt` is read as `sqrt` ([`RENAMED_TOKENS`]).
     fn from_str(s: &str) -> Result<Self, Self::Err> {
@@ -237,6 +296,23 @@ impl FromStr for SimdOptions {
                 "estimate" => o.rsqrt = Rsqrt::Estimate,
                 "newton" => o.rsqrt = Rsqrt::Newton,
                 "sqrt" => o.rsqrt = Rsqrt::Sqrt,
+                #[cfg(all(
+                    target_arch = "x86_64",
+                    target_feature = "avx512f",
+                    target_feature = "avx512vl"
+                ))]
+                "rsqrt14" => o.rsqrt = Rsqrt::Rsqrt14,
+                #[cfg(not(all(
+                    target_arch = "x86_64",
+                    target_feature = "avx512f",
+                    target_feature = "avx512vl"
+                )))]
+                "rsqrt14" => {
+                    return Err(ParseOptionsError(format!(
+                        "the SIMD variant 'rsqrt14' in '{s}' needs a build with AVX-512F and AVX-512VL \
+                         (e.g. RUSTFLAGS=\"-C target-cpu=native\" on a CPU that has them); this build has neither"
+                    )));
+                }
                 "b4" => o.batch = Batch::Four,
                 "b8" => o.batch = Batch::Eight,
                 "b16" => o.batch = Batch::Sixteen,
@@ -244,7 +320,7 @@ impl FromStr for SimdOptions {
                 "triangle" => o.strategy = Strategy::Triangle,
                 _ => {
                     return Err(ParseOptionsError(format!(
-                        "unknown SIMD variant '{t}' in '{s}' (expected estimate, newton, sqrt, b4, b8, b16, span or triangle)"
+                        "unknown SIMD variant '{t}' in '{s}' (expected estimate, newton, sqrt, rsqrt14, b4, b8, b16, span or triangle)"
                     )));
                 }
             }
@@ -256,6 +332,22 @@ impl FromStr for SimdOptions {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `rsqrt14` parses on AVX-512 builds and is refused, with a message
+    /// that says why, on the others.
+    #[test]
+    fn rsqrt14_is_there_exactly_on_avx512_builds() {
+        let r = "b16+rsqrt14".parse::<SimdOptions>();
+        if HAS_RSQRT14 {
+            let o = r.unwrap();
+            assert_eq!(o.to_string(), "b16+triangle+rsqrt14");
+            assert_eq!(Rsqrt::all().len(), 4);
+        } else {
+            let e = r.unwrap_err().to_string();
+            assert!(e.contains("AVX-512"), "{e}");
+            assert_eq!(Rsqrt::all().len(), 3);
+        }
+    }
 
     #[test]
     fn options_round_trip() {

@@ -79,6 +79,14 @@ impl SpanShader for Phong {
             Rsqrt::Estimate => with_sink(target, &Run::<Estimate>(&self.light, span, P)),
             Rsqrt::Newton => with_sink(target, &Run::<Newton>(&self.light, span, P)),
             Rsqrt::Sqrt => with_sink(target, &Run::<Sqrt>(&self.light, span, P)),
+            #[cfg(all(
+                target_arch = "x86_64",
+                target_feature = "avx512f",
+                target_feature = "avx512vl"
+            ))]
+            Rsqrt::Rsqrt14 => {
+                with_sink(target, &Run::<crate::lanes::Rsqrt14>(&self.light, span, P))
+            }
         }
     }
 }

@@ -37,7 +37,7 @@ enum Kind {
 /// Every variant: the three rsqrts for Phong; all 18 combinations for hybrid.
 fn kinds(l: usize) -> Vec<Kind> {
     let mut k = vec![Kind::Flat, Kind::Gouraud];
-    for r in [Rsqrt::Estimate, Rsqrt::Newton, Rsqrt::Sqrt] {
+    for r in Rsqrt::all() {
         k.push(Kind::Phong(r));
         for batch in [Batch::Four, Batch::Eight, Batch::Sixteen] {
             for strategy in [Batching::Span, Batching::Triangle] {
@@ -334,7 +334,7 @@ fn arb_vec3() -> impl Strategy<Value = Vec3> {
 
 fn arb_variant() -> impl Strategy<Value = SimdOptions> {
     (
-        prop::sample::select(vec![Rsqrt::Estimate, Rsqrt::Newton, Rsqrt::Sqrt]),
+        prop::sample::select(Rsqrt::all()),
         prop::sample::select(vec![Batch::Four, Batch::Eight, Batch::Sixteen]),
         prop::sample::select(vec![Batching::Span, Batching::Triangle]),
     )
