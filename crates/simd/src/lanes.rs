@@ -208,8 +208,9 @@ pub(crate) type F4 = f32x4;
 
 /// Sixteen lanes: one zmm register on AVX-512 builds, two ymm halves
 /// otherwise. Its `recip_sqrt` in `wide` 1.7 is the *exact* `1/sqrt` on
-/// AVX-512 (there is no safe `vrsqrt14ps`), so every [`RsqrtMode`] costs a
-/// square root and a division on that build (docs/design.md §8).
+/// AVX-512, so `Estimate` and `Newton` cost a square root and a division
+/// on that build (docs/design.md §8); `Rsqrt14` is the estimate that
+/// width has (`vrsqrt14ps`, through the `avx512` island).
 pub(crate) type F16 = f32x16;
 
 /// How a reciprocal square root is computed (see [`crate::Rsqrt`]).
