@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 use segshade::metrics::{Errors, compare};
-use segshade::seam::{Cull, ScreenVertex, Span, SpanShader, SpanTarget};
+use segshade::seam::{Cull, ScreenVertex, Segments, Span, SpanShader, SpanTarget};
 use segshade::shaders::{Draw, ShaderVisitor, with_shader};
 use segshade::{Backend, Frame, Lighting, Method, RenderOptions, Scene, SimdOptions};
 
@@ -248,7 +248,7 @@ impl<F: Fn(&Span) -> u32 + Sync> SpanShader for SpanProbe<F> {
             .zip(target.depth.iter_mut())
             .enumerate()
         {
-            let z = span.z + span.dz * i as f32;
+            let z = span.depth_at(i);
             if z < *d {
                 *d = z;
                 *c = v;
@@ -300,9 +300,8 @@ pub fn segment_bounds(
         for (x0, len) in spans {
             let (x0, x1) = (x0 as usize, (x0 + len) as usize);
             let visible = |p: usize| ids[row + p] == Some((x0 as u32, len));
-            let mut a = x0;
-            while a + 1 < x1 {
-                let b = (a + l as usize).min(x1 - 1);
+            for seg in Segments::new(len as usize, l as usize).iter() {
+                let (a, b) = (x0 + seg.a, x0 + seg.b);
                 let (lo, hi_) = (a.saturating_sub(1).max(x0), (b + 1).min(x1 - 1));
                 if b - a >= 2 && (lo..=hi_).all(visible) {
                     let at = |p: usize| ei[row + p].as_dvec3() * 255.0;
@@ -315,7 +314,6 @@ pub fn segment_bounds(
                         .fold(0.0, f64::max);
                     out.push((err, ((b - a) as f64).powi(2) / 8.0 * d2, b - a));
                 }
-                a = b;
             }
         }
     }

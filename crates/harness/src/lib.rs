@@ -576,10 +576,7 @@ fn tame(span: &Span) -> bool {
     let ok = [span.n, span.dn, span.c, span.dc].into_iter().all(moderate)
         && span.z.is_finite()
         && span.dz.is_finite();
-    ok && (0..span.len()).all(|i| {
-        let n = span.n + span.dn * i as f32;
-        n.length_squared() > 1e-4
-    })
+    ok && (0..span.len()).all(|i| span.normal_at(i).length_squared() > 1e-4)
 }
 
 /// How far `backend`'s float intensity may be from the scalar one for

@@ -11,7 +11,11 @@
 //!   triangle), back-face culling, and attribute planes for depth, normal and
 //!   Gouraud intensity, affine in screen space.
 //! - [`Span`]: one row of one triangle, `y, x0..x1` with start values and
-//!   per-pixel increments — what the paper's incremental formulas consume.
+//!   per-pixel increments — what the paper's incremental formulas consume —
+//!   and the stepping rule every method shares ([`Span::depth_at`],
+//!   [`Span::normal_at`]).
+//! - [`Segments`]: where the hybrid method's digital segments lie in a span
+//!   (the placement; the fill stays with each backend).
 //! - [`SpanShader`]: the seam every method implements. It receives exactly
 //!   the pixels of its span ([`SpanTarget`]), so it cannot write elsewhere.
 //! - [`pipeline`]: projection of a [`segshade_scene::Scene`], skipping and
@@ -23,63 +27,14 @@
 mod frame;
 pub mod pipeline;
 pub mod setup;
+mod span;
 
 pub use frame::{
     BACKGROUND, Band, Frame, RenderStats, pack_rgba, quantize, quantize_levels, quantize_rgb,
     quantize_rgb_f64,
 };
-pub use pipeline::{Cull, RenderOptions, ScreenVertex, draw, render, render_into};
-
-use glam::Vec3;
-
-/// One row of one triangle: pixels `x0..x1` (half-open) of row `y`, with the
-/// attribute values at the centre of pixel `x0` and their per-pixel increments.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Span {
-    /// Row (0 at the top).
-    pub y: u32,
-    /// First pixel.
-    pub x0: u32,
-    /// One past the last pixel.
-    pub x1: u32,
-    /// Depth at `x0` (NDC depth mapped to `[0, 1]`; smaller is nearer).
-    pub z: f32,
-    /// Depth increment per pixel.
-    pub dz: f32,
-    /// Interpolated (not normalised) vertex normal at `x0`.
-    pub n: Vec3,
-    /// Normal increment per pixel (the paper's `ΔN`).
-    pub dn: Vec3,
-    /// Gouraud intensity (RGB) at `x0`; zero unless the shader asked for it.
-    pub c: Vec3,
-    /// Gouraud intensity increment per pixel.
-    pub dc: Vec3,
-}
-
-impl Span {
-    /// Number of pixels, `x1 - x0` (0 when `x1 ≤ x0`).
-    #[inline]
-    pub fn len(&self) -> usize {
-        self.x1.saturating_sub(self.x0) as usize
-    }
-
-    /// Whether the span has no pixels.
-    #[inline]
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-}
-
-/// Exactly the pixels of one span: `color[i]` and `depth[i]` are pixel `x0 + i`.
-pub struct SpanTarget<'a> {
-    /// Packed RGBA8 colours ([`pack_rgba`]).
-    pub color: &'a mut [u32],
-    /// Depth buffer; a fragment is kept where its depth is `<` the stored one.
-    pub depth: &'a mut [f32],
-    /// When the frame captures intensities: the RGB intensity of each kept
-    /// pixel before quantisation (clamped to `[0, 1]`).
-    pub intensity: Option<&'a mut [Vec3]>,
-}
+pub use pipeline::{Cull, RenderOptions, draw, render, render_into};
+pub use span::{ScreenVertex, Segment, Segments, Span, SpanTarget};
 
 /// A shading method, applied span by span: the seam between the shared
 /// rasterizer and every method of every backend.

@@ -14,24 +14,8 @@ use rayon::prelude::*;
 pub use segshade_scene::Cull;
 use segshade_scene::{Scene, normalize_any};
 
-use crate::setup::{Skip, setup};
-use crate::{Band, Frame, RenderStats, Span, SpanShader};
-
-/// A vertex in screen space: pixel coordinates (row 0 at the top), depth in
-/// `[0, 1]`, its normal and (for Gouraud) its intensity.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ScreenVertex {
-    /// Horizontal pixel coordinate.
-    pub x: f32,
-    /// Vertical pixel coordinate, down.
-    pub y: f32,
-    /// Depth, smaller is nearer.
-    pub z: f32,
-    /// Vertex normal (world space).
-    pub n: Vec3,
-    /// Vertex intensity (RGB), used by Gouraud.
-    pub c: Vec3,
-}
+use crate::setup::{Skip, TriangleSetup, setup};
+use crate::{Band, Frame, RenderStats, ScreenVertex, Span, SpanShader};
 
 /// How to render a frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -89,11 +73,15 @@ pub fn render_into<S: SpanShader>(
             }
         })
         .collect();
-    let tris = &scene.mesh.triangles;
-    let is_near = |t: &[u32; 3]| t.iter().any(|&i| behind[i as usize]);
-    draw_inner(
-        w, h, &verts, tris, scene.cull, shader, options, &is_near, frame,
-    );
+    let triangles = Triangles {
+        width: w,
+        height: h,
+        verts: &verts,
+        tris: &scene.mesh.triangles,
+        cull: scene.cull,
+        behind: &behind,
+    };
+    draw_inner(&triangles, shader, options, frame);
 }
 
 /// Draws screen-space triangles (indices into `verts`) into a new frame.
@@ -107,35 +95,42 @@ pub fn draw<S: SpanShader>(
     options: &RenderOptions,
 ) -> Frame {
     let mut frame = Frame::new(0, 0);
-    draw_inner(
+    let triangles = Triangles {
         width,
         height,
         verts,
         tris,
         cull,
-        shader,
-        options,
-        &|_| false,
-        &mut frame,
-    );
+        behind: &[],
+    };
+    draw_inner(&triangles, shader, options, &mut frame);
     frame
 }
 
-#[allow(clippy::too_many_arguments)]
-fn draw_inner<S: SpanShader>(
+/// Screen-space triangles to draw into an image of `width × height`.
+struct Triangles<'a> {
     width: u32,
     height: u32,
-    verts: &[ScreenVertex],
-    tris: &[[u32; 3]],
+    verts: &'a [ScreenVertex],
+    /// Indices into `verts` (out of range: the triangle is invalid).
+    tris: &'a [[u32; 3]],
     cull: Cull,
+    /// Per vertex, whether it lies on or behind the near plane (its
+    /// triangles are skipped as `near`); shorter than `verts` (empty for
+    /// screen-space input): the others do not.
+    behind: &'a [bool],
+}
+
+fn draw_inner<S: SpanShader>(
+    t: &Triangles<'_>,
     shader: &S,
     options: &RenderOptions,
-    is_near: &(dyn Fn(&[u32; 3]) -> bool + Sync),
     frame: &mut Frame,
 ) {
+    let (width, height) = (t.width, t.height);
     frame.reset(width, height, options.intensity);
     let mut stats = RenderStats {
-        triangles: tris.len() as u64,
+        triangles: t.tris.len() as u64,
         ..Default::default()
     };
     if width == 0 || height == 0 {
@@ -143,21 +138,26 @@ fn draw_inner<S: SpanShader>(
         return;
     }
     let intensity = shader.needs_vertex_intensity();
-    let cull = cull == Cull::Back;
+    let verts = t.verts;
     let fetch = |t: &[u32; 3]| t.map(|i| verts.get(i as usize).copied().unwrap_or(NAN_VERTEX));
+    let is_near = |tri: &[u32; 3]| {
+        tri.iter()
+            .any(|&i| t.behind.get(i as usize).copied().unwrap_or(false))
+    };
 
-    // Classify every triangle once, so the counts do not depend on the bands,
-    // and keep the drawable ones with their rows.
-    let mut drawable: Vec<(u32, u32, u32)> = Vec::with_capacity(tris.len());
-    for (i, t) in tris.iter().enumerate() {
-        if is_near(t) {
+    // Set up and classify every triangle once, so the counts do not depend
+    // on the bands, and keep the drawable ones' setups for the bands: each
+    // triangle is set up once per frame, whatever the number of bands.
+    let mut drawable: Vec<TriangleSetup> = Vec::with_capacity(t.tris.len());
+    for tri in t.tris {
+        if is_near(tri) {
             stats.near += 1;
             continue;
         }
-        match setup(&fetch(t), width, height, cull, false) {
+        match setup(&fetch(tri), width, height, t.cull, intensity) {
             Ok(s) => {
                 stats.drawn += 1;
-                drawable.push((i as u32, s.rows().start, s.rows().end));
+                drawable.push(s);
             }
             Err(Skip::Culled) => stats.culled += 1,
             Err(Skip::Invalid) => stats.invalid += 1,
@@ -172,14 +172,11 @@ fn draw_inner<S: SpanShader>(
     let threads = options.threads.max(1);
     let bands_wanted = if threads == 1 { 1 } else { threads as u32 * 8 };
     let rows = height.div_ceil(bands_wanted).max(1);
-    let draw_band = |band: &mut Band<'_>, list: &mut dyn Iterator<Item = u32>| -> RenderStats {
+    let draw_band = |band: &mut Band<'_>, list: &mut dyn Iterator<Item = &TriangleSetup>| {
         let mut st = RenderStats::default();
         let mut spans: Vec<Span> = Vec::new();
         let mut scratch = S::Scratch::default();
-        for i in list {
-            let Ok(s) = setup(&fetch(&tris[i as usize]), width, height, cull, intensity) else {
-                continue;
-            };
+        for s in list {
             spans.clear();
             let r = s.rows();
             spans.extend((r.start.max(band.y0())..r.end.min(band.y1())).filter_map(|y| s.span(y)));
@@ -192,23 +189,28 @@ fn draw_inner<S: SpanShader>(
 
     let mut bands = frame.bands(rows);
     if bands.len() == 1 {
-        let s = draw_band(&mut bands[0], &mut drawable.iter().map(|d| d.0));
+        let s = draw_band(&mut bands[0], &mut drawable.iter());
         stats.add_spans(&s);
     } else {
         // Bin the drawable triangles by band, keeping mesh order within each.
         let mut bins: Vec<Vec<u32>> = vec![Vec::new(); bands.len()];
         // A drawn triangle may cover no row of pixel centres (`r0 == r1`,
         // possibly 0): it belongs to no band.
-        for &(i, r0, r1) in drawable.iter().filter(|d| d.2 > d.1) {
-            for b in (r0 / rows)..=((r1 - 1) / rows) {
-                bins[b as usize].push(i);
+        for (i, s) in drawable.iter().enumerate() {
+            let r = s.rows();
+            if r.is_empty() {
+                continue;
+            }
+            for b in (r.start / rows)..=((r.end - 1) / rows) {
+                bins[b as usize].push(i as u32);
             }
         }
+        let drawable = &drawable;
         let mut work = || {
             bands
                 .par_iter_mut()
                 .zip(bins.par_iter())
-                .map(|(band, bin)| draw_band(band, &mut bin.iter().copied()))
+                .map(|(band, bin)| draw_band(band, &mut bin.iter().map(|&i| &drawable[i as usize])))
                 .collect::<Vec<_>>()
         };
         let per_band = match pool(threads) {

@@ -9,10 +9,9 @@
 
 use glam::{DVec3, Vec3};
 
-use segshade_scene::normal_rescale_exponent;
+use segshade_scene::{Cull, normal_rescale_exponent};
 
-use crate::Span;
-use crate::pipeline::ScreenVertex;
+use crate::{ScreenVertex, Span};
 
 /// Sub-pixel bits: vertices snap to 1/256 of a pixel.
 pub const SUBPIXEL_BITS: u32 = 8;
@@ -142,14 +141,14 @@ fn centre_rows(lo: i64, hi: i64) -> (i64, i64) {
     )
 }
 
-/// Sets up a triangle for an image of `width × height`. With `cull`, clockwise
-/// (back-facing) triangles are culled; without, they are turned around. With
-/// `intensity`, the vertices' `c` is interpolated too.
+/// Sets up a triangle for an image of `width × height`. With [`Cull::Back`],
+/// clockwise (back-facing) triangles are culled; with [`Cull::None`], they
+/// are turned around. With `intensity`, the vertices' `c` is interpolated too.
 pub fn setup(
     v: &[ScreenVertex; 3],
     width: u32,
     height: u32,
-    cull: bool,
+    cull: Cull,
     intensity: bool,
 ) -> Result<TriangleSetup, Skip> {
     // Reject what cannot be drawn: non-finite positions, then the guard band.
@@ -175,7 +174,7 @@ pub fn setup(
         return Err(Skip::Degenerate);
     }
     if area < 0 {
-        if cull {
+        if cull == Cull::Back {
             return Err(Skip::Culled);
         }
         p.swap(1, 2);
@@ -304,7 +303,7 @@ mod tests {
     }
 
     fn covered(t: &[ScreenVertex; 3], w: u32, h: u32) -> Vec<(u32, u32)> {
-        let s = match setup(t, w, h, false, false) {
+        let s = match setup(t, w, h, Cull::None, false) {
             Ok(s) => s,
             Err(_) => return vec![],
         };
@@ -333,31 +332,40 @@ mod tests {
         let cw_on_screen = [vert(0.0, 0.0), vert(0.0, 4.0), vert(4.0, 0.0)];
         // y points down, so a counter-clockwise triangle in NDC is clockwise
         // on screen in this arithmetic; the front face is `cw_on_screen`.
-        assert!(setup(&cw_on_screen, 8, 8, true, false).is_ok());
+        assert!(setup(&cw_on_screen, 8, 8, Cull::Back, false).is_ok());
         assert_eq!(
-            setup(&ccw_on_screen, 8, 8, true, false).err(),
+            setup(&ccw_on_screen, 8, 8, Cull::Back, false).err(),
             Some(Skip::Culled)
         );
-        assert!(setup(&ccw_on_screen, 8, 8, false, false).is_ok());
+        assert!(setup(&ccw_on_screen, 8, 8, Cull::None, false).is_ok());
     }
 
     #[test]
     fn skips_are_classified() {
         let nan = [vert(f32::NAN, 0.0), vert(1.0, 0.0), vert(0.0, 1.0)];
-        assert_eq!(setup(&nan, 8, 8, false, false).err(), Some(Skip::Invalid));
+        assert_eq!(
+            setup(&nan, 8, 8, Cull::None, false).err(),
+            Some(Skip::Invalid)
+        );
         let line = [vert(0.0, 0.0), vert(1.0, 1.0), vert(2.0, 2.0)];
         assert_eq!(
-            setup(&line, 8, 8, false, false).err(),
+            setup(&line, 8, 8, Cull::None, false).err(),
             Some(Skip::Degenerate)
         );
         let off = [vert(-9.0, 0.0), vert(-5.0, 0.0), vert(-7.0, 3.0)];
-        assert_eq!(setup(&off, 8, 8, false, false).err(), Some(Skip::Offscreen));
+        assert_eq!(
+            setup(&off, 8, 8, Cull::None, false).err(),
+            Some(Skip::Offscreen)
+        );
         // Inside the image but between pixel centres: drawn, covering nothing.
         let thin = [vert(1.6, 1.6), vert(1.6, 1.9), vert(1.9, 1.6)];
-        let s = setup(&thin, 8, 8, false, false).unwrap();
+        let s = setup(&thin, 8, 8, Cull::None, false).unwrap();
         assert!(s.rows().all(|y| s.coverage(y).is_none()));
         let far = [vert(-1e7, 0.0), vert(5.0, 0.0), vert(0.0, 3.0)];
-        assert_eq!(setup(&far, 8, 8, false, false).err(), Some(Skip::Guard));
+        assert_eq!(
+            setup(&far, 8, 8, Cull::None, false).err(),
+            Some(Skip::Guard)
+        );
     }
 
     #[test]
@@ -392,7 +400,7 @@ mod tests {
         let mut t = [vert(0.0, 0.0), vert(0.0, 10.0), vert(10.0, 0.0)];
         (t[0].z, t[1].z, t[2].z) = (0.0, 1.0, 0.0); // z = y / 10
         t[2].n = Vec3::new(1.0, 0.0, 1.0); // n.x = x / 10
-        let s = setup(&t, 16, 16, true, false).unwrap();
+        let s = setup(&t, 16, 16, Cull::Back, false).unwrap();
         let span = s.span(3).unwrap();
         assert_eq!((span.x0, span.x1), (0, 6));
         assert!((span.z - 0.35).abs() < 1e-6);

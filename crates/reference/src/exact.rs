@@ -6,7 +6,6 @@ use glam::DVec3;
 use segshade_raster::Span;
 use segshade_scene::Lighting;
 
-use crate::depth_at;
 use crate::pixels::{Pixels, Shade, span_shader};
 
 /// Per-pixel Phong in `f64` (scalar only).
@@ -31,7 +30,7 @@ impl Shade for Exact {
     fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
         let (n, dn) = (span.n.as_dvec3(), span.dn.as_dvec3());
         for i in 0..span.len() {
-            if px.test(i, depth_at(span, i)) {
+            if px.test(i, span.depth_at(i)) {
                 let normal: DVec3 = n + dn * i as f64;
                 px.put_f64(i, self.lighting.shade_f64(normal));
             }

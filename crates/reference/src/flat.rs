@@ -6,7 +6,6 @@ use glam::Vec3;
 use segshade_raster::{Span, SpanShader, SpanTarget, quantize_rgb};
 use segshade_scene::Lighting;
 
-use crate::depth_at;
 use crate::pixels::{Pixels, Shade, shade_target};
 
 /// Constant-colour fill with depth test.
@@ -40,7 +39,7 @@ impl Flat {
 impl Shade for Flat {
     fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
         for i in 0..span.len() {
-            if px.test(i, depth_at(span, i)) {
+            if px.test(i, span.depth_at(i)) {
                 px.put(i, self.rgb);
             }
         }
@@ -60,7 +59,7 @@ impl SpanShader for Flat {
             .zip(target.depth.iter_mut())
             .enumerate()
         {
-            let z = depth_at(span, i);
+            let z = span.depth_at(i);
             if z < *d {
                 *d = z;
                 *c = self.color;

@@ -6,7 +6,6 @@
 use segshade_raster::Span;
 use segshade_scene::Lighting;
 
-use crate::depth_at;
 use crate::pixels::{Pixels, Shade, span_shader};
 
 /// Gouraud shading.
@@ -23,8 +22,8 @@ impl Gouraud {
 impl Shade for Gouraud {
     fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
         for i in 0..span.len() {
-            if px.test(i, depth_at(span, i)) {
-                px.put(i, span.c + span.dc * i as f32);
+            if px.test(i, span.depth_at(i)) {
+                px.put(i, span.intensity_at(i));
             }
         }
     }

@@ -1,13 +1,14 @@
 //! `hybrid(L)`: the paper's method. Phong at the ends of digital segments of
 //! `L` pixels along the span, Gouraud (linear) interpolation between them.
 //!
-//! Step 4 — segments start at the span's first pixel `x0` and step by `L`;
-//! the last one ends at the span's last pixel `x1 − 1` and may be shorter
-//! (`(x1 − 1 − x0) mod L`). Neighbouring segments share their common
-//! endpoint, so a span of `w` pixels is lit at `⌈(w − 1)/L⌉ + 1` points.
+//! Step 4 — the segments lie where [`Segments`] places them: from the span's
+//! first pixel `x0` in steps of `L`, the last one ending at the span's last
+//! pixel `x1 − 1` and possibly shorter. Neighbouring segments share their
+//! common endpoint, so a span of `w` pixels is lit at `⌈(w − 1)/L⌉ + 1`
+//! points.
 //!
 //! Step 5 — the normal at endpoint `x0 + k·L` is `N1 + ΔN·(k·L)` (the paper's
-//! accumulated `ΔN·2^k`, see the crate docs), the last endpoint's is the
+//! accumulated `ΔN·2^k`, as a product: [`Span::normal_at`]), the last endpoint's is the
 //! span's end normal `N1 + ΔN·(w − 1)`; each is normalised and lit.
 //!
 //! Step 6 — inside a segment from `a` to `b`, pixel `a + t` gets
@@ -18,11 +19,10 @@
 //! `hybrid(1)` equals `phong` pixel for pixel.
 
 use glam::Vec3;
-use segshade_raster::Span;
+use segshade_raster::{Segments, Span};
 use segshade_scene::{Lighting, normalize_or_zero};
 
 use crate::pixels::{Pixels, Shade, span_shader};
-use crate::{depth_at, normal_at};
 
 /// The hybrid method with segments of `segment` pixels.
 #[derive(Clone, Copy, Debug)]
@@ -54,7 +54,7 @@ impl Hybrid {
     /// Phong at pixel `i` of the span (step 5).
     #[inline(always)]
     fn light(&self, span: &Span, i: usize) -> Vec3 {
-        self.lighting.shade(normalize_or_zero(normal_at(span, i)))
+        self.lighting.shade(normalize_or_zero(span.normal_at(i)))
     }
 }
 
@@ -65,24 +65,21 @@ impl Shade for Hybrid {
             return;
         }
         let last = w - 1;
-        // Step 4: walk the segments [a, b], b = a + L or the span's last pixel.
+        // Step 4: walk the segments [a, b] where `Segments` places them.
         // Intensities are kept in 8-bit levels (× 255) so that the fill
         // rounds without a clamp: between clamped endpoints it cannot leave
         // [0, 255].
-        let mut a = 0;
         let mut la = self.light(span, 0) * 255.0;
-        while a < last {
-            let b = (a + self.segment).min(last);
+        for seg in Segments::new(w, self.segment).iter() {
             // Step 5: light the segment's far end (its near end is shared).
-            let lb = self.light(span, b) * 255.0;
+            let lb = self.light(span, seg.b) * 255.0;
             // Step 6: linear interpolation for the pixels a .. b − 1.
-            let slope = (lb - la) * (1.0 / (b - a) as f32);
-            px.fill_levels(span, a, b, la, slope);
-            a = b;
+            let slope = (lb - la) * seg.inv_len;
+            px.fill_levels(span, seg.a, seg.b, la, slope);
             la = lb;
         }
         // The span's last pixel is an endpoint: its own Phong value.
-        if px.test(last, depth_at(span, last)) {
+        if px.test(last, span.depth_at(last)) {
             px.put_levels(last, la);
         }
     }

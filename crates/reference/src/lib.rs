@@ -17,12 +17,12 @@
 //! vertices only) and [`flat`] (a constant colour with the same coverage and
 //! depth test: the cost of touching the pixels at all).
 //!
-//! One convention is shared by every method and backend, so that coverage
-//! and visibility never differ between them: pixel `i` of a span has depth
-//! `z + dz·i` and normal `n + dn·i`, each evaluated as one `f32` multiply and
-//! one add (unfused). The paper accumulates `ΔN·L` by repeated addition,
-//! which equals `n + dn·(k·L)` in exact arithmetic; the product form avoids
-//! the addition's rounding drift along long spans at the same cost.
+//! The rules shared by every method and backend are the rasterizer's, not
+//! this crate's: pixel `i` of a span has depth
+//! [`Span::depth_at`](segshade_raster::Span::depth_at) and normal
+//! [`Span::normal_at`](segshade_raster::Span::normal_at) (one unfused `f32`
+//! multiply and one add each), and the hybrid's segments lie where
+//! [`Segments`](segshade_raster::Segments) says.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -39,18 +39,3 @@ pub use flat::Flat;
 pub use gouraud::Gouraud;
 pub use hybrid::Hybrid;
 pub use phong::Phong;
-
-use glam::Vec3;
-use segshade_raster::Span;
-
-/// Depth of pixel `i` of a span: `z + dz·i` (the shared convention).
-#[inline]
-pub fn depth_at(span: &Span, i: usize) -> f32 {
-    span.z + span.dz * i as f32
-}
-
-/// Interpolated (unnormalised) normal of pixel `i` of a span: `n + dn·i`.
-#[inline]
-pub fn normal_at(span: &Span, i: usize) -> Vec3 {
-    span.n + span.dn * i as f32
-}

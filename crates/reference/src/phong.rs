@@ -5,7 +5,6 @@ use segshade_raster::Span;
 use segshade_scene::{Lighting, normalize_or_zero};
 
 use crate::pixels::{Pixels, Shade, span_shader};
-use crate::{depth_at, normal_at};
 
 /// Per-pixel Phong in `f32`.
 #[derive(Clone, Copy, Debug)]
@@ -28,11 +27,8 @@ impl Phong {
 impl Shade for Phong {
     fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
         for i in 0..span.len() {
-            if px.test(i, depth_at(span, i)) {
-                px.put(
-                    i,
-                    self.lighting.shade(normalize_or_zero(normal_at(span, i))),
-                );
+            if px.test(i, span.depth_at(i)) {
+                px.put(i, self.lighting.shade(normalize_or_zero(span.normal_at(i))));
             }
         }
     }

@@ -28,7 +28,7 @@ pub trait Pixels {
     /// override it with a tighter loop that computes the same values.
     fn fill_levels(&mut self, span: &Span, a: usize, b: usize, la: Vec3, slope: Vec3) {
         for (t, i) in (a..b).enumerate() {
-            if self.test(i, crate::depth_at(span, i)) {
+            if self.test(i, span.depth_at(i)) {
                 self.put_levels(i, la + slope * t as f32);
             }
         }
@@ -108,7 +108,7 @@ impl Pixels for DepthTested<'_> {
         // The same values as the default, over slices instead of indices.
         let pixels = self.color[a..b].iter_mut().zip(&mut self.depth[a..b]);
         for (t, (c, d)) in pixels.enumerate() {
-            let z = crate::depth_at(span, a + t);
+            let z = span.depth_at(a + t);
             if z < *d {
                 *d = z;
                 *c = quantize_levels(la + slope * t as f32);

@@ -55,13 +55,14 @@ pub use segshade_simd::{
 
 /// The rasterizer's seam, for code that drives it with span shaders of its
 /// own or without a scene (the robustness harness, the stability atlas):
-/// spans and what a shader writes them into, screen-space vertices, the
+/// spans and what a shader writes them into, the placement of the hybrid's
+/// segments in a span ([`seam::Segments`]), screen-space vertices, the
 /// raster entry points and the triangle setup. [`shaders`]
 /// names the span shader of any method and backend.
 pub mod seam {
     pub use segshade_raster::setup;
     pub use segshade_raster::{
-        BACKGROUND, Band, Cull, ScreenVertex, Span, SpanShader, SpanTarget, draw, quantize,
-        render as render_with_shader,
+        BACKGROUND, Band, Cull, ScreenVertex, Segment, Segments, Span, SpanShader, SpanTarget,
+        draw, quantize, render as render_with_shader,
     };
 }

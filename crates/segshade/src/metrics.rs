@@ -243,7 +243,7 @@ pub fn check_bounds(
     frame: &Frame,
     exact: &Frame,
 ) -> Result<BoundCheck, String> {
-    use segshade_reference::{bounds, depth_at};
+    use segshade_reference::bounds;
     let l = match method {
         crate::Method::Phong => None,
         crate::Method::Hybrid(l) => Some(l.max(1) as usize),
@@ -285,7 +285,7 @@ pub fn check_bounds(
             };
             let mut visit = |i: usize, bound: f64| {
                 let k = row + i;
-                if self.depth[k] != depth_at(s, i) {
+                if self.depth[k] != s.depth_at(i) {
                     return; // another span is in front here
                 }
                 let e = (self.fi[k] - self.ei[k]).abs().max_element() as f64;
@@ -299,16 +299,13 @@ pub fn check_bounds(
                 // A one-pixel span is its own endpoint: Phong's value.
                 Some(_) if w == 1 => visit(0, bounds::phong(&self.lit, s, 0)),
                 Some(l) => {
-                    // The hybrid's segments: from x0 in steps of L, the last
-                    // one ending at the span's last pixel.
-                    let mut p = 0;
-                    while p + 1 < w {
-                        let q = (p + l).min(w - 1);
+                    // The hybrid's segments, where `Segments` places them.
+                    for seg in segshade_raster::Segments::new(w, l).iter() {
+                        let (p, q) = (seg.a, seg.b);
                         let b = bounds::hybrid_segment(&self.lit, s, p, q);
                         // Pixel q belongs to the next segment, or is the last.
                         let end = if q == w - 1 { q + 1 } else { q };
                         (p..end).for_each(|i| visit(i, b));
-                        p = q;
                     }
                 }
             }

@@ -1,13 +1,13 @@
 //! `gouraud`: the vertex intensities interpolated along the span, 8 pixels
-//! per vector. `c + dc·i` is evaluated unfused like the scalar reference and
+//! per vector. `c + dc·i` (`Span::intensity_at`) is evaluated unfused like the scalar reference and
 //! quantised with the same clamp and rounding, so the frames are identical.
 
 use segshade_raster::{Span, SpanShader, SpanTarget};
 use segshade_scene::Lighting;
 
-use crate::lanes::{F8, clamp0, pixel_index};
-use crate::pixels::depth;
+use crate::lanes::{F8, clamp0};
 use crate::pixels::{Chunks, Color, Kernel, Sink, for_chunks, with_sink};
+use crate::pixels::{depth, intensities};
 
 /// Gouraud shading.
 #[derive(Clone, Copy, Debug, Default)]
@@ -26,14 +26,8 @@ impl Chunks for Run<'_> {
     #[inline(always)]
     fn chunk(&mut self, i0: usize) -> (F8, Color) {
         let span = self.0;
-        let (c, dc) = (span.c.to_array(), span.dc.to_array());
-        let i = pixel_index(i0);
-        let level =
-            |k: usize| clamp0(F8::splat(c[k]) + F8::splat(dc[k]) * i, 1.0) * F8::splat(255.0);
-        (
-            depth(span, i0),
-            Color::Levels([level(0), level(1), level(2)]),
-        )
+        let levels = intensities(span, i0).map(|c| clamp0(c, 1.0) * F8::splat(255.0));
+        (depth(span, i0), Color::Levels(levels))
     }
 }
 

@@ -2,10 +2,12 @@
 //! segments of `L` pixels, linear interpolation between, with the segment
 //! layout of `segshade_reference::hybrid`:
 //!
-//! - segments start at the span's first pixel and step by `L`; the last one
-//!   ends at the span's last pixel `w − 1` and may be shorter; neighbouring
-//!   segments share their endpoint, so a span of `w` pixels has
-//!   [`endpoints`]`(w, L)` endpoints, each lit once;
+//! - the segments lie where [`Segments`] places them: from the span's first
+//!   pixel in steps of `L`, the last one ending at the span's last pixel
+//!   `w − 1`, possibly shorter; neighbouring segments share their endpoint,
+//!   so a span of `w` pixels has [`Segments::endpoints`] endpoints, each lit
+//!   once; the lanes below read `L`, the endpoints' pixels and the
+//!   reciprocal lengths from it;
 //! - endpoint `k`'s normal is `n + dn·(k·L)`, the last one's `n + dn·(w − 1)`
 //!   (unfused, as in the reference);
 //! - pixel `a + t` of the segment `[a, b]` gets `I_a + (I_b − I_a)·(1/(b − a))·t`
@@ -34,22 +36,22 @@
 //! colour buffers, not the lighting, dominate a frame; collecting a
 //! triangle's endpoints keeps batches full.
 
-use segshade_raster::{Band, Span, SpanShader, SpanTarget};
+use segshade_raster::{Band, Segments, Span, SpanShader, SpanTarget};
 use segshade_scene::Lighting;
 
 use crate::lanes::{
     Estimate, F4, F8, F16, Lanes, Newton, RsqrtMode, Sqrt, f8, lerp, pixel_index, transpose8,
 };
 use crate::light::Light;
-use crate::pixels::{Color, Kernel, Sink, depth, with_sink};
+use crate::pixels::{Color, Kernel, Sink, depth, normals, with_sink};
 use crate::{Batch, Rsqrt, SimdOptions, Strategy};
 
 /// The hybrid method with segments of `segment` pixels, on lanes.
 #[derive(Clone, Copy, Debug)]
 pub struct Hybrid {
     lighting: Lighting,
-    /// The segment length `L ≥ 1` with its division.
-    seg: Seg,
+    /// The segment length `L ≥ 1`.
+    l: usize,
     options: SimdOptions,
     /// The lanes' view of `lighting`, derived from it.
     light: Light,
@@ -64,56 +66,6 @@ pub const BUDGET: usize = 1024;
 /// batch of up to 16 lanes, and reads of 8 segments past the last one.
 const PAD: usize = 32;
 
-/// Number of segment endpoints of a span of `w` pixels with segments of `l`
-/// pixels: `⌈(w − 1)/l⌉ + 1` for `w ≥ 1`, 0 for an empty span.
-pub fn endpoints(w: usize, l: usize) -> usize {
-    Seg::new(l).endpoints(w)
-}
-
-/// A segment length with its division: a shift when it is a power of two
-/// (the paper's point: `L = 2^k` turns divisions into shifts), so that the
-/// per-span arithmetic has no `div` instruction (tens of cycles each).
-#[derive(Clone, Copy, Debug)]
-struct Seg {
-    l: usize,
-    /// `log2 L` if `L` is a power of two.
-    shift: Option<u32>,
-}
-
-impl Seg {
-    fn new(l: usize) -> Seg {
-        let l = l.max(1);
-        Seg {
-            l,
-            shift: l.is_power_of_two().then(|| l.trailing_zeros()),
-        }
-    }
-
-    #[inline(always)]
-    fn div(self, x: usize) -> usize {
-        match self.shift {
-            Some(s) => x >> s,
-            None => x / self.l,
-        }
-    }
-
-    #[inline(always)]
-    fn rem(self, x: usize) -> usize {
-        match self.shift {
-            Some(_) => x & (self.l - 1),
-            None => x % self.l,
-        }
-    }
-
-    #[inline(always)]
-    fn endpoints(self, w: usize) -> usize {
-        match w {
-            0 | 1 => w,
-            _ => self.div(w - 2 + self.l) + 1,
-        }
-    }
-}
-
 impl Hybrid {
     /// The hybrid method for `lighting` with segments of `segment` pixels and
     /// the default [`SimdOptions`].
@@ -125,7 +77,7 @@ impl Hybrid {
     pub fn with_options(lighting: Lighting, segment: usize, options: SimdOptions) -> Hybrid {
         Hybrid {
             lighting,
-            seg: Seg::new(segment),
+            l: segment.max(1),
             options,
             light: Light::new(&lighting),
         }
@@ -138,7 +90,7 @@ impl Hybrid {
 
     /// Segment length `L ≥ 1`.
     pub fn segment(&self) -> usize {
-        self.seg.l
+        self.l
     }
 
     /// Batch width, batching strategy and reciprocal square root.
@@ -179,16 +131,21 @@ impl HybridScratch {
     }
 }
 
-/// The (unnormalised) normals of endpoints `k0 .. k0 + N` of a span of `w`
-/// pixels: at pixel `min(k·L, w − 1)`, as `n + dn·p`, unfused. `k·L` is an
-/// integer below 2^24 wherever it is not clamped, so it is exact in `f32`
-/// and equals the reference's `(k·L) as f32`.
+/// The pixels of endpoints `k0 .. k0 + N` of `seg` as lanes:
+/// [`Segments::endpoint`] `= min(k·L, w − 1)` lane by lane (tested equal).
+/// `k·L` is an integer below 2^24 wherever it is not clamped, so it is
+/// exact in `f32` and equals the endpoint's `as f32`.
 #[inline(always)]
-fn endpoint_normals<V: Lanes>(span: &Span, w: usize, l: usize, k0: usize) -> [V; 3] {
-    let last = V::splat(w.saturating_sub(1) as u32 as f32);
-    let p = ((V::splat(k0 as u32 as f32) + V::iota()) * V::splat(l as u32 as f32)).min(last);
-    let (n, dn) = (span.n.to_array(), span.dn.to_array());
-    std::array::from_fn(|c| V::splat(n[c]) + V::splat(dn[c]) * p)
+fn endpoint_pixels<V: Lanes>(seg: &Segments, k0: usize) -> V {
+    let last = V::splat(seg.width().saturating_sub(1) as u32 as f32);
+    ((V::splat(k0 as u32 as f32) + V::iota()) * V::splat(seg.step() as u32 as f32)).min(last)
+}
+
+/// The (unnormalised) normals of endpoints `k0 .. k0 + N`:
+/// [`Span::normal_at`] of their pixels, `n + dn·p` unfused, lane by lane.
+#[inline(always)]
+fn endpoint_normals<V: Lanes>(span: &Span, seg: &Segments, k0: usize) -> [V; 3] {
+    normals(span, endpoint_pixels::<V>(seg, k0))
 }
 
 /// Phase 1 per span: lights the `ne` endpoints into `levels[..][o..]`.
@@ -196,16 +153,17 @@ fn endpoint_normals<V: Lanes>(span: &Span, w: usize, l: usize, k0: usize) -> [V;
 fn light_span<V: Lanes, R: RsqrtMode>(
     light: &Light,
     span: &Span,
-    (w, l, ne): (usize, usize, usize),
+    seg: &Segments,
     levels: &mut [Vec<f32>; 3],
     o: usize,
 ) {
+    let ne = seg.endpoints();
     let [lr, lg, lb] = levels;
     let m = ne + V::N;
     let mut out = [&mut lr[o..o + m], &mut lg[o..o + m], &mut lb[o..o + m]];
     let mut k = 0;
     while k < ne {
-        let [nx, ny, nz] = endpoint_normals::<V>(span, w, l, k);
+        let [nx, ny, nz] = endpoint_normals::<V>(span, seg, k);
         let lv = light.levels::<V, R>(nx, ny, nz);
         for (dst, v) in out.iter_mut().zip(lv) {
             v.store(&mut dst[k..k + V::N]);
@@ -217,12 +175,8 @@ fn light_span<V: Lanes, R: RsqrtMode>(
 /// Phase 1 of the triangle strategy: the span's endpoint normals into
 /// `normals[..][o..]` (whole vectors; the next span overwrites the spill).
 #[inline(always)]
-fn collect_normals<V: Lanes>(
-    span: &Span,
-    (w, l, ne): (usize, usize, usize),
-    normals: &mut [Vec<f32>; 3],
-    o: usize,
-) {
+fn collect_normals<V: Lanes>(span: &Span, seg: &Segments, normals: &mut [Vec<f32>; 3], o: usize) {
+    let ne = seg.endpoints();
     if ne == 0 {
         return;
     }
@@ -231,7 +185,7 @@ fn collect_normals<V: Lanes>(
     let mut out = [&mut nx[o..o + m], &mut ny[o..o + m], &mut nz[o..o + m]];
     let mut k = 0;
     while k < ne {
-        let n = endpoint_normals::<V>(span, w, l, k);
+        let n = endpoint_normals::<V>(span, seg, k);
         for (dst, v) in out.iter_mut().zip(n) {
             v.store(&mut dst[k..k + V::N]);
         }
@@ -264,21 +218,17 @@ fn light_all<V: Lanes, R: RsqrtMode>(
 
 /// Phase 2: one record per segment, `[I_r, I_g, I_b, s_r, s_g, s_b, 0, 0]`
 /// with the slope `s = (I_{k+1} − I_k)·(1/len_k)`, for 8 segments per vector
-/// (then transposed into records). Every segment is `l` pixels long but the
-/// last, which ends at `w − 1`. Records past the last segment get finite junk.
+/// (then transposed into records), with the reciprocal lengths of
+/// [`Segments`]: `1/L` for every segment but the last, which ends at
+/// `w − 1`. Records past the last segment get finite junk.
 #[inline(always)]
-fn records(
-    levels: &[Vec<f32>; 3],
-    records: &mut [[f32; 8]],
-    o: usize,
-    (w, l, ne): (usize, usize, usize),
-) {
-    if ne < 2 {
+fn records(levels: &[Vec<f32>; 3], records: &mut [[f32; 8]], o: usize, seg: &Segments) {
+    let segs = seg.count();
+    if segs == 0 {
         return;
     }
-    let segs = ne - 1;
-    let inv_l = F8::splat(1.0 / l as f32);
-    let inv_last = F8::splat(1.0 / ((w - 1) - (segs - 1) * l) as u32 as f32);
+    let inv_l = F8::splat(seg.inv_step());
+    let inv_last = F8::splat(seg.inv_len(segs - 1));
     let last = F8::splat((segs - 1) as u32 as f32);
     let zero = F8::splat(0.0);
     // Cut once, so that the loop's indexing needs no checks.
@@ -305,7 +255,7 @@ fn records(
 struct Fill<'a> {
     span: &'a Span,
     w: usize,
-    seg: Seg,
+    seg: Segments,
     /// Endpoints of the span.
     ne: usize,
     /// Endpoint levels from the span's first endpoint on (at least `ne`).
@@ -337,9 +287,8 @@ impl Fill<'_> {
     /// ends the span.
     #[inline(always)]
     fn chunk_at(&self, i0: usize) -> [F8; 3] {
-        let l = self.seg.l;
-        let (k, t) = (self.seg.div(i0), self.seg.rem(i0));
-        let (mut k, mut t) = (k, t);
+        let l = self.seg.step();
+        let (mut k, mut t) = self.seg.locate(i0);
         let mut tt = [0f32; 8];
         let rows = std::array::from_fn(|j| {
             let r = F8::new(self.records[k]);
@@ -357,15 +306,13 @@ impl Fill<'_> {
     /// slope are broadcast.
     #[inline(always)]
     fn wide<S: Sink>(&self, px: &mut S, plain: usize) -> [F8; 3] {
-        let per = self.seg.l / 8;
-        let (z0, dz) = (F8::splat(self.span.z), F8::splat(self.span.dz));
+        let per = self.seg.step() / 8;
         let segs = self.ne.saturating_sub(1);
         // Cut once: every load below is within `segs + 9` endpoints (the
         // arrays are padded), so the loop needs no further checks.
         let lv: [&[f32]; 3] = self.levels.map(|v| &v[..segs + 9]);
         let last_seg = F8::splat(segs.saturating_sub(1) as u32 as f32);
         let (inv_l, inv_last) = (F8::splat(self.inv[0]), F8::splat(self.inv[1]));
-        let mut i = <F8 as Lanes>::iota();
         let mut c = 0;
         let mut k0 = 0;
         while k0 < segs {
@@ -389,8 +336,7 @@ impl Fill<'_> {
                         // The last chunk: returned for the caller's blend and tail.
                         return out;
                     }
-                    px.put(8 * c, z0 + dz * i, Color::Levels(out));
-                    i += F8::splat(8.0);
+                    self.emit(px, 8 * c, out);
                     t += F8::splat(8.0);
                     c += 1;
                 }
@@ -434,11 +380,11 @@ impl Kernel for Fill<'_> {
         // takes the endpoint's own level, as in the reference.
         let plain = (w - 1) / 8;
         let i0 = 8 * plain;
-        if self.seg.l.is_multiple_of(8) {
+        if self.seg.step().is_multiple_of(8) {
             let lv = self.wide(px, plain);
             return self.finish(px, w, i0, lv);
         }
-        match self.seg.l {
+        match self.seg.step() {
             1 => self.small::<S, 1>(px, plain),
             2 => self.small::<S, 2>(px, plain),
             4 => self.small::<S, 4>(px, plain),
@@ -478,10 +424,10 @@ impl Hybrid {
         if w == 0 {
             return;
         }
-        let geo = (w, self.seg.l, self.seg.endpoints(w));
-        sc.reserve(geo.2);
-        light_span::<V, R>(&self.light, span, geo, &mut sc.levels, 0);
-        let fill = self.prepare(span, w, geo.2, sc, 0);
+        let seg = Segments::new(w, self.l);
+        sc.reserve(seg.endpoints());
+        light_span::<V, R>(&self.light, span, &seg, &mut sc.levels, 0);
+        let fill = self.prepare(span, seg, sc, 0);
         with_sink(target, &fill);
     }
 
@@ -491,27 +437,26 @@ impl Hybrid {
     fn prepare<'a>(
         &self,
         span: &'a Span,
-        w: usize,
-        ne: usize,
+        seg: Segments,
         sc: &'a mut HybridScratch,
         o: usize,
     ) -> Fill<'a> {
-        let l = self.seg.l;
-        if !l.is_multiple_of(8) {
-            records(&sc.levels, &mut sc.records, o, (w, l, ne));
+        if !seg.step().is_multiple_of(8) {
+            records(&sc.levels, &mut sc.records, o, &seg);
         }
-        let inv_last = match ne {
-            0 | 1 => 0.0,
-            _ => 1.0 / ((w - 1) - (ne - 2) * l) as u32 as f32,
+        let (ne, segs) = (seg.endpoints(), seg.count());
+        let inv_last = match segs {
+            0 => 0.0,
+            _ => seg.inv_len(segs - 1),
         };
         let sc = &*sc;
         Fill {
             span,
-            w,
-            seg: self.seg,
+            w: seg.width(),
+            seg,
             ne,
             levels: std::array::from_fn(|c| &sc.levels[c][o..]),
-            inv: [1.0 / l as f32, inv_last],
+            inv: [seg.inv_step(), inv_last],
             records: &sc.records[o..],
             last: std::array::from_fn(|c| sc.levels[c][o + ne - 1]),
         }
@@ -525,31 +470,30 @@ impl Hybrid {
         band: &mut Band<'_>,
         sc: &mut HybridScratch,
     ) {
-        let l = self.seg.l;
         let mut rest = spans;
         while !rest.is_empty() {
             sc.offsets.clear();
             let mut total = 0;
             for s in rest {
-                let w = s.len();
-                let ne = self.seg.endpoints(w);
+                let seg = Segments::new(s.len(), self.l);
+                let ne = seg.endpoints();
                 if !sc.offsets.is_empty() && total + ne > BUDGET {
                     break;
                 }
                 sc.reserve(total + ne);
-                collect_normals::<V>(s, (w, l, ne), &mut sc.normals, total);
+                collect_normals::<V>(s, &seg, &mut sc.normals, total);
                 sc.offsets.push((total, ne));
                 total += ne;
             }
             light_all::<V, R>(&self.light, &sc.normals, &mut sc.levels, total);
             let taken = sc.offsets.len();
             for (j, s) in rest[..taken].iter().enumerate() {
-                let (o, ne) = sc.offsets[j];
+                let (o, _) = sc.offsets[j];
                 let w = s.len();
                 if w == 0 {
                     continue;
                 }
-                let fill = self.prepare(s, w, ne, sc, o);
+                let fill = self.prepare(s, Segments::new(w, self.l), sc, o);
                 with_sink(band.span_target(s), &fill);
             }
             rest = &rest[taken..];
@@ -590,5 +534,44 @@ impl SpanShader for Hybrid {
             }
             Strategy::Triangle => dispatch!(self.triangle(spans, band, scratch)),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The endpoint lanes are `Segments`' endpoints, and their normals the
+    /// span's, bit for bit, for every lane width.
+    fn endpoints_match<V: Lanes>() {
+        let span = Span {
+            n: glam::Vec3::new(0.3, -0.2, 0.9),
+            dn: glam::Vec3::new(1.0 / 7.0, -3e-3, 1.0 / 11.0),
+            ..Span::default()
+        };
+        for l in [1, 2, 3, 4, 7, 8, 16, 64] {
+            for w in 0..300 {
+                let seg = Segments::new(w, l);
+                for k0 in (0..seg.endpoints()).step_by(V::N) {
+                    let p = endpoint_pixels::<V>(&seg, k0);
+                    let n = endpoint_normals::<V>(&span, &seg, k0);
+                    for j in 0..V::N.min(seg.endpoints() - k0) {
+                        let e = seg.endpoint(k0 + j);
+                        assert_eq!(p.lane(j), e as f32, "w {w}, L {l}, k {}", k0 + j);
+                        let want = span.normal_at(e);
+                        for c in 0..3 {
+                            assert_eq!(n[c].lane(j).to_bits(), want[c].to_bits());
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn endpoint_lanes_are_the_placements() {
+        endpoints_match::<F4>();
+        endpoints_match::<F8>();
+        endpoints_match::<F16>();
     }
 }

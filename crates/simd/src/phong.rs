@@ -1,5 +1,5 @@
 //! `phong`: classic per-pixel Phong, 8 pixels per vector. Each pixel's normal
-//! `n + dn·i` (unfused, as in the reference) is normalised with the chosen
+//! `n + dn·i` (`Span::normal_at`, unfused, in lanes) is normalised with the chosen
 //! reciprocal square root ([`Rsqrt`]) and lit.
 
 use segshade_raster::{Span, SpanShader, SpanTarget};
@@ -8,8 +8,8 @@ use segshade_scene::Lighting;
 use crate::Rsqrt;
 use crate::lanes::{Estimate, F8, Newton, RsqrtMode, Sqrt, pixel_index};
 use crate::light::Light;
-use crate::pixels::depth;
 use crate::pixels::{Chunks, Color, Kernel, Sink, for_chunks, with_sink};
+use crate::pixels::{depth, normals};
 
 /// Per-pixel Phong in `f32` lanes.
 #[derive(Clone, Copy, Debug)]
@@ -52,10 +52,8 @@ impl<R: RsqrtMode> Chunks for Run<'_, R> {
     #[inline(always)]
     fn chunk(&mut self, i0: usize) -> (F8, Color) {
         let (light, span) = (self.0, self.1);
-        let (n, dn) = (span.n.to_array(), span.dn.to_array());
-        let i = pixel_index(i0);
-        let c = |k: usize| F8::splat(n[k]) + F8::splat(dn[k]) * i;
-        let levels = light.levels::<F8, R>(c(0), c(1), c(2));
+        let [nx, ny, nz] = normals(span, pixel_index(i0));
+        let levels = light.levels::<F8, R>(nx, ny, nz);
         (depth(span, i0), Color::Levels(levels))
     }
 }

@@ -11,9 +11,9 @@
 //! stack arrays. Nothing outside the span's slices is ever read or written.
 
 use glam::Vec3;
-use segshade_raster::SpanTarget;
+use segshade_raster::{Span, SpanTarget};
 
-use crate::lanes::{F8, Lanes, Rgba8, mask_bits, pack_levels, rotate};
+use crate::lanes::{F8, Lanes, Rgba8, mask_bits, pack_levels, pixel_index, rotate};
 
 /// The colour of 8 pixels.
 #[derive(Clone, Copy)]
@@ -253,10 +253,63 @@ pub(crate) fn for_chunks<S: Sink, C: Chunks>(px: &mut S, n: usize, src: &mut C) 
     }
 }
 
-/// Depths of pixels `i0 .. i0 + 8` of `span`: `z + dz·i`, an unfused multiply
-/// and add like `segshade_reference::depth_at`, so that visibility is
-/// identical across backends.
+/// Depths of pixels `i0 .. i0 + 8` of `span`: [`Span::depth_at`] lane by
+/// lane (`z + dz·i`, an unfused multiply and add), so that visibility is
+/// identical across backends (tested equal below).
 #[inline(always)]
-pub(crate) fn depth(span: &segshade_raster::Span, i0: usize) -> F8 {
-    F8::splat(span.z) + F8::splat(span.dz) * crate::lanes::pixel_index(i0)
+pub(crate) fn depth(span: &Span, i0: usize) -> F8 {
+    F8::splat(span.z) + F8::splat(span.dz) * pixel_index(i0)
+}
+
+/// The (unnormalised) normals at the pixels `p` of `span` (lane `j` at
+/// pixel `p_j`): [`Span::normal_at`] lane by lane, `n + dn·p` unfused.
+#[inline(always)]
+pub(crate) fn normals<V: Lanes>(span: &Span, p: V) -> [V; 3] {
+    let (n, dn) = (span.n.to_array(), span.dn.to_array());
+    std::array::from_fn(|c| V::splat(n[c]) + V::splat(dn[c]) * p)
+}
+
+/// The Gouraud intensities of pixels `i0 .. i0 + 8` of `span`:
+/// [`Span::intensity_at`] lane by lane, `c + dc·i` unfused.
+#[inline(always)]
+pub(crate) fn intensities(span: &Span, i0: usize) -> [F8; 3] {
+    let (c, dc) = (span.c.to_array(), span.dc.to_array());
+    let i = pixel_index(i0);
+    std::array::from_fn(|k| F8::splat(c[k]) + F8::splat(dc[k]) * i)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The lanes step exactly as the rasterizer's rule, bit for bit.
+    #[test]
+    fn lanes_step_as_the_span_does() {
+        let span = Span {
+            z: 0.3,
+            dz: -1.0 / 3.0e3,
+            n: Vec3::new(0.1, -0.7, 0.4),
+            dn: Vec3::new(1.0 / 7.0, 3e-3, -1.0 / 11.0),
+            c: Vec3::new(0.2, 0.5, 0.9),
+            dc: Vec3::new(1e-3, -1.0 / 13.0, 0.0),
+            x1: 1 << 12,
+            ..Span::default()
+        };
+        for i0 in (0..span.len()).step_by(8) {
+            let (z, n, c) = (
+                depth(&span, i0),
+                normals(&span, pixel_index(i0)),
+                intensities(&span, i0),
+            );
+            for j in 0..8 {
+                let i = i0 + j;
+                assert_eq!(z.lane(j).to_bits(), span.depth_at(i).to_bits());
+                let (nn, cc) = (span.normal_at(i), span.intensity_at(i));
+                for k in 0..3 {
+                    assert_eq!(n[k].lane(j).to_bits(), nn[k].to_bits());
+                    assert_eq!(c[k].lane(j).to_bits(), cc[k].to_bits());
+                }
+            }
+        }
+    }
 }

@@ -11,8 +11,9 @@
 //!   that starts [`UNTOUCHED`], with a chosen depth per pixel;
 //!   [`check_row`]: the depth rule every method must keep on that row;
 //!   [`in_unit_range`]: what every captured intensity must be.
-//! - [`segments`]: where a hybrid's segments lie in a span, as the tests
-//!   check them against the derived bounds.
+//! - [`segments`]: where a hybrid's segments lie in a span
+//!   (`segshade_raster::Segments`), as the tests check them against the
+//!   derived bounds.
 //!
 //! The tolerance between the SIMD and the scalar backend is not here: the
 //! harness needs it at run time, so it is `segshade_simd::twin_tolerance`.
@@ -20,7 +21,7 @@
 #![warn(missing_docs)]
 
 use glam::Vec3;
-use segshade_raster::{Span, SpanShader, SpanTarget, quantize};
+use segshade_raster::{Segments, Span, SpanShader, SpanTarget, quantize};
 use segshade_scene::{Lighting, normalize_or_zero};
 
 /// Span widths around every boundary for segments of `l` pixels: 0 and 1
@@ -148,7 +149,7 @@ pub fn check_row(span: &Span, depth0: impl Fn(usize) -> f32, row: &Row) -> Resul
         ));
     }
     for i in 0..w {
-        let z = span.z + span.dz * i as f32;
+        let z = span.depth_at(i);
         let start = depth0(i);
         let v = row.intensity.as_ref().map(|it| it[i]);
         // `z < start` is false for NaN on either side: such pixels stay.
@@ -188,19 +189,15 @@ pub fn check_row(span: &Span, depth0: impl Fn(usize) -> f32, row: &Row) -> Resul
 }
 
 /// The segments of a span of `w` pixels for segments of `l ≥ 1` pixels, as
-/// the hybrid method places them (`docs/method.md` §1): `(p, q)` from pixel
-/// 0 in steps of `l`, the last one ending at `w − 1` and possibly shorter;
+/// the hybrid method places them ([`Segments`], `docs/method.md` §1), as
+/// the tests check them against the derived bounds: `(p, q)` from pixel 0
+/// in steps of `l`, the last one ending at `w − 1` and possibly shorter;
 /// neighbours share their endpoint. A span of one pixel is the one segment
-/// `(0, 0)`; an empty span has none.
+/// `(0, 0)` (its endpoint, lit by Phong); an empty span has none.
 pub fn segments(w: usize, l: usize) -> Vec<(usize, usize)> {
-    let l = l.max(1);
     match w {
-        0 => Vec::new(),
         1 => vec![(0, 0)],
-        _ => (0..w - 1)
-            .step_by(l)
-            .map(|p| (p, (p + l).min(w - 1)))
-            .collect(),
+        _ => Segments::new(w, l).iter().map(|s| (s.a, s.b)).collect(),
     }
 }
 

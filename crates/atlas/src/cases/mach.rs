@@ -18,6 +18,7 @@
 //! continuous), and Gouraud's jump is the difference of two triangles'
 //! intensity gradients.
 
+use segshade::seam::Segments;
 use segshade::{Backend, Method, Scene};
 
 use crate::cases::highlight::sphere;
@@ -61,7 +62,8 @@ pub fn jumps(scene: &Scene, runs: &[Run]) -> Vec<Jumps> {
                     let mut border = false;
                     for (k, l) in SEGMENTS.iter().enumerate() {
                         let l = *l as usize;
-                        if (x - x0) % l == 0 && x > x0 && x < x0 + len - 1 {
+                        let inner = x > x0 && x < x0 + len - 1;
+                        if inner && Segments::new(len, l).is_endpoint(x - x0) {
                             seg[k].0 += d2;
                             seg[k].1 += 1;
                             if r.method == Method::Hybrid(l as u32) {

@@ -20,8 +20,8 @@
 use std::f32::consts::TAU;
 
 use glam::Vec3;
-use segshade::seam::ScreenVertex;
 use segshade::seam::setup::setup;
+use segshade::seam::{Cull, ScreenVertex};
 use segshade::{Backend, Method};
 
 use crate::cases::highlight::lighting;
@@ -94,13 +94,13 @@ pub fn coverage(size: (u32, u32), verts: &[ScreenVertex], tris: &[[u32; 3]]) -> 
     c.covered = (0..f.color.len()).filter(|&i| f.covered(i)).count() as u64;
     for t in tris {
         let v = t.map(|i| verts[i as usize]);
-        let Ok(s) = setup(&v, size.0, size.1, false, false) else {
+        let Ok(s) = setup(&v, size.0, size.1, Cull::None, false) else {
             continue;
         };
         for y in s.rows() {
             if let Some(sp) = s.span(y) {
                 for i in 0..sp.len() {
-                    c.max_normal = c.max_normal.max((sp.n + sp.dn * i as f32).length());
+                    c.max_normal = c.max_normal.max(sp.normal_at(i).length());
                 }
             }
         }

@@ -1,0 +1,357 @@
+//! The rules every method and backend shares along a span, each written
+//! once: what a span is ([`Span`]) and the pixels it may write
+//! ([`SpanTarget`]); how depth, normal and Gouraud intensity step from pixel
+//! to pixel ([`Span::depth_at`], [`Span::normal_at`], [`Span::intensity_at`]);
+//! and where the digital segments of the hybrid method lie ([`Segments`]).
+//! The screen-space vertex the triangle setup starts from ([`ScreenVertex`])
+//! lives here too, so that setup and pipeline both depend on this module
+//! and not on each other.
+
+use glam::Vec3;
+
+/// A vertex in screen space: pixel coordinates (row 0 at the top), depth in
+/// `[0, 1]`, its normal and (for Gouraud) its intensity.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ScreenVertex {
+    /// Horizontal pixel coordinate.
+    pub x: f32,
+    /// Vertical pixel coordinate, down.
+    pub y: f32,
+    /// Depth, smaller is nearer.
+    pub z: f32,
+    /// Vertex normal (world space).
+    pub n: Vec3,
+    /// Vertex intensity (RGB), used by Gouraud.
+    pub c: Vec3,
+}
+
+/// One row of one triangle: pixels `x0..x1` (half-open) of row `y`, with the
+/// attribute values at the centre of pixel `x0` and their per-pixel increments.
+///
+/// Pixel `i` of the span (`x0 + i`) has depth `z + dz·i` and normal
+/// `n + dn·i`, each one unfused `f32` multiply and one add
+/// ([`Span::depth_at`], [`Span::normal_at`]), in every method and backend,
+/// so that coverage and visibility never differ between them. The paper
+/// accumulates `ΔN·L` by repeated addition, which equals `n + dn·(k·L)` in
+/// exact arithmetic; the product form avoids the addition's rounding drift
+/// along long spans at the same cost.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Span {
+    /// Row (0 at the top).
+    pub y: u32,
+    /// First pixel.
+    pub x0: u32,
+    /// One past the last pixel.
+    pub x1: u32,
+    /// Depth at `x0` (NDC depth mapped to `[0, 1]`; smaller is nearer).
+    pub z: f32,
+    /// Depth increment per pixel.
+    pub dz: f32,
+    /// Interpolated (not normalised) vertex normal at `x0`.
+    pub n: Vec3,
+    /// Normal increment per pixel (the paper's `ΔN`).
+    pub dn: Vec3,
+    /// Gouraud intensity (RGB) at `x0`; zero unless the shader asked for it.
+    pub c: Vec3,
+    /// Gouraud intensity increment per pixel.
+    pub dc: Vec3,
+}
+
+impl Span {
+    /// Number of pixels, `x1 - x0` (0 when `x1 ≤ x0`).
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.x1.saturating_sub(self.x0) as usize
+    }
+
+    /// Whether the span has no pixels.
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Depth of pixel `i`: `z + dz·i`, one unfused multiply and one add (the
+    /// shared rule of visibility).
+    #[inline(always)]
+    pub fn depth_at(&self, i: usize) -> f32 {
+        self.z + self.dz * i as f32
+    }
+
+    /// Interpolated (unnormalised) normal of pixel `i`: `n + dn·i`, one
+    /// unfused multiply and one add per component.
+    #[inline(always)]
+    pub fn normal_at(&self, i: usize) -> Vec3 {
+        self.n + self.dn * i as f32
+    }
+
+    /// Gouraud intensity of pixel `i`: `c + dc·i`, unfused like the others.
+    #[inline(always)]
+    pub fn intensity_at(&self, i: usize) -> Vec3 {
+        self.c + self.dc * i as f32
+    }
+}
+
+/// Exactly the pixels of one span: `color[i]` and `depth[i]` are pixel `x0 + i`.
+pub struct SpanTarget<'a> {
+    /// Packed RGBA8 colours ([`crate::pack_rgba`]).
+    pub color: &'a mut [u32],
+    /// Depth buffer; a fragment is kept where its depth is `<` the stored one.
+    pub depth: &'a mut [f32],
+    /// When the frame captures intensities: the RGB intensity of each kept
+    /// pixel before quantisation (clamped to `[0, 1]`).
+    pub intensity: Option<&'a mut [Vec3]>,
+}
+
+/// Where the digital segments of one span lie: the placement of the hybrid
+/// method (paper, step 4), kept apart from how the pixels between the
+/// endpoints are filled, which stays with each backend.
+///
+/// The placement is the paper's, span-relative ([`Segments::new`]):
+/// segments start at pixel 0 of the span and step by `L`; the last one ends
+/// at the span's last pixel `w − 1` and may be shorter. Neighbouring
+/// segments share their endpoint, so a span of `w ≥ 1` pixels has
+/// `⌈(w − 1)/L⌉ + 1` endpoints, each lit once; endpoint `k` is pixel
+/// `min(k·L, w − 1)`. A one-pixel span has one endpoint and no segment; an
+/// empty span has neither.
+///
+/// Consumers read the placement through this type only: one
+/// [`Segment`] at a time ([`Segments::iter`]), endpoint by endpoint
+/// ([`Segments::endpoint`], [`Segments::inv_len`]), or as arrays of endpoint
+/// pixels and reciprocal lengths that a SIMD backend loads in lanes
+/// ([`Segments::write_soa`]). Another placement (screen-aligned, adaptive)
+/// is another constructor of this type.
+///
+/// Divisions by `L` are shifts when `L` is a power of two (the paper's
+/// point: `L = 2^k` turns divisions into shifts), so that the per-span
+/// arithmetic has no `div` instruction.
+///
+/// ```
+/// use segshade_raster::Segments;
+/// let s = Segments::new(10, 4);
+/// assert_eq!(s.endpoints(), 3 + 1);
+/// let ends: Vec<_> = s.iter().map(|g| (g.a, g.b)).collect();
+/// assert_eq!(ends, [(0, 4), (4, 8), (8, 9)]);
+/// assert_eq!(s.inv_len(2), 1.0);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Segments {
+    w: usize,
+    l: usize,
+    /// `log2 L` if `L` is a power of two.
+    shift: Option<u32>,
+}
+
+/// One segment `[a, b]` of a span: pixels `a..b` are filled between the
+/// endpoints `a` and `b` (pixel `b` belongs to the next segment, or is the
+/// span's last pixel, lit as an endpoint).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Segment {
+    /// Index of the segment (its first endpoint's index).
+    pub k: usize,
+    /// First pixel (an endpoint), from the span's start.
+    pub a: usize,
+    /// Last pixel (the next endpoint); `b > a`.
+    pub b: usize,
+    /// `1 / (b − a)` in `f32`: the fill's slope is `(I_b − I_a)·inv_len`.
+    pub inv_len: f32,
+}
+
+impl Segments {
+    /// The paper's placement for a span of `w` pixels and segments of `l`
+    /// pixels (`l` is raised to at least 1).
+    #[inline(always)]
+    pub fn new(w: usize, l: usize) -> Segments {
+        let l = l.max(1);
+        Segments {
+            w,
+            l,
+            shift: l.is_power_of_two().then(|| l.trailing_zeros()),
+        }
+    }
+
+    /// The span's width `w`.
+    #[inline(always)]
+    pub fn width(&self) -> usize {
+        self.w
+    }
+
+    /// The segment length `L ≥ 1` (every segment's but the last's).
+    #[inline(always)]
+    pub fn step(&self) -> usize {
+        self.l
+    }
+
+    /// `x / L`, a shift when `L` is a power of two.
+    #[inline(always)]
+    pub fn div(&self, x: usize) -> usize {
+        match self.shift {
+            Some(s) => x >> s,
+            None => x / self.l,
+        }
+    }
+
+    /// `x mod L`, a mask when `L` is a power of two.
+    #[inline(always)]
+    pub fn rem(&self, x: usize) -> usize {
+        match self.shift {
+            Some(_) => x & (self.l - 1),
+            None => x % self.l,
+        }
+    }
+
+    /// Number of endpoints: `⌈(w − 1)/L⌉ + 1` for `w ≥ 1`, 0 for an empty span.
+    #[inline(always)]
+    pub fn endpoints(&self) -> usize {
+        match self.w {
+            0 | 1 => self.w,
+            w => self.div(w - 2 + self.l) + 1,
+        }
+    }
+
+    /// Number of segments: one fewer than the endpoints (0 for `w ≤ 1`).
+    #[inline(always)]
+    pub fn count(&self) -> usize {
+        self.endpoints().saturating_sub(1)
+    }
+
+    /// The pixel of endpoint `k` (`k <` [`Segments::endpoints`]):
+    /// `min(k·L, w − 1)`.
+    #[inline(always)]
+    pub fn endpoint(&self, k: usize) -> usize {
+        (k * self.l).min(self.w.saturating_sub(1))
+    }
+
+    /// Whether pixel `i < w` of the span is an endpoint (lit, not filled).
+    #[inline(always)]
+    pub fn is_endpoint(&self, i: usize) -> bool {
+        i + 1 == self.w || (i < self.w && self.rem(i) == 0)
+    }
+
+    /// Segment `k` (`k <` [`Segments::count`]).
+    #[inline(always)]
+    pub fn segment(&self, k: usize) -> Segment {
+        let (a, b) = (self.endpoint(k), self.endpoint(k + 1));
+        Segment {
+            k,
+            a,
+            b,
+            inv_len: 1.0 / (b - a) as f32,
+        }
+    }
+
+    /// `1 / len` of segment `k` in `f32`, as [`Segment::inv_len`]: `1/L`
+    /// but for the last segment.
+    #[inline(always)]
+    pub fn inv_len(&self, k: usize) -> f32 {
+        1.0 / (self.endpoint(k + 1) - self.endpoint(k)) as f32
+    }
+
+    /// `1 / L` in `f32`: the reciprocal length of every segment but the last.
+    #[inline(always)]
+    pub fn inv_step(&self) -> f32 {
+        1.0 / self.l as f32
+    }
+
+    /// The segment holding pixel `i < w − 1` of the span and the offset of
+    /// `i` into it: `(k, t)` with `i = endpoint(k) + t`, `t < len_k`.
+    #[inline(always)]
+    pub fn locate(&self, i: usize) -> (usize, usize) {
+        (self.div(i), self.rem(i))
+    }
+
+    /// The segments in order.
+    pub fn iter(&self) -> impl Iterator<Item = Segment> + '_ {
+        (0..self.count()).map(|k| self.segment(k))
+    }
+
+    /// The placement in SoA form, for lanes: `ends[k]` is endpoint `k`'s
+    /// pixel as `f32` (exact: pixels are below 2^24 wherever a span is
+    /// drawn) for every endpoint, and `inv_len[k]` segment `k`'s reciprocal
+    /// length for every segment. Both slices must have room; returns the
+    /// number of endpoints written.
+    pub fn write_soa(&self, ends: &mut [f32], inv_len: &mut [f32]) -> usize {
+        let ne = self.endpoints();
+        for (k, e) in ends[..ne].iter_mut().enumerate() {
+            *e = self.endpoint(k) as u32 as f32;
+        }
+        for (k, v) in inv_len[..self.count()].iter_mut().enumerate() {
+            *v = self.inv_len(k);
+        }
+        ne
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The placement as the paper states it, written independently.
+    fn by_walking(w: usize, l: usize) -> Vec<(usize, usize)> {
+        let mut v = Vec::new();
+        let mut a = 0;
+        while a + 1 < w {
+            let b = (a + l).min(w - 1);
+            v.push((a, b));
+            a = b;
+        }
+        v
+    }
+
+    #[test]
+    fn segments_tile_the_span_and_share_their_ends() {
+        for l in 1..=20 {
+            for w in 0..200 {
+                let s = Segments::new(w, l);
+                let got: Vec<_> = s.iter().map(|g| (g.a, g.b)).collect();
+                assert_eq!(got, by_walking(w, l), "w {w}, L {l}");
+                let want_ne = if w == 0 { 0 } else { (w - 1).div_ceil(l) + 1 };
+                assert_eq!(s.endpoints(), want_ne, "w {w}, L {l}");
+                let ends: Vec<_> = (0..w).filter(|&i| s.is_endpoint(i)).collect();
+                assert_eq!(
+                    ends,
+                    (0..want_ne).map(|k| s.endpoint(k)).collect::<Vec<_>>()
+                );
+                for g in s.iter() {
+                    assert_eq!(g.inv_len, 1.0 / (g.b - g.a) as f32);
+                    assert_eq!(g.inv_len, s.inv_len(g.k));
+                    assert_eq!(s.locate(g.a), (g.k, 0));
+                    for t in 0..g.b - g.a {
+                        assert_eq!(s.locate(g.a + t), (g.k, t));
+                    }
+                }
+                let mut ends = vec![0.0; want_ne];
+                let mut inv = vec![0.0; want_ne];
+                assert_eq!(s.write_soa(&mut ends, &mut inv), want_ne);
+                for k in 0..want_ne {
+                    assert_eq!(ends[k], s.endpoint(k) as f32);
+                }
+                for g in s.iter() {
+                    assert_eq!(inv[g.k], g.inv_len);
+                }
+            }
+        }
+        assert_eq!(Segments::new(5, 0), Segments::new(5, 1));
+    }
+
+    #[test]
+    fn stepping_is_one_multiply_and_one_add() {
+        let s = Span {
+            z: 0.1,
+            dz: 1.0 / 3.0,
+            n: Vec3::new(0.3, -0.2, 0.9),
+            dn: Vec3::new(1e-3, 7e-4, -3e-3),
+            c: Vec3::splat(0.25),
+            dc: Vec3::splat(1.0 / 7.0),
+            x1: 100,
+            ..Span::default()
+        };
+        for i in 0..100 {
+            let t = i as f32;
+            assert_eq!(s.depth_at(i).to_bits(), (s.z + s.dz * t).to_bits());
+            let n = s.normal_at(i);
+            assert_eq!(n.x.to_bits(), (s.n.x + s.dn.x * t).to_bits());
+            assert_eq!(n.z.to_bits(), (s.n.z + s.dn.z * t).to_bits());
+            assert_eq!(s.intensity_at(i), s.c + s.dc * t);
+        }
+    }
+}
