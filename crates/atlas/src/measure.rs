@@ -91,18 +91,6 @@ pub fn render_all(scene: &Scene, methods: &[Method]) -> Vec<Run> {
         .collect()
 }
 
-/// `verts` with `c` set to the `f32` lighting of their normals, as the
-/// pipeline does for Gouraud.
-pub fn lit_vertices(verts: &[ScreenVertex], lighting: &Lighting) -> Vec<ScreenVertex> {
-    verts
-        .iter()
-        .map(|v| ScreenVertex {
-            c: lighting.shade(segshade_scene::normalize_or_zero(v.n)),
-            ..*v
-        })
-        .collect()
-}
-
 /// Draws screen-space triangles with every pair of [`pairs`]`(methods)`.
 pub fn draw_all(
     size: (u32, u32),
@@ -111,13 +99,12 @@ pub fn draw_all(
     lighting: &Lighting,
     methods: &[Method],
 ) -> Vec<Run> {
-    let verts = lit_vertices(verts, lighting);
     pairs(methods)
         .into_iter()
         .map(|(method, backend)| {
             let draw = Draw {
                 size,
-                verts: &verts,
+                verts,
                 tris,
                 cull: Cull::None,
                 options: CAPTURE,

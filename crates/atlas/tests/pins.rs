@@ -249,7 +249,6 @@ fn case4_sliver_fans_are_watertight_with_normals_in_the_hull() {
                 y: py,
                 z: 0.5,
                 n,
-                c: Vec3::ZERO,
             });
         }
         tris.push([3 * t, 3 * t + 1, 3 * t + 2]);
@@ -276,7 +275,6 @@ fn case4_degenerate_triangles_are_counted_not_drawn() {
         y,
         z: 0.5,
         n: Vec3::Z,
-        c: Vec3::ZERO,
     };
     let verts = [
         v(1.0, 1.0),

@@ -33,7 +33,6 @@ use segshade::{
     Backend, Batch, Lighting, Material, Mesh, Method, RenderOptions, Rsqrt, Scene, SimdOptions,
     Strategy,
 };
-use segshade_scene::normalize_any;
 use segshade_testkit::Row;
 
 use check::Rendered;
@@ -232,8 +231,8 @@ fn render_scene(
     );
 }
 
-/// Arbitrary triangles (positions, normals and, sometimes, vertex
-/// intensities: NaN, inf, huge, denormal, coincident) → every method and
+/// Arbitrary triangles (positions and normals: NaN, inf, huge, denormal,
+/// coincident; Gouraud's shaders light the vertices) → every method and
 /// backend, twice: drawn directly in screen space with
 /// `segshade::seam::draw` (indices may be out of range), and as a mesh in
 /// a scene (normalised, rotated, projected). The pairs are those the input
@@ -257,12 +256,13 @@ pub fn triangles(data: &[u8]) {
     let verts: Vec<ScreenVertex> = (0..count)
         .map(|_| {
             let (x, y, z, n) = (r.f32(), r.f32(), r.f32(), r.vec3());
-            let c = if flags & 2 != 0 {
-                r.vec3()
-            } else {
-                lit.shade(normalize_any(n))
-            };
-            ScreenVertex { x, y, z, n, c }
+            // Flag 2 once gave each vertex an arbitrary intensity; Gouraud's
+            // shaders now light their vertices themselves, so those bytes
+            // are read and dropped, which keeps every input's meaning.
+            if flags & 2 != 0 {
+                let _ = r.vec3();
+            }
+            ScreenVertex { x, y, z, n }
         })
         .collect();
     let tris: Vec<[u32; 3]> = (0..1 + r.below(16))

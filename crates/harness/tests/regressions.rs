@@ -12,7 +12,6 @@ fn vertex(x: f32, y: f32) -> ScreenVertex {
         y,
         z: 0.5,
         n: Vec3::Z,
-        c: Vec3::ONE,
     }
 }
 

@@ -36,6 +36,8 @@ pub use frame::{
 pub use pipeline::{Cull, RenderOptions, draw, render, render_into};
 pub use span::{ScreenVertex, Segment, Segments, Span, SpanTarget};
 
+use glam::Vec3;
+
 /// A shading method, applied span by span: the seam between the shared
 /// rasterizer and every method of every backend.
 ///
@@ -47,9 +49,22 @@ pub trait SpanShader: Sync {
     /// Per-band scratch memory (e.g. endpoint batches), created once per band.
     type Scratch: Default + Send;
 
-    /// Whether spans must carry Gouraud vertex intensities (`c`, `dc`).
+    /// Whether spans must carry Gouraud vertex intensities (`c`, `dc`). If
+    /// so, the pipeline lights every vertex with
+    /// [`SpanShader::light_vertex`] and interpolates the results; otherwise
+    /// it lights nothing and spans carry zero intensity.
     fn needs_vertex_intensity(&self) -> bool {
         false
+    }
+
+    /// The intensity (RGB) of a vertex of normal `n` (world space, any
+    /// length), for a shader that [needs vertex
+    /// intensities](SpanShader::needs_vertex_intensity): Gouraud's lighting
+    /// at the vertices. Called by the pipeline only for such shaders; the
+    /// default is zero.
+    fn light_vertex(&self, n: Vec3) -> Vec3 {
+        let _ = n;
+        Vec3::ZERO
     }
 
     /// Shades one span.

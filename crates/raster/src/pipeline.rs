@@ -12,7 +12,7 @@ use std::sync::{Arc, Mutex};
 use glam::Vec3;
 use rayon::prelude::*;
 pub use segshade_scene::Cull;
-use segshade_scene::{Scene, normalize_any};
+use segshade_scene::Scene;
 
 use crate::setup::{Skip, TriangleSetup, setup};
 use crate::{Band, Frame, RenderStats, ScreenVertex, Span, SpanShader};
@@ -44,8 +44,6 @@ pub fn render_into<S: SpanShader>(
 ) {
     let (w, h) = (scene.width, scene.height);
     let vp = scene.camera.view_projection(w as f32 / h.max(1) as f32);
-    let lighting = &scene.lighting;
-    let intensity = shader.needs_vertex_intensity();
     // Vertices behind or on the near plane get a NaN x, so that their
     // triangles are skipped as `near` below.
     let mut behind = vec![false; scene.mesh.positions.len()];
@@ -65,11 +63,6 @@ pub fn render_into<S: SpanShader>(
                 y: (0.5 - ndc.y * 0.5) * h as f32,
                 z: ndc.z * 0.5 + 0.5,
                 n,
-                c: if intensity {
-                    lighting.shade(normalize_any(n))
-                } else {
-                    Vec3::ZERO
-                },
             }
         })
         .collect();
@@ -137,9 +130,17 @@ fn draw_inner<S: SpanShader>(
         frame.stats = stats;
         return;
     }
-    let intensity = shader.needs_vertex_intensity();
     let verts = t.verts;
     let fetch = |t: &[u32; 3]| t.map(|i| verts.get(i as usize).copied().unwrap_or(NAN_VERTEX));
+    // Gouraud's vertex intensities, lit by the shader, once per vertex;
+    // only for a shader that interpolates them.
+    let lit: Option<Vec<Vec3>> = shader
+        .needs_vertex_intensity()
+        .then(|| verts.iter().map(|v| shader.light_vertex(v.n)).collect());
+    let lit_of = |t: &[u32; 3]| {
+        lit.as_ref()
+            .map(|c| t.map(|i| c.get(i as usize).copied().unwrap_or(Vec3::ZERO)))
+    };
     let is_near = |tri: &[u32; 3]| {
         tri.iter()
             .any(|&i| t.behind.get(i as usize).copied().unwrap_or(false))
@@ -154,7 +155,7 @@ fn draw_inner<S: SpanShader>(
             stats.near += 1;
             continue;
         }
-        match setup(&fetch(tri), width, height, t.cull, intensity) {
+        match setup(&fetch(tri), width, height, t.cull, lit_of(tri)) {
             Ok(s) => {
                 stats.drawn += 1;
                 drawable.push(s);
@@ -249,5 +250,4 @@ const NAN_VERTEX: ScreenVertex = ScreenVertex {
     y: f32::NAN,
     z: f32::NAN,
     n: Vec3::ZERO,
-    c: Vec3::ZERO,
 };

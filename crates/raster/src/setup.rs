@@ -143,13 +143,14 @@ fn centre_rows(lo: i64, hi: i64) -> (i64, i64) {
 
 /// Sets up a triangle for an image of `width × height`. With [`Cull::Back`],
 /// clockwise (back-facing) triangles are culled; with [`Cull::None`], they
-/// are turned around. With `intensity`, the vertices' `c` is interpolated too.
+/// are turned around. With `intensity` (the three vertices' Gouraud
+/// intensities, in the order of `v`), spans interpolate them too.
 pub fn setup(
     v: &[ScreenVertex; 3],
     width: u32,
     height: u32,
     cull: Cull,
-    intensity: bool,
+    intensity: Option<[Vec3; 3]>,
 ) -> Result<TriangleSetup, Skip> {
     // Reject what cannot be drawn: non-finite positions, then the guard band.
     if v.iter()
@@ -241,7 +242,14 @@ pub fn setup(
         y_ref: q[0][1],
         z: comp(&|s| s.z),
         n: [normal(&|s| s.n.x), normal(&|s| s.n.y), normal(&|s| s.n.z)],
-        c: intensity.then(|| [comp(&|s| s.c.x), comp(&|s| s.c.y), comp(&|s| s.c.z)]),
+        c: intensity.map(|c| {
+            let c = order.map(|i| c[i].as_dvec3());
+            [
+                plane(c.map(|c| c.x)),
+                plane(c.map(|c| c.y)),
+                plane(c.map(|c| c.z)),
+            ]
+        }),
     })
 }
 
@@ -298,12 +306,11 @@ mod tests {
             y,
             z: 0.5,
             n: Vec3::Z,
-            c: Vec3::ZERO,
         }
     }
 
     fn covered(t: &[ScreenVertex; 3], w: u32, h: u32) -> Vec<(u32, u32)> {
-        let s = match setup(t, w, h, Cull::None, false) {
+        let s = match setup(t, w, h, Cull::None, None) {
             Ok(s) => s,
             Err(_) => return vec![],
         };
@@ -332,40 +339,37 @@ mod tests {
         let cw_on_screen = [vert(0.0, 0.0), vert(0.0, 4.0), vert(4.0, 0.0)];
         // y points down, so a counter-clockwise triangle in NDC is clockwise
         // on screen in this arithmetic; the front face is `cw_on_screen`.
-        assert!(setup(&cw_on_screen, 8, 8, Cull::Back, false).is_ok());
+        assert!(setup(&cw_on_screen, 8, 8, Cull::Back, None).is_ok());
         assert_eq!(
-            setup(&ccw_on_screen, 8, 8, Cull::Back, false).err(),
+            setup(&ccw_on_screen, 8, 8, Cull::Back, None).err(),
             Some(Skip::Culled)
         );
-        assert!(setup(&ccw_on_screen, 8, 8, Cull::None, false).is_ok());
+        assert!(setup(&ccw_on_screen, 8, 8, Cull::None, None).is_ok());
     }
 
     #[test]
     fn skips_are_classified() {
         let nan = [vert(f32::NAN, 0.0), vert(1.0, 0.0), vert(0.0, 1.0)];
         assert_eq!(
-            setup(&nan, 8, 8, Cull::None, false).err(),
+            setup(&nan, 8, 8, Cull::None, None).err(),
             Some(Skip::Invalid)
         );
         let line = [vert(0.0, 0.0), vert(1.0, 1.0), vert(2.0, 2.0)];
         assert_eq!(
-            setup(&line, 8, 8, Cull::None, false).err(),
+            setup(&line, 8, 8, Cull::None, None).err(),
             Some(Skip::Degenerate)
         );
         let off = [vert(-9.0, 0.0), vert(-5.0, 0.0), vert(-7.0, 3.0)];
         assert_eq!(
-            setup(&off, 8, 8, Cull::None, false).err(),
+            setup(&off, 8, 8, Cull::None, None).err(),
             Some(Skip::Offscreen)
         );
         // Inside the image but between pixel centres: drawn, covering nothing.
         let thin = [vert(1.6, 1.6), vert(1.6, 1.9), vert(1.9, 1.6)];
-        let s = setup(&thin, 8, 8, Cull::None, false).unwrap();
+        let s = setup(&thin, 8, 8, Cull::None, None).unwrap();
         assert!(s.rows().all(|y| s.coverage(y).is_none()));
         let far = [vert(-1e7, 0.0), vert(5.0, 0.0), vert(0.0, 3.0)];
-        assert_eq!(
-            setup(&far, 8, 8, Cull::None, false).err(),
-            Some(Skip::Guard)
-        );
+        assert_eq!(setup(&far, 8, 8, Cull::None, None).err(), Some(Skip::Guard));
     }
 
     #[test]
@@ -400,7 +404,7 @@ mod tests {
         let mut t = [vert(0.0, 0.0), vert(0.0, 10.0), vert(10.0, 0.0)];
         (t[0].z, t[1].z, t[2].z) = (0.0, 1.0, 0.0); // z = y / 10
         t[2].n = Vec3::new(1.0, 0.0, 1.0); // n.x = x / 10
-        let s = setup(&t, 16, 16, Cull::Back, false).unwrap();
+        let s = setup(&t, 16, 16, Cull::Back, None).unwrap();
         let span = s.span(3).unwrap();
         assert_eq!((span.x0, span.x1), (0, 6));
         assert!((span.z - 0.35).abs() < 1e-6);

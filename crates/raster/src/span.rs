@@ -10,7 +10,9 @@
 use glam::Vec3;
 
 /// A vertex in screen space: pixel coordinates (row 0 at the top), depth in
-/// `[0, 1]`, its normal and (for Gouraud) its intensity.
+/// `[0, 1]` and its normal. Gouraud's vertex intensities are not part of
+/// it: the pipeline asks the shader for them
+/// ([`SpanShader::light_vertex`](crate::SpanShader::light_vertex)).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ScreenVertex {
     /// Horizontal pixel coordinate.
@@ -21,8 +23,6 @@ pub struct ScreenVertex {
     pub z: f32,
     /// Vertex normal (world space).
     pub n: Vec3,
-    /// Vertex intensity (RGB), used by Gouraud.
-    pub c: Vec3,
 }
 
 /// One row of one triangle: pixels `x0..x1` (half-open) of row `y`, with the
@@ -51,7 +51,8 @@ pub struct Span {
     pub n: Vec3,
     /// Normal increment per pixel (the paper's `ΔN`).
     pub dn: Vec3,
-    /// Gouraud intensity (RGB) at `x0`; zero unless the shader asked for it.
+    /// Gouraud intensity (RGB) at `x0`; zero unless the shader asked for it
+    /// ([`SpanShader::needs_vertex_intensity`](crate::SpanShader::needs_vertex_intensity)).
     pub c: Vec3,
     /// Gouraud intensity increment per pixel.
     pub dc: Vec3,
@@ -322,8 +323,8 @@ mod tests {
                 let mut ends = vec![0.0; want_ne];
                 let mut inv = vec![0.0; want_ne];
                 assert_eq!(s.write_soa(&mut ends, &mut inv), want_ne);
-                for k in 0..want_ne {
-                    assert_eq!(ends[k], s.endpoint(k) as f32);
+                for (k, e) in ends.iter().enumerate() {
+                    assert_eq!(*e, s.endpoint(k) as f32);
                 }
                 for g in s.iter() {
                     assert_eq!(inv[g.k], g.inv_len);

@@ -30,7 +30,6 @@ fn v(x: f32, y: f32) -> ScreenVertex {
         y,
         z: 0.5,
         n: Vec3::Z,
-        c: Vec3::ZERO,
     }
 }
 
@@ -181,7 +180,6 @@ fn every_thread_count_gives_the_same_frame() {
             y: rnd() * 140.0 - 6.0,
             z: rnd(),
             n: Vec3::splat(rnd()),
-            c: Vec3::ZERO,
         })
         .collect();
     let tris: Vec<[u32; 3]> = (0..200).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();

@@ -30,7 +30,6 @@ fn vertex(p: [i64; 2]) -> ScreenVertex {
         y: p[1] as f32 / 256.0,
         z: 0.5,
         n: Vec3::Z,
-        c: Vec3::ZERO,
     }
 }
 

@@ -1,8 +1,11 @@
 //! `gouraud`: lighting at the vertices only (paper, Gouraud's step 3), the
 //! intensities interpolated linearly along the edges and the span (step 4).
-//! The rasterizer interpolates the vertex intensities into each span's `c`
-//! and `dc`; the vertex intensities are [`Lighting::shade`] of the vertex normals.
+//! The shader lights each vertex for the rasterizer
+//! ([`SpanShader::light_vertex`](segshade_raster::SpanShader::light_vertex):
+//! [`Lighting::shade_vertex`] of the vertex normal), which interpolates the
+//! vertex intensities into each span's `c` and `dc`.
 
+use glam::Vec3;
 use segshade_raster::Span;
 use segshade_scene::Lighting;
 
@@ -10,12 +13,24 @@ use crate::pixels::{Pixels, Shade, span_shader};
 
 /// Gouraud shading.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct Gouraud;
+pub struct Gouraud {
+    lighting: Lighting,
+}
 
 impl Gouraud {
-    /// Gouraud shading (the lighting is applied at the vertices, by the rasterizer).
-    pub fn new(_lighting: Lighting) -> Gouraud {
-        Gouraud
+    /// Gouraud shading for `lighting`, applied at the vertices.
+    pub fn new(lighting: Lighting) -> Gouraud {
+        Gouraud { lighting }
+    }
+
+    /// Light and material.
+    pub fn lighting(&self) -> &Lighting {
+        &self.lighting
+    }
+
+    /// The intensity of a vertex of normal `n` (step 3).
+    pub fn light_vertex(&self, n: Vec3) -> Vec3 {
+        self.lighting.shade_vertex(n)
     }
 }
 

@@ -172,12 +172,23 @@ impl Pixels for Intensities<'_> {
 
 /// Implements [`segshade_raster::SpanShader`] for a [`Shade`] method.
 macro_rules! span_shader {
-    ($t:ty, vertex_intensity = $vi:expr) => {
+    ($t:ty, vertex_intensity = true) => {
         impl segshade_raster::SpanShader for $t {
             type Scratch = ();
             fn needs_vertex_intensity(&self) -> bool {
-                $vi
+                true
             }
+            fn light_vertex(&self, n: glam::Vec3) -> glam::Vec3 {
+                <$t>::light_vertex(self, n)
+            }
+            fn shade_span(&self, span: &Span, target: segshade_raster::SpanTarget<'_>, _: &mut ()) {
+                $crate::pixels::shade_target(self, span, target);
+            }
+        }
+    };
+    ($t:ty, vertex_intensity = false) => {
+        impl segshade_raster::SpanShader for $t {
+            type Scratch = ();
             fn shade_span(&self, span: &Span, target: segshade_raster::SpanTarget<'_>, _: &mut ()) {
                 $crate::pixels::shade_target(self, span, target);
             }

@@ -340,6 +340,13 @@ impl Lighting {
         (self.ambient + self.diffuse * diff + Vec3::splat(spec)).clamp(Vec3::ZERO, Vec3::ONE)
     }
 
+    /// Gouraud's lighting of a vertex normal of any length: rescaled and
+    /// normalised ([`normalize_any`]), then [`Lighting::shade`]. What the
+    /// Gouraud shaders of every backend give the pipeline for each vertex.
+    pub fn shade_vertex(&self, n: Vec3) -> Vec3 {
+        self.shade(normalize_any(n))
+    }
+
     /// Ground-truth `f64` lighting of an arbitrary normal: normalised here in
     /// `f64` ([`normalize_or_zero_f64`]), `powf` for the specular term, clamped
     /// to `[0, 1]`.

@@ -30,7 +30,7 @@ pub trait ShaderVisitor {
 pub struct Draw<'a> {
     /// Image width and height.
     pub size: (u32, u32),
-    /// Vertices (for Gouraud, `c` must hold their intensities).
+    /// Vertices (Gouraud lights them through its shader).
     pub verts: &'a [ScreenVertex],
     /// Triangles as indices into `verts` (out of range: skipped as invalid).
     pub tris: &'a [[u32; 3]],

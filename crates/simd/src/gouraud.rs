@@ -11,12 +11,20 @@ use crate::pixels::{depth, intensities};
 
 /// Gouraud shading.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct Gouraud;
+pub struct Gouraud {
+    lighting: Lighting,
+}
 
 impl Gouraud {
-    /// Gouraud shading (the lighting is applied at the vertices, by the rasterizer).
-    pub fn new(_lighting: Lighting) -> Gouraud {
-        Gouraud
+    /// Gouraud shading for `lighting`, applied at the vertices (the
+    /// scalar reference's vertex lighting, [`Lighting::shade_vertex`]).
+    pub fn new(lighting: Lighting) -> Gouraud {
+        Gouraud { lighting }
+    }
+
+    /// Light and material.
+    pub fn lighting(&self) -> &Lighting {
+        &self.lighting
     }
 }
 
@@ -42,6 +50,9 @@ impl SpanShader for Gouraud {
     type Scratch = ();
     fn needs_vertex_intensity(&self) -> bool {
         true
+    }
+    fn light_vertex(&self, n: glam::Vec3) -> glam::Vec3 {
+        self.lighting.shade_vertex(n)
     }
     fn shade_span(&self, span: &Span, target: SpanTarget<'_>, _: &mut ()) {
         with_sink(target, &Run(span));

@@ -67,13 +67,7 @@ pub fn closed_form_unit(n1: Vec3, n2: Vec3, x1: f32, x2: f32, i: f32) -> Vec3 {
 
 /// The vertices of a `w × h` strip, normal `a` on its left edge and `b` on its right.
 pub fn strip(w: f32, h: f32, a: Vec3, b: Vec3) -> (Vec<ScreenVertex>, Vec<[u32; 3]>) {
-    let v = |x: f32, y: f32, n: Vec3| ScreenVertex {
-        x,
-        y,
-        z: 0.5,
-        n,
-        c: Vec3::ZERO,
-    };
+    let v = |x: f32, y: f32, n: Vec3| ScreenVertex { x, y, z: 0.5, n };
     (
         vec![v(0.0, 0.0, a), v(w, 0.0, b), v(w, h, b), v(0.0, h, a)],
         vec![[0, 1, 2], [0, 2, 3]],

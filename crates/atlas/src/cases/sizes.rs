@@ -107,13 +107,7 @@ pub fn sweep(size: u32, crop: Option<(u32, u32, u32, u32)>) -> Sweep {
 /// a 64² image with phong: how many pixels it covers and whether it was
 /// skipped at the guard band.
 pub fn huge_triangle(reach: f32) -> (u64, u64) {
-    let v = |x: f32, y: f32, n: Vec3| ScreenVertex {
-        x,
-        y,
-        z: 0.5,
-        n,
-        c: Vec3::ZERO,
-    };
+    let v = |x: f32, y: f32, n: Vec3| ScreenVertex { x, y, z: 0.5, n };
     let verts = [
         v(32.0 - reach, 32.0 - reach, Vec3::new(-0.3, 0.3, 1.0)),
         v(32.0 + reach, 32.0 - reach, Vec3::new(0.3, 0.3, 1.0)),

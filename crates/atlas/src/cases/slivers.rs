@@ -45,7 +45,6 @@ pub fn fan(k: u32, cx: f32, cy: f32, r: f32) -> (Vec<ScreenVertex>, Vec<[u32; 3]
         y: cy,
         z: 0.5,
         n: Vec3::Z,
-        c: Vec3::ZERO,
     };
     let mut verts = vec![centre];
     for j in 0..k {
@@ -58,7 +57,6 @@ pub fn fan(k: u32, cx: f32, cy: f32, r: f32) -> (Vec<ScreenVertex>, Vec<[u32; 3]
             y: cy + r * s,
             z: 0.5,
             n: n.normalize(),
-            c: Vec3::ZERO,
         });
     }
     let tris = (0..k).map(|j| [0, 1 + j, 1 + (j + 1) % k]).collect();
@@ -94,7 +92,7 @@ pub fn coverage(size: (u32, u32), verts: &[ScreenVertex], tris: &[[u32; 3]]) -> 
     c.covered = (0..f.color.len()).filter(|&i| f.covered(i)).count() as u64;
     for t in tris {
         let v = t.map(|i| verts[i as usize]);
-        let Ok(s) = setup(&v, size.0, size.1, Cull::None, false) else {
+        let Ok(s) = setup(&v, size.0, size.1, Cull::None, None) else {
             continue;
         };
         for y in s.rows() {
@@ -193,7 +191,6 @@ pub fn generate(atlas: &mut Atlas) -> Result<(), String> {
             y,
             z: 0.5,
             n: Vec3::Z,
-            c: Vec3::ZERO,
         };
         // Sixteen needles at different sub-pixel offsets.
         let mut verts = Vec::new();
@@ -220,7 +217,6 @@ pub fn generate(atlas: &mut Atlas) -> Result<(), String> {
         y,
         z: 0.5,
         n: Vec3::Z,
-        c: Vec3::ZERO,
     };
     let verts = vec![
         v(10.0, 10.0),
