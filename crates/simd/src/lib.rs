@@ -20,9 +20,11 @@
 //!
 //! Coverage and visibility must be identical across backends, so pixel `i` of
 //! a span has depth `z + dz·i` and normal `n + dn·i`, each an unfused `f32`
-//! multiply and add, exactly as `segshade_reference::{depth_at, normal_at}`;
-//! FMA is used only after that (dot products, interpolation inside segments,
-//! the Newton step). Normals of squared length at most `MIN_NORMAL_LEN2`, or
+//! multiply and add: the rasterizer's rule
+//! (`segshade_raster::Span::{depth_at, normal_at}`), evaluated lane by lane
+//! and tested equal to it bit for bit; the hybrid's endpoints are those of
+//! `segshade_raster::Segments`. FMA is used only after that (dot products,
+//! interpolation inside segments, the Newton step). Normals of squared length at most `MIN_NORMAL_LEN2`, or
 //! not finite, light as the zero vector (ambient only). The frame's rounding
 //! is `segshade_raster::quantize`'s, bit for bit: [`Flat`] and [`Gouraud`]
 //! produce exactly the scalar frames; [`Phong`] and [`Hybrid`] differ from
