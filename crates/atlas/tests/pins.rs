@@ -164,7 +164,7 @@ fn case2_closed_form_breaks_where_direct_normalisation_does_not() {
     let (a, p) = (lit.h(), highlight::tangent(&lit));
     let (x1, x2, i) = (0.0, (2 * opposite::C) as f32, opposite::C as f32);
     assert!(opposite::closed_form_unit(a, -a, x1, x2, i).is_nan());
-    let n_mid = opposite::span(&lit, a, -a).n + opposite::span(&lit, a, -a).dn * i;
+    let n_mid = opposite::span(&lit, a, -a).normal_at(opposite::C as usize);
     assert_eq!(
         segshade_scene::normalize_or_zero(n_mid),
         Vec3::ZERO,

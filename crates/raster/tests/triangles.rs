@@ -161,7 +161,7 @@ fn every_thread_count_gives_the_same_frame() {
         type Scratch = ();
         fn shade_span(&self, s: &Span, t: SpanTarget<'_>, _: &mut ()) {
             for (i, (c, d)) in t.color.iter_mut().zip(t.depth.iter_mut()).enumerate() {
-                let z = s.z + s.dz * i as f32;
+                let z = s.depth_at(i);
                 if z < *d {
                     *d = z;
                     *c = (s.n.x * 1e4) as u32 ^ s.y;
