@@ -227,20 +227,8 @@ pub struct SpanProbe<F>(pub F);
 
 impl<F: Fn(&Span) -> u32 + Sync> SpanShader for SpanProbe<F> {
     type Scratch = ();
-    fn shade_span(&self, span: &Span, target: SpanTarget<'_>, _: &mut ()) {
-        let v = (self.0)(span);
-        for (i, (c, d)) in target
-            .color
-            .iter_mut()
-            .zip(target.depth.iter_mut())
-            .enumerate()
-        {
-            let z = span.depth_at(i);
-            if z < *d {
-                *d = z;
-                *c = v;
-            }
-        }
+    fn shade_span(&self, span: &Span, mut target: SpanTarget<'_>, _: &mut ()) {
+        target.fill_tested(span, (self.0)(span));
     }
 }
 

@@ -103,6 +103,24 @@ pub struct SpanTarget<'a> {
     pub intensity: Option<&'a mut [Vec3]>,
 }
 
+impl SpanTarget<'_> {
+    /// Stores the packed colour `color` at every pixel `i` of `span` that
+    /// passes the depth test (`span.depth_at(i) <` the stored depth, which
+    /// it replaces): a constant, depth-tested fill. The intensity capture is
+    /// left alone.
+    #[inline]
+    pub fn fill_tested(&mut self, span: &Span, color: u32) {
+        let pixels = self.color.iter_mut().zip(self.depth.iter_mut());
+        for (i, (c, d)) in pixels.enumerate() {
+            let z = span.depth_at(i);
+            if z < *d {
+                *d = z;
+                *c = color;
+            }
+        }
+    }
+}
+
 /// Where the digital segments of one span lie: the placement of the hybrid
 /// method (paper, step 4), kept apart from how the pixels between the
 /// endpoints are filled, which stays with each backend.

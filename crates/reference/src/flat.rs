@@ -48,22 +48,11 @@ impl Shade for Flat {
 
 impl SpanShader for Flat {
     type Scratch = ();
-    fn shade_span(&self, span: &Span, target: SpanTarget<'_>, _: &mut ()) {
+    fn shade_span(&self, span: &Span, mut target: SpanTarget<'_>, _: &mut ()) {
         if target.intensity.is_some() {
             return shade_target(self, span, target);
         }
         // The floor's own loop: the packed colour is stored as it is.
-        for (i, (c, d)) in target
-            .color
-            .iter_mut()
-            .zip(target.depth.iter_mut())
-            .enumerate()
-        {
-            let z = span.depth_at(i);
-            if z < *d {
-                *d = z;
-                *c = self.color;
-            }
-        }
+        target.fill_tested(span, self.color);
     }
 }

@@ -16,19 +16,16 @@ use segshade::{
     Strategy, render,
 };
 
-const METHODS: [Method; 11] = [
-    Method::Exact,
-    Method::Phong,
-    Method::Gouraud,
-    Method::Flat,
-    Method::Null,
-    Method::Hybrid(1),
-    Method::Hybrid(2),
-    Method::Hybrid(3),
-    Method::Hybrid(4),
-    Method::Hybrid(8),
-    Method::Hybrid(16),
-];
+/// Every method, `hybrid` at the segment lengths 1 (equal to `phong`), 2,
+/// 3 (not a power of two), 4, 8 and 16.
+fn methods() -> Vec<Method> {
+    use Method::*;
+    let hybrids = [1, 2, 3, 4, 8, 16].map(Hybrid);
+    [Exact, Phong, Gouraud, Flat, Null]
+        .into_iter()
+        .chain(hybrids)
+        .collect()
+}
 
 fn fnv(words: impl Iterator<Item = u64>) -> u64 {
     words.fold(0xcbf2_9ce4_8422_2325u64, |h, w| {
@@ -78,7 +75,7 @@ fn all_lines() -> String {
             let mut scene = Scene::new(&fig.mesh(500), 128, 32.0).unwrap();
             scene.cull = cull;
             for backend in backends() {
-                for m in METHODS.into_iter().filter(|&m| backend.supports(m)) {
+                for m in methods().into_iter().filter(|&m| backend.supports(m)) {
                     let one = RenderOptions {
                         threads: 1,
                         intensity: false,
