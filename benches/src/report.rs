@@ -17,7 +17,8 @@ use std::path::{Path, PathBuf};
 
 use indicatif::{ProgressBar, ProgressStyle};
 use segshade::image;
-use segshade::metrics::compare;
+use segshade::metrics::compare_with_flip;
+use segshade::metrics::flip::PixelsPerDegree;
 use segshade::timing::{Protocol, Ratio};
 use segshade::{Backend, Figure, Method, RenderOptions, Scene, SimdOptions, Variant};
 
@@ -160,7 +161,7 @@ fn settings(cfg: &Config, groups: &[Group]) -> String {
         .iter()
         .fold((0, 0), |(a, b), g| (a + g.m.rounds, b + g.m.redone));
     format!(
-        "protocol: warm-up {:?}, blocks of {:?}, rounds of at least {:?}, {}..{} rounds, stop at a 95 % half-width of {} %, quiet gate {} cores, cap {:?} per scene\n\
+        "protocol: warm-up {:?}, blocks of {:?}, rounds of at least {:?}, {}..{} rounds, stop at a 95 % half-width of {} %, quiet gate {} cores, cap {:?} per scene; scenes interleaved, {} kept rounds a visit, each scene's configurations sharing one frame\n\
          protocol load: {} scenes, {rounds} rounds kept, {redone} redone; other processes' mean CPU use per scene {}\n\
          criterion: {}, warm-up {:?}, measurement {:?}, {} samples per benchmark (median and its interval reported)\n\
          table1: figures {:?}, n {:?}, readings {:?} (triangles at {}²; pixels: n × n at 1000 triangles), shininess {}, one thread\n\
@@ -173,6 +174,7 @@ fn settings(cfg: &Config, groups: &[Group]) -> String {
         pr.target * 100.0,
         pr.quiet,
         pr.max_time,
+        protocol::VISIT_ROUNDS,
         groups.len(),
         if loads.is_empty() {
             "not measured".to_string()
@@ -203,11 +205,9 @@ fn settings(cfg: &Config, groups: &[Group]) -> String {
 /// so that their times come from the same rounds as the table's.
 pub fn measure_groups(cfg: &Config, chart: bool) -> Result<Vec<Group>, String> {
     let p = &cfg.table1;
-    let total = cfg.readings.len() * p.figures.len() * p.ns.len();
-    let progress = bar(total, "protocol: Table 1", cfg.progress);
-    let mut groups = Vec::with_capacity(total);
+    let mut specs = Vec::new();
     for &reading in &cfg.readings {
-        for &f in &p.figures {
+        for &figure in &p.figures {
             for &n in &p.ns {
                 let mut configs = protocol::table1_configs();
                 configs.retain(|(_, b)| p.backends.contains(b));
@@ -218,22 +218,39 @@ pub fn measure_groups(cfg: &Config, chart: bool) -> Result<Vec<Group>, String> {
                         }
                     }
                 }
-                let g =
-                    protocol::measure(&cfg.protocol, reading, f, n, p.size, p.shininess, &configs)?;
-                progress.println(format!(
-                    "{f}/{}/{n}: {} rounds, {} redone, load {:.2}{}",
-                    reading.name(),
-                    g.m.rounds,
-                    g.m.redone,
-                    g.m.load,
-                    if g.m.capped { ", capped" } else { "" }
-                ));
-                groups.push(g);
-                progress.inc(1);
+                specs.push(protocol::Spec {
+                    reading,
+                    figure,
+                    n,
+                    size: p.size,
+                    shininess: p.shininess,
+                    configs,
+                });
             }
         }
     }
+    let progress = bar(specs.len(), "protocol: Table 1", cfg.progress);
+    let groups = protocol::measure_all(&cfg.protocol, &specs, |i, done| {
+        if done {
+            let s = &specs[i];
+            progress.println(format!("{}/{}/{}: done", s.figure, s.reading.name(), s.n));
+            progress.inc(1);
+        }
+    })?;
     progress.finish();
+    for g in &groups {
+        progress.println(format!(
+            "{}/{}/{}: {} rounds in {} visits, {} redone, load {:.2}{}",
+            g.figure,
+            g.reading.name(),
+            g.n,
+            g.m.rounds,
+            g.m.visits,
+            g.m.redone,
+            g.m.load,
+            if g.m.capped { ", capped" } else { "" }
+        ));
+    }
     Ok(groups)
 }
 
@@ -259,6 +276,7 @@ fn write_timings(groups: &[Group], path: &Path) -> Result<(), String> {
         "capped",
         "noisy",
         "checksum",
+        "visits",
     ])
     .map_err(|e| e.to_string())?;
     for g in groups {
@@ -282,6 +300,7 @@ fn write_timings(groups: &[Group], path: &Path) -> Result<(), String> {
                 g.m.capped.to_string(),
                 g.m.noisy.to_string(),
                 format!("{:016x}", t.checksum),
+                g.m.visits.to_string(),
             ])
             .map_err(|e| e.to_string())?;
         }
@@ -571,6 +590,7 @@ fn write_table1(
     trends(&mut md, cfg, groups);
     instructions_section(&mut md, cfg, groups, instr);
     times_section(&mut md, groups);
+    floors_section(&mut md, groups);
     criterion_section(&mut md, cfg, groups, crit);
     model_section(&mut md, cfg, groups);
 
@@ -813,7 +833,7 @@ fn times_section(md: &mut String, groups: &[Group]) {
          | reading | figure | n | size | triangles | rounds (redone) | load | method | scalar | simd |\n|---|---|---|---|---|---|---|---|---|---|"
     );
     for g in groups {
-        let mut methods = vec![Method::Null, Method::Phong];
+        let mut methods = vec![Method::Floor, Method::Null, Method::Phong];
         methods.extend(SEGMENTS.map(Method::Hybrid));
         for m in methods {
             let cell = |b: Backend| {
@@ -837,8 +857,8 @@ fn times_section(md: &mut String, groups: &[Group]) {
                 if g.m.capped { ", capped" } else { "" },
                 g.m.load,
                 cell(Backend::Scalar),
-                if m == Method::Null {
-                    "(same shader)".into()
+                if !m.is_lit() {
+                    "(no backend)".into()
                 } else {
                     cell(Backend::SIMD)
                 },
@@ -1099,7 +1119,12 @@ fn title(f: Figure) -> &'static str {
 
 /// The methods of the accuracy sweep, on every backend that has them.
 fn sweep_methods() -> Vec<Method> {
-    let mut v = vec![Method::Exact, Method::Phong, Method::Gouraud];
+    let mut v = vec![
+        Method::Exact,
+        Method::Phong,
+        Method::Taylor,
+        Method::Gouraud,
+    ];
     v.extend(SEGMENTS.map(Method::Hybrid));
     v.push(Method::Flat);
     v
@@ -1131,6 +1156,7 @@ fn write_accuracy(cfg: &Config, out: &Path) -> Result<(), String> {
         "float_mean_err",
         "float_rmse",
         "float_psnr_db",
+        "flip_mean",
     ])
     .map_err(|e| e.to_string())?;
     let scenes = a.figures.len() * a.ns.len() * a.shininess.len();
@@ -1158,7 +1184,8 @@ fn write_accuracy(cfg: &Config, out: &Path) -> Result<(), String> {
                                 "{f}/{n}/{m}/{b}: capturing intensities changed the frame"
                             ));
                         }
-                        let e = compare(&captured, &truth).map_err(|e| e.to_string())?;
+                        let e = compare_with_flip(&captured, &truth, PixelsPerDegree::DEFAULT)
+                            .map_err(|e| e.to_string())?;
                         let fl = e.float.unwrap_or_default();
                         w.write_record([
                             f.name().to_string(),
@@ -1179,6 +1206,7 @@ fn write_accuracy(cfg: &Config, out: &Path) -> Result<(), String> {
                             format!("{:.6}", fl.mean_err),
                             format!("{:.6}", fl.rmse),
                             format!("{:.3}", fl.psnr_db),
+                            format!("{:.6}", e.flip_mean.unwrap_or(f64::NAN)),
                         ])
                         .map_err(|e| e.to_string())?;
                     }
@@ -1236,9 +1264,15 @@ fn write_images(cfg: &Config, out: &Path) -> Result<(), String> {
 pub fn chart_variants() -> Vec<Cfg> {
     let mut v: Vec<(Variant, Backend)> = Vec::new();
     let segments = [2u32, 4, 8, 16, 32, 64];
-    for m in [Method::Exact, Method::Phong, Method::Gouraud, Method::Flat]
-        .into_iter()
-        .chain(segments.map(Method::Hybrid))
+    for m in [
+        Method::Exact,
+        Method::Phong,
+        Method::Taylor,
+        Method::Gouraud,
+        Method::Flat,
+    ]
+    .into_iter()
+    .chain(segments.map(Method::Hybrid))
     {
         v.push((m.into(), Backend::Scalar));
     }
@@ -1295,7 +1329,7 @@ fn write_chart(cfg: &Config, groups: &[Group], out: &Path) -> Result<(), String>
     {
         for (i, c) in g.configs.iter().enumerate() {
             let (v, b) = c;
-            let Some((rmse, max_err)) = g.errors[i] else {
+            let Some((rmse, max_err, flip)) = g.errors[i] else {
                 continue; // null: nothing drawn, no error
             };
             if !chart_variants().contains(c) {
@@ -1313,6 +1347,7 @@ fn write_chart(cfg: &Config, groups: &[Group], out: &Path) -> Result<(), String>
                 ms_hi: t.ci_hi_ms,
                 rmse,
                 max_err: max_err as f64,
+                flip,
                 paper: *b == Backend::Scalar && matches!(v.method, Method::Hybrid(_)),
             });
         }
@@ -1332,6 +1367,7 @@ fn write_chart(cfg: &Config, groups: &[Group], out: &Path) -> Result<(), String>
         "rmse",
         "max_err",
         "paper_method",
+        "flip_mean",
     ])
     .map_err(|e| e.to_string())?;
     for p in &points {
@@ -1346,8 +1382,44 @@ fn write_chart(cfg: &Config, groups: &[Group], out: &Path) -> Result<(), String>
             &format!("{:.6}", p.rmse),
             &p.max_err.to_string(),
             &p.paper.to_string(),
+            &format!("{:.6}", p.flip),
         ])
         .map_err(|e| e.to_string())?;
     }
     w.flush().map_err(io(&path))
+}
+
+/// Every frame against its floor: `T(x) / T(floor)` within rounds, for the
+/// frame's fixed cost (`null`) and the Table 1 methods.
+fn floors_section(md: &mut String, groups: &[Group]) {
+    let _ = writeln!(
+        md,
+        "## Frames against their floor\n\n\
+         `T(x) / T(floor)` formed within rounds, median [95 % interval]: `floor` is the frame's memory \
+         traffic alone (clearing plus a depth-tested constant write of the covered pixels), `null` the \
+         whole pipeline shading nothing (`docs/method.md` §5.2).\n\n\
+         | reading | figure | n | floor ms | null | scalar phong | scalar hybrid:8 | simd phong | simd hybrid:8 |\n|---|---|---|---|---|---|---|---|---|"
+    );
+    let floor: Cfg = (Method::Floor.into(), Backend::Scalar);
+    for g in groups {
+        let r = |m: Method, b: Backend| fmt_ratio(g.ratio(&(m.into(), b), &floor));
+        let t = g.timing(Method::Floor, Backend::Scalar);
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            g.reading.name(),
+            g.figure,
+            g.n,
+            t.map_or("–".into(), |t| format!(
+                "{:.3} [{:.3}, {:.3}]",
+                t.median_ms, t.ci_lo_ms, t.ci_hi_ms
+            )),
+            r(Method::Null, Backend::Scalar),
+            r(Method::Phong, Backend::Scalar),
+            r(Method::Hybrid(8), Backend::Scalar),
+            r(Method::Phong, Backend::SIMD),
+            r(Method::Hybrid(8), Backend::SIMD),
+        );
+    }
+    let _ = writeln!(md);
 }

@@ -11,9 +11,10 @@
 //! such a method runs on the SIMD backend only.
 
 use clap::Args;
-use segshade::metrics::{Errors, compare};
+use segshade::metrics::flip::PixelsPerDegree;
+use segshade::metrics::{Errors, compare_with_flip};
 use segshade::timing::{Measurement, Protocol, Subject};
-use segshade::{Backend, Method, RenderSubject, Variant};
+use segshade::{Backend, Method, RenderSubject, SharedFrame, Variant};
 use serde::Serialize;
 
 use crate::{SceneArgs, parse_backend};
@@ -25,7 +26,8 @@ pub struct CompareArgs {
     /// Methods, comma-separated, each optionally with a SIMD variant after
     /// `@` (tokens joined by `+`: estimate|newton|sqrt, b4|b8|b16, span|triangle;
     /// `exact`, the former spelling of `sqrt`, is read with a note).
-    /// `null` shades nothing: the frame's fixed cost.
+    /// `null` shades nothing: the frame's fixed cost; `floor` is its memory
+    /// traffic alone (clearing plus a depth-tested write of the covered pixels).
     #[arg(long, value_delimiter = ',', value_parser = parse_variant,
           default_value = "exact,phong,gouraud,hybrid:2,hybrid:4,hybrid:8,hybrid:16")]
     methods: Vec<Variant>,
@@ -106,6 +108,9 @@ struct Row {
     float_mean_err: Option<f64>,
     float_rmse: Option<f64>,
     float_psnr_db: Option<f64>,
+    /// Mean LDR-FLIP of the colours over the whole image, at the default
+    /// 67.02 pixels per degree (`null` where the errors above are).
+    flip_mean: Option<f64>,
 }
 
 /// Parses `METHOD[@VARIANT]`; a renamed variant token (`exact`, now `sqrt`)
@@ -220,11 +225,12 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
         let captured = segshade::render(&scene, v.method, b.with_simd(v.simd), &capture)
             .map_err(|e| e.to_string())?;
         sums.push(captured.checksum());
-        if v.method == Method::Null {
+        if !v.method.is_lit() {
             scores.push(None);
             continue;
         }
-        let e = compare(&captured, &truth).map_err(|e| e.to_string())?;
+        let e = compare_with_flip(&captured, &truth, PixelsPerDegree::DEFAULT)
+            .map_err(|e| e.to_string())?;
         if e.coverage_mismatch != 0 {
             return Err(format!(
                 "{v} on {b}: coverage differs from exact in {} pixels",
@@ -235,10 +241,14 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
     }
 
     // Times: one protocol run over every row, ratios against the first row
-    // of each backend.
+    // of each backend; every row renders into one shared frame, so that each
+    // block starts with the buffers warm, as the previous block left them.
+    let frame = SharedFrame::new(segshade::Frame::new(0, 0).into());
     let mut subjects: Vec<RenderSubject<'_>> = jobs
         .iter()
-        .map(|&(v, b)| RenderSubject::new(&scene, v, b, threads).map_err(|e| e.to_string()))
+        .map(|&(v, b)| {
+            RenderSubject::sharing(&scene, v, b, threads, &frame).map_err(|e| e.to_string())
+        })
         .collect::<Result<_, _>>()?;
     let reference: Vec<usize> = jobs
         .iter()
@@ -311,6 +321,7 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
                 float_mean_err: fl.map(|f| f.mean_err),
                 float_rmse: fl.map(|f| f.rmse),
                 float_psnr_db: fl.map(|f| f.psnr_db),
+                flip_mean: e.and_then(|e| e.flip_mean),
             }
         })
         .collect();
@@ -361,7 +372,7 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
     );
     print!("{}", table(&jobs, &rows, m.rounds));
     println!(
-        "(times: median over rounds of each round's median frame, [95 % interval]; ratio: T(first method of the backend) / T(this), within rounds;\n errors in 8-bit levels against exact; float: the intensity before quantisation, ×255)"
+        "(times: median over rounds of each round's median frame, [95 % interval]; ratio: T(first method of the backend) / T(this), within rounds;\n errors in 8-bit levels against exact; float: the intensity before quantisation, ×255;\n flip: mean LDR-FLIP over the whole image at 67.02 pixels per degree, 0 = identical)"
     );
     Ok(())
 }
@@ -387,6 +398,7 @@ fn table(jobs: &[(Variant, Backend)], rows: &[Row], rounds: usize) -> String {
         "float max",
         "float rmse",
         "float psnr",
+        "flip",
     ];
     let mut cells: Vec<Vec<String>> = vec![header.iter().map(|s| s.to_string()).collect()];
     for ((v, b), r) in jobs.iter().zip(rows) {
@@ -410,6 +422,7 @@ fn table(jobs: &[(Variant, Backend)], rows: &[Row], rounds: usize) -> String {
             opt(r.float_max_err, 3),
             opt(r.float_rmse, 4),
             opt(r.float_psnr_db, 2),
+            opt(r.flip_mean, 5),
         ]);
     }
     let widths: Vec<usize> = (0..header.len())

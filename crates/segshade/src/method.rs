@@ -16,13 +16,28 @@ pub enum Method {
     Hybrid(u32),
     /// Constant colour with the same coverage and depth test: the floor.
     Flat,
+    /// Bishop & Weimer's fast Phong (SIGGRAPH '86): `N̂·L` and `N̂·H`
+    /// expanded to second order along each span, by forward differences
+    /// (scalar only).
+    Taylor,
     /// The whole pipeline with a shader that writes nothing: the frame's
     /// fixed cost (clearing, transform, setup, span generation), to set
     /// every other method against. Its frames stay empty, so it has no error.
     Null,
+    /// No pipeline at all: the frame's memory traffic alone — clearing what
+    /// the pipeline clears plus a depth-tested constant write of the pixels
+    /// the scene covers (coverage found once, untimed; [`crate::floor`]).
+    /// The floor every frame is set against; it has no error either.
+    Floor,
 }
 
 impl Method {
+    /// Whether the method's frames are lit (and so have an error against
+    /// exact): every method but [`Method::Null`] and [`Method::Floor`].
+    pub fn is_lit(self) -> bool {
+        !matches!(self, Method::Null | Method::Floor)
+    }
+
     /// The segment length of a hybrid method.
     pub fn segment(self) -> Option<u32> {
         match self {
@@ -39,7 +54,9 @@ impl Method {
             Method::Gouraud => "gouraud",
             Method::Hybrid(_) => "hybrid",
             Method::Flat => "flat",
+            Method::Taylor => "taylor",
             Method::Null => "null",
+            Method::Floor => "floor",
         }
     }
 }
@@ -78,7 +95,9 @@ impl FromStr for Method {
             "phong" => Ok(Method::Phong),
             "gouraud" => Ok(Method::Gouraud),
             "flat" => Ok(Method::Flat),
+            "taylor" => Ok(Method::Taylor),
             "null" => Ok(Method::Null),
+            "floor" => Ok(Method::Floor),
             _ => match s.strip_prefix("hybrid:") {
                 Some(l) => match l.parse::<u32>() {
                     Ok(l) if (1..=MAX_SEGMENT).contains(&l) => Ok(Method::Hybrid(l)),
@@ -90,7 +109,7 @@ impl FromStr for Method {
                     )),
                 },
                 None => err(format!(
-                    "unknown method '{s}' (expected exact, phong, gouraud, flat, null or hybrid:L)"
+                    "unknown method '{s}' (expected exact, phong, gouraud, taylor, flat, null, floor or hybrid:L)"
                 )),
             },
         }

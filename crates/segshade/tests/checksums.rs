@@ -21,10 +21,8 @@ use segshade::{
 fn methods() -> Vec<Method> {
     use Method::*;
     let hybrids = [1, 2, 3, 4, 8, 16].map(Hybrid);
-    [Exact, Phong, Gouraud, Flat, Null]
-        .into_iter()
-        .chain(hybrids)
-        .collect()
+    let others = [Exact, Phong, Gouraud, Flat, Null, Taylor, Floor];
+    others.into_iter().chain(hybrids).collect()
 }
 
 fn fnv(words: impl Iterator<Item = u64>) -> u64 {
