@@ -17,10 +17,13 @@
 //! - [`Segments`]: where the hybrid method's digital segments lie in a span
 //!   (the placement; the fill stays with each backend).
 //! - [`SpanShader`]: the seam every method implements. It receives exactly
-//!   the pixels of its span ([`SpanTarget`]), so it cannot write elsewhere.
-//! - [`pipeline`]: projection of a [`segshade_scene::Scene`], skipping and
-//!   counting invalid triangles, and bands of rows for threads (each thread
-//!   owns its rows; frames are bit-identical for any thread count).
+//!   the pixels of its span ([`SpanTarget`]), so it cannot write elsewhere;
+//!   a shader that interpolates vertex intensities (Gouraud) lights the
+//!   vertices itself ([`SpanShader::light_vertex`]).
+//! - [`pipeline`]: projection of a [`segshade_scene::Scene`], each triangle
+//!   set up once per frame, skipping and counting invalid triangles, and
+//!   bands of rows for threads (each thread owns its rows; frames are
+//!   bit-identical for any thread count).
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
