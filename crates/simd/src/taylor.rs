@@ -5,7 +5,7 @@
 //! (`d0 + t·(d1 + d2/2·t)`, `t = i − c`, two fused multiply-adds each:
 //! on lanes a direct evaluation is as cheap as forward differences and
 //! does not accumulate rounding), then lights the dot products exactly as
-//! `phong` does ([`Light::levels_of_dots`]).
+//! `phong` does (`Light::levels_of_dots`).
 
 use segshade_raster::{Span, SpanShader, SpanTarget};
 use segshade_reference::taylor::Quadratic;
