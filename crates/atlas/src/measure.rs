@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 use segshade::metrics::{Errors, compare};
-use segshade::seam::{Cull, ScreenVertex, Span, SpanShader, SpanTarget};
+use segshade::seam::{Cull, ScreenVertex, Segments, Span, SpanShader, SpanTarget};
 use segshade::shaders::{Draw, ShaderVisitor, with_shader};
 use segshade::{Backend, Frame, Lighting, Method, RenderOptions, Scene, SimdOptions};
 
@@ -91,18 +91,6 @@ pub fn render_all(scene: &Scene, methods: &[Method]) -> Vec<Run> {
         .collect()
 }
 
-/// `verts` with `c` set to the `f32` lighting of their normals, as the
-/// pipeline does for Gouraud.
-pub fn lit_vertices(verts: &[ScreenVertex], lighting: &Lighting) -> Vec<ScreenVertex> {
-    verts
-        .iter()
-        .map(|v| ScreenVertex {
-            c: lighting.shade(segshade_scene::normalize_or_zero(v.n)),
-            ..*v
-        })
-        .collect()
-}
-
 /// Draws screen-space triangles with every pair of [`pairs`]`(methods)`.
 pub fn draw_all(
     size: (u32, u32),
@@ -111,13 +99,12 @@ pub fn draw_all(
     lighting: &Lighting,
     methods: &[Method],
 ) -> Vec<Run> {
-    let verts = lit_vertices(verts, lighting);
     pairs(methods)
         .into_iter()
         .map(|(method, backend)| {
             let draw = Draw {
                 size,
-                verts: &verts,
+                verts,
                 tris,
                 cull: Cull::None,
                 options: CAPTURE,
@@ -240,20 +227,8 @@ pub struct SpanProbe<F>(pub F);
 
 impl<F: Fn(&Span) -> u32 + Sync> SpanShader for SpanProbe<F> {
     type Scratch = ();
-    fn shade_span(&self, span: &Span, target: SpanTarget<'_>, _: &mut ()) {
-        let v = (self.0)(span);
-        for (i, (c, d)) in target
-            .color
-            .iter_mut()
-            .zip(target.depth.iter_mut())
-            .enumerate()
-        {
-            let z = span.z + span.dz * i as f32;
-            if z < *d {
-                *d = z;
-                *c = v;
-            }
-        }
+    fn shade_span(&self, span: &Span, mut target: SpanTarget<'_>, _: &mut ()) {
+        target.fill_tested(span, (self.0)(span));
     }
 }
 
@@ -300,9 +275,8 @@ pub fn segment_bounds(
         for (x0, len) in spans {
             let (x0, x1) = (x0 as usize, (x0 + len) as usize);
             let visible = |p: usize| ids[row + p] == Some((x0 as u32, len));
-            let mut a = x0;
-            while a + 1 < x1 {
-                let b = (a + l as usize).min(x1 - 1);
+            for seg in Segments::new(len as usize, l as usize).iter() {
+                let (a, b) = (x0 + seg.a, x0 + seg.b);
                 let (lo, hi_) = (a.saturating_sub(1).max(x0), (b + 1).min(x1 - 1));
                 if b - a >= 2 && (lo..=hi_).all(visible) {
                     let at = |p: usize| ei[row + p].as_dvec3() * 255.0;
@@ -315,7 +289,6 @@ pub fn segment_bounds(
                         .fold(0.0, f64::max);
                     out.push((err, ((b - a) as f64).powi(2) / 8.0 * d2, b - a));
                 }
-                a = b;
             }
         }
     }

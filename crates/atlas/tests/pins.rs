@@ -164,7 +164,7 @@ fn case2_closed_form_breaks_where_direct_normalisation_does_not() {
     let (a, p) = (lit.h(), highlight::tangent(&lit));
     let (x1, x2, i) = (0.0, (2 * opposite::C) as f32, opposite::C as f32);
     assert!(opposite::closed_form_unit(a, -a, x1, x2, i).is_nan());
-    let n_mid = opposite::span(&lit, a, -a).n + opposite::span(&lit, a, -a).dn * i;
+    let n_mid = opposite::span(&lit, a, -a).normal_at(opposite::C as usize);
     assert_eq!(
         segshade_scene::normalize_or_zero(n_mid),
         Vec3::ZERO,
@@ -249,7 +249,6 @@ fn case4_sliver_fans_are_watertight_with_normals_in_the_hull() {
                 y: py,
                 z: 0.5,
                 n,
-                c: Vec3::ZERO,
             });
         }
         tris.push([3 * t, 3 * t + 1, 3 * t + 2]);
@@ -276,7 +275,6 @@ fn case4_degenerate_triangles_are_counted_not_drawn() {
         y,
         z: 0.5,
         n: Vec3::Z,
-        c: Vec3::ZERO,
     };
     let verts = [
         v(1.0, 1.0),

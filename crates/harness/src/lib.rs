@@ -33,7 +33,6 @@ use segshade::{
     Backend, Batch, Lighting, Material, Mesh, Method, RenderOptions, Rsqrt, Scene, SimdOptions,
     Strategy,
 };
-use segshade_scene::normalize_any;
 use segshade_testkit::Row;
 
 use check::Rendered;
@@ -233,8 +232,8 @@ fn render_scene(
     );
 }
 
-/// Arbitrary triangles (positions, normals and, sometimes, vertex
-/// intensities: NaN, inf, huge, denormal, coincident) → every method and
+/// Arbitrary triangles (positions and normals: NaN, inf, huge, denormal,
+/// coincident; Gouraud's shaders light the vertices) → every method and
 /// backend, twice: drawn directly in screen space with
 /// `segshade::seam::draw` (indices may be out of range), and as a mesh in
 /// a scene (normalised, rotated, projected). The pairs are those the input
@@ -258,12 +257,13 @@ pub fn triangles(data: &[u8]) {
     let verts: Vec<ScreenVertex> = (0..count)
         .map(|_| {
             let (x, y, z, n) = (r.f32(), r.f32(), r.f32(), r.vec3());
-            let c = if flags & 2 != 0 {
-                r.vec3()
-            } else {
-                lit.shade(normalize_any(n))
-            };
-            ScreenVertex { x, y, z, n, c }
+            // Flag 2 once gave each vertex an arbitrary intensity; Gouraud's
+            // shaders now light their vertices themselves, so those bytes
+            // are read and dropped, which keeps every input's meaning.
+            if flags & 2 != 0 {
+                let _ = r.vec3();
+            }
+            ScreenVertex { x, y, z, n }
         })
         .collect();
     let tris: Vec<[u32; 3]> = (0..1 + r.below(16))
@@ -577,10 +577,7 @@ fn tame(span: &Span) -> bool {
     let ok = [span.n, span.dn, span.c, span.dc].into_iter().all(moderate)
         && span.z.is_finite()
         && span.dz.is_finite();
-    ok && (0..span.len()).all(|i| {
-        let n = span.n + span.dn * i as f32;
-        n.length_squared() > 1e-4
-    })
+    ok && (0..span.len()).all(|i| span.normal_at(i).length_squared() > 1e-4)
 }
 
 /// How far `backend`'s float intensity may be from the scalar one for

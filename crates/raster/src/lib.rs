@@ -11,75 +11,35 @@
 //!   triangle), back-face culling, and attribute planes for depth, normal and
 //!   Gouraud intensity, affine in screen space.
 //! - [`Span`]: one row of one triangle, `y, x0..x1` with start values and
-//!   per-pixel increments — what the paper's incremental formulas consume.
+//!   per-pixel increments — what the paper's incremental formulas consume —
+//!   and the stepping rule every method shares ([`Span::depth_at`],
+//!   [`Span::normal_at`]).
+//! - [`Segments`]: where the hybrid method's digital segments lie in a span
+//!   (the placement; the fill stays with each backend).
 //! - [`SpanShader`]: the seam every method implements. It receives exactly
-//!   the pixels of its span ([`SpanTarget`]), so it cannot write elsewhere.
-//! - [`pipeline`]: projection of a [`segshade_scene::Scene`], skipping and
-//!   counting invalid triangles, and bands of rows for threads (each thread
-//!   owns its rows; frames are bit-identical for any thread count).
+//!   the pixels of its span ([`SpanTarget`]), so it cannot write elsewhere;
+//!   a shader that interpolates vertex intensities (Gouraud) lights the
+//!   vertices itself ([`SpanShader::light_vertex`]).
+//! - [`pipeline`]: projection of a [`segshade_scene::Scene`], each triangle
+//!   set up once per frame, skipping and counting invalid triangles, and
+//!   bands of rows for threads (each thread owns its rows; frames are
+//!   bit-identical for any thread count).
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 mod frame;
 pub mod pipeline;
 pub mod setup;
+mod span;
 
 pub use frame::{
     BACKGROUND, Band, Frame, RenderStats, pack_rgba, quantize, quantize_levels, quantize_rgb,
     quantize_rgb_f64,
 };
-pub use pipeline::{Cull, RenderOptions, ScreenVertex, draw, render, render_into};
+pub use pipeline::{Cull, RenderOptions, draw, render, render_into};
+pub use span::{ScreenVertex, Segment, Segments, Span, SpanTarget};
 
 use glam::Vec3;
-
-/// One row of one triangle: pixels `x0..x1` (half-open) of row `y`, with the
-/// attribute values at the centre of pixel `x0` and their per-pixel increments.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Span {
-    /// Row (0 at the top).
-    pub y: u32,
-    /// First pixel.
-    pub x0: u32,
-    /// One past the last pixel.
-    pub x1: u32,
-    /// Depth at `x0` (NDC depth mapped to `[0, 1]`; smaller is nearer).
-    pub z: f32,
-    /// Depth increment per pixel.
-    pub dz: f32,
-    /// Interpolated (not normalised) vertex normal at `x0`.
-    pub n: Vec3,
-    /// Normal increment per pixel (the paper's `ΔN`).
-    pub dn: Vec3,
-    /// Gouraud intensity (RGB) at `x0`; zero unless the shader asked for it.
-    pub c: Vec3,
-    /// Gouraud intensity increment per pixel.
-    pub dc: Vec3,
-}
-
-impl Span {
-    /// Number of pixels, `x1 - x0` (0 when `x1 ≤ x0`).
-    #[inline]
-    pub fn len(&self) -> usize {
-        self.x1.saturating_sub(self.x0) as usize
-    }
-
-    /// Whether the span has no pixels.
-    #[inline]
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-}
-
-/// Exactly the pixels of one span: `color[i]` and `depth[i]` are pixel `x0 + i`.
-pub struct SpanTarget<'a> {
-    /// Packed RGBA8 colours ([`pack_rgba`]).
-    pub color: &'a mut [u32],
-    /// Depth buffer; a fragment is kept where its depth is `<` the stored one.
-    pub depth: &'a mut [f32],
-    /// When the frame captures intensities: the RGB intensity of each kept
-    /// pixel before quantisation (clamped to `[0, 1]`).
-    pub intensity: Option<&'a mut [Vec3]>,
-}
 
 /// A shading method, applied span by span: the seam between the shared
 /// rasterizer and every method of every backend.
@@ -92,9 +52,22 @@ pub trait SpanShader: Sync {
     /// Per-band scratch memory (e.g. endpoint batches), created once per band.
     type Scratch: Default + Send;
 
-    /// Whether spans must carry Gouraud vertex intensities (`c`, `dc`).
+    /// Whether spans must carry Gouraud vertex intensities (`c`, `dc`). If
+    /// so, the pipeline lights every vertex with
+    /// [`SpanShader::light_vertex`] and interpolates the results; otherwise
+    /// it lights nothing and spans carry zero intensity.
     fn needs_vertex_intensity(&self) -> bool {
         false
+    }
+
+    /// The intensity (RGB) of a vertex of normal `n` (world space, any
+    /// length), for a shader that [needs vertex
+    /// intensities](SpanShader::needs_vertex_intensity): Gouraud's lighting
+    /// at the vertices. Called by the pipeline only for such shaders; the
+    /// default is zero.
+    fn light_vertex(&self, n: Vec3) -> Vec3 {
+        let _ = n;
+        Vec3::ZERO
     }
 
     /// Shades one span.

@@ -30,7 +30,6 @@ fn v(x: f32, y: f32) -> ScreenVertex {
         y,
         z: 0.5,
         n: Vec3::Z,
-        c: Vec3::ZERO,
     }
 }
 
@@ -162,7 +161,7 @@ fn every_thread_count_gives_the_same_frame() {
         type Scratch = ();
         fn shade_span(&self, s: &Span, t: SpanTarget<'_>, _: &mut ()) {
             for (i, (c, d)) in t.color.iter_mut().zip(t.depth.iter_mut()).enumerate() {
-                let z = s.z + s.dz * i as f32;
+                let z = s.depth_at(i);
                 if z < *d {
                     *d = z;
                     *c = (s.n.x * 1e4) as u32 ^ s.y;
@@ -181,7 +180,6 @@ fn every_thread_count_gives_the_same_frame() {
             y: rnd() * 140.0 - 6.0,
             z: rnd(),
             n: Vec3::splat(rnd()),
-            c: Vec3::ZERO,
         })
         .collect();
     let tris: Vec<[u32; 3]> = (0..200).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();

@@ -6,7 +6,6 @@ use glam::Vec3;
 use segshade_raster::{Span, SpanShader, SpanTarget, quantize_rgb};
 use segshade_scene::Lighting;
 
-use crate::depth_at;
 use crate::pixels::{Pixels, Shade, shade_target};
 
 /// Constant-colour fill with depth test.
@@ -40,7 +39,7 @@ impl Flat {
 impl Shade for Flat {
     fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
         for i in 0..span.len() {
-            if px.test(i, depth_at(span, i)) {
+            if px.test(i, span.depth_at(i)) {
                 px.put(i, self.rgb);
             }
         }
@@ -49,22 +48,11 @@ impl Shade for Flat {
 
 impl SpanShader for Flat {
     type Scratch = ();
-    fn shade_span(&self, span: &Span, target: SpanTarget<'_>, _: &mut ()) {
+    fn shade_span(&self, span: &Span, mut target: SpanTarget<'_>, _: &mut ()) {
         if target.intensity.is_some() {
             return shade_target(self, span, target);
         }
         // The floor's own loop: the packed colour is stored as it is.
-        for (i, (c, d)) in target
-            .color
-            .iter_mut()
-            .zip(target.depth.iter_mut())
-            .enumerate()
-        {
-            let z = depth_at(span, i);
-            if z < *d {
-                *d = z;
-                *c = self.color;
-            }
-        }
+        target.fill_tested(span, self.color);
     }
 }

@@ -1,30 +1,44 @@
 //! `gouraud`: lighting at the vertices only (paper, Gouraud's step 3), the
 //! intensities interpolated linearly along the edges and the span (step 4).
-//! The rasterizer interpolates the vertex intensities into each span's `c`
-//! and `dc`; the vertex intensities are [`Lighting::shade`] of the vertex normals.
+//! The shader lights each vertex for the rasterizer
+//! ([`SpanShader::light_vertex`](segshade_raster::SpanShader::light_vertex):
+//! [`Lighting::shade_vertex`] of the vertex normal), which interpolates the
+//! vertex intensities into each span's `c` and `dc`.
 
+use glam::Vec3;
 use segshade_raster::Span;
 use segshade_scene::Lighting;
 
-use crate::depth_at;
 use crate::pixels::{Pixels, Shade, span_shader};
 
 /// Gouraud shading.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct Gouraud;
+pub struct Gouraud {
+    lighting: Lighting,
+}
 
 impl Gouraud {
-    /// Gouraud shading (the lighting is applied at the vertices, by the rasterizer).
-    pub fn new(_lighting: Lighting) -> Gouraud {
-        Gouraud
+    /// Gouraud shading for `lighting`, applied at the vertices.
+    pub fn new(lighting: Lighting) -> Gouraud {
+        Gouraud { lighting }
+    }
+
+    /// Light and material.
+    pub fn lighting(&self) -> &Lighting {
+        &self.lighting
+    }
+
+    /// The intensity of a vertex of normal `n` (step 3).
+    pub fn light_vertex(&self, n: Vec3) -> Vec3 {
+        self.lighting.shade_vertex(n)
     }
 }
 
 impl Shade for Gouraud {
     fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
         for i in 0..span.len() {
-            if px.test(i, depth_at(span, i)) {
-                px.put(i, span.c + span.dc * i as f32);
+            if px.test(i, span.depth_at(i)) {
+                px.put(i, span.intensity_at(i));
             }
         }
     }

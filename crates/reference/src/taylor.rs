@@ -35,7 +35,6 @@ use glam::{DVec3, Vec3};
 use segshade_raster::Span;
 use segshade_scene::{Lighting, MIN_NORMAL_LEN2};
 
-use crate::depth_at;
 use crate::pixels::{Pixels, Shade, span_shader};
 
 /// Bishop & Weimer's second-order Taylor shading along each span.
@@ -157,7 +156,7 @@ impl Shade for Taylor {
         for i in 0..span.len() {
             // Both steppers advance at every pixel, drawn or not.
             let (d, h) = (nl.step() as f32, nh.step() as f32);
-            if px.test(i, depth_at(span, i)) {
+            if px.test(i, span.depth_at(i)) {
                 // `max(0, ·)` also maps NaN to 0; the power's cutoff does too.
                 let diff = d.max(0.0);
                 let spec = ks * lit.specular_power(h);

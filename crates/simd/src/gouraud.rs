@@ -1,22 +1,30 @@
 //! `gouraud`: the vertex intensities interpolated along the span, 8 pixels
-//! per vector. `c + dc·i` is evaluated unfused like the scalar reference and
+//! per vector. `c + dc·i` (`Span::intensity_at`) is evaluated unfused like the scalar reference and
 //! quantised with the same clamp and rounding, so the frames are identical.
 
 use segshade_raster::{Span, SpanShader, SpanTarget};
 use segshade_scene::Lighting;
 
-use crate::lanes::{F8, clamp0, pixel_index};
-use crate::pixels::depth;
+use crate::lanes::{F8, clamp0};
 use crate::pixels::{Chunks, Color, Kernel, Sink, for_chunks, with_sink};
+use crate::pixels::{depth, intensities};
 
 /// Gouraud shading.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct Gouraud;
+pub struct Gouraud {
+    lighting: Lighting,
+}
 
 impl Gouraud {
-    /// Gouraud shading (the lighting is applied at the vertices, by the rasterizer).
-    pub fn new(_lighting: Lighting) -> Gouraud {
-        Gouraud
+    /// Gouraud shading for `lighting`, applied at the vertices (the
+    /// scalar reference's vertex lighting, [`Lighting::shade_vertex`]).
+    pub fn new(lighting: Lighting) -> Gouraud {
+        Gouraud { lighting }
+    }
+
+    /// Light and material.
+    pub fn lighting(&self) -> &Lighting {
+        &self.lighting
     }
 }
 
@@ -26,14 +34,8 @@ impl Chunks for Run<'_> {
     #[inline(always)]
     fn chunk(&mut self, i0: usize) -> (F8, Color) {
         let span = self.0;
-        let (c, dc) = (span.c.to_array(), span.dc.to_array());
-        let i = pixel_index(i0);
-        let level =
-            |k: usize| clamp0(F8::splat(c[k]) + F8::splat(dc[k]) * i, 1.0) * F8::splat(255.0);
-        (
-            depth(span, i0),
-            Color::Levels([level(0), level(1), level(2)]),
-        )
+        let levels = intensities(span, i0).map(|c| clamp0(c, 1.0) * F8::splat(255.0));
+        (depth(span, i0), Color::Levels(levels))
     }
 }
 
@@ -48,6 +50,9 @@ impl SpanShader for Gouraud {
     type Scratch = ();
     fn needs_vertex_intensity(&self) -> bool {
         true
+    }
+    fn light_vertex(&self, n: glam::Vec3) -> glam::Vec3 {
+        self.lighting.shade_vertex(n)
     }
     fn shade_span(&self, span: &Span, target: SpanTarget<'_>, _: &mut ()) {
         with_sink(target, &Run(span));
