@@ -133,6 +133,26 @@ impl Frame {
         self.stats = RenderStats::default();
     }
 
+    /// Resizes the frame for a render of `width × height` *without*
+    /// clearing what it held: the rasterizer clears each band just before
+    /// it draws it ([`Band::clear`]), so that the clear and the drawing
+    /// touch a band's rows while they are in the cache, and the bands of
+    /// several threads clear in parallel. Grown memory is cleared.
+    pub(crate) fn resize_for_bands(&mut self, width: u32, height: u32, intensity: bool) {
+        let n = width as usize * height as usize;
+        (self.width, self.height) = (width, height);
+        self.color.resize(n, BACKGROUND);
+        self.depth.resize(n, f32::INFINITY);
+        if intensity {
+            self.intensity
+                .get_or_insert_with(Vec::new)
+                .resize(n, glam::Vec3::ZERO);
+        } else {
+            self.intensity = None;
+        }
+        self.stats = RenderStats::default();
+    }
+
     /// A cleared frame that also captures float intensities.
     pub fn with_intensity(width: u32, height: u32) -> Frame {
         let n = width as usize * height as usize;
@@ -221,6 +241,16 @@ impl<'a> Band<'a> {
             color,
             depth,
             intensity: None,
+        }
+    }
+
+    /// Clears the band's pixels: [`BACKGROUND`], infinite depth, zero
+    /// intensity ([`Frame::reset`]'s values).
+    pub fn clear(&mut self) {
+        self.color.fill(BACKGROUND);
+        self.depth.fill(f32::INFINITY);
+        if let Some(v) = self.intensity.as_mut() {
+            v.fill(glam::Vec3::ZERO);
         }
     }
 

@@ -1,8 +1,11 @@
 //! From a scene to a frame: transform and project the vertices, classify the
 //! triangles, and scan-convert them band by band, one band per task.
 //!
-//! Threads: the image is cut into bands of whole rows; each task owns its
-//! band's pixels and walks, in mesh order, the triangles that touch it. Every
+//! Bands: the image is cut into bands of whole rows, small enough to stay
+//! in a core's cache ([`BAND_BYTES`]); each band is cleared just before it
+//! is drawn (the frame is not cleared up front), and each task owns its
+//! band's pixels and walks, in mesh order, the triangles that touch it —
+//! one thread takes the bands in turn, several share them. Every
 //! span is computed from its triangle's planes alone, never from a previous
 //! row, so a pixel's value does not depend on how the image was cut: frames
 //! are bit-identical for every thread count.
@@ -121,7 +124,9 @@ fn draw_inner<S: SpanShader>(
     frame: &mut Frame,
 ) {
     let (width, height) = (t.width, t.height);
-    frame.reset(width, height, options.intensity);
+    // Sized, not cleared: each band clears its own rows just before it
+    // draws them (below).
+    frame.resize_for_bands(width, height, options.intensity);
     let mut stats = RenderStats {
         triangles: t.tris.len() as u64,
         ..Default::default()
@@ -168,19 +173,29 @@ fn draw_inner<S: SpanShader>(
         }
     }
 
-    // One band per task: the calling thread draws the whole image; with more
-    // threads, 8 bands per thread let work stealing even out the load.
+    // Bands of rows, each cleared and then drawn by one task: small enough
+    // that a band's colour and depth (with the intensities, if captured)
+    // stay in a core's L2 cache between its clear and its drawing
+    // (BAND_BYTES), and with more threads at least 8 bands per thread, so
+    // that work stealing evens out the load.
     let threads = options.threads.max(1);
-    let bands_wanted = if threads == 1 { 1 } else { threads as u32 * 8 };
-    let rows = height.div_ceil(bands_wanted).max(1);
+    let bytes_per_row = width as usize * if options.intensity { 20 } else { 8 };
+    let cache_rows = (BAND_BYTES / bytes_per_row.max(1)).max(1) as u32;
+    let thread_rows = if threads == 1 {
+        height
+    } else {
+        height.div_ceil(threads as u32 * 8)
+    };
+    let rows = cache_rows.min(thread_rows).max(1);
     let draw_band = |band: &mut Band<'_>, list: &mut dyn Iterator<Item = &TriangleSetup>| {
+        band.clear();
         let mut st = RenderStats::default();
         let mut spans: Vec<Span> = Vec::new();
         let mut scratch = S::Scratch::default();
         for s in list {
             spans.clear();
-            let r = s.rows();
-            spans.extend((r.start.max(band.y0())..r.end.min(band.y1())).filter_map(|y| s.span(y)));
+            s.spans_in(band.y0()..band.y1(), &mut spans);
+
             st.spans += spans.len() as u64;
             st.pixels += spans.iter().map(|s| s.len() as u64).sum::<u64>();
             shader.shade_spans(&spans, band, &mut scratch);
@@ -207,6 +222,16 @@ fn draw_inner<S: SpanShader>(
             }
         }
         let drawable = &drawable;
+        if threads == 1 {
+            // The calling thread, band after band.
+            for (band, bin) in bands.iter_mut().zip(&bins) {
+                let s = draw_band(band, &mut bin.iter().map(|&i| &drawable[i as usize]));
+                stats.add_spans(&s);
+            }
+            drop(bands);
+            frame.stats = stats;
+            return;
+        }
         let mut work = || {
             bands
                 .par_iter_mut()
@@ -243,6 +268,16 @@ fn pool(threads: usize) -> Option<Arc<rayon::ThreadPool>> {
     pools.push((threads, p.clone()));
     Some(p)
 }
+
+/// The largest band, in bytes of frame buffers: a band is cleared and then
+/// drawn while its rows stay in a core's L2 cache (2 MiB a core on the
+/// machine of `results/env.txt`), as tile renderers clear a tile on its
+/// first touch (Mesa's llvmpipe records a clear as a per-tile command on
+/// its 64×64 tiles) rather than the whole frame up front. 512 KiB (64 rows
+/// of 1024 pixels) drew SIMD flat on the sphere (n = 1000, 1024²) in
+/// 1.38 ms, against 1.35–1.41 ms at 128–256 KiB and 1.72 ms as one band
+/// (one `compare` run each, the same hour).
+const BAND_BYTES: usize = 512 * 1024;
 
 /// Stands in for a vertex index out of range: such triangles are invalid.
 const NAN_VERTEX: ScreenVertex = ScreenVertex {

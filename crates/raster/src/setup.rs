@@ -88,6 +88,81 @@ impl Edge {
     }
 }
 
+/// [`Edge::row_range`] stepped from row to row, exactly: the quotient
+/// `q = ⌊−r / d⌋` and its remainder `m ∈ [0, d)` advance by the constant
+/// quotient and remainder of one row's change of `−r` (`−256·dx`), with one
+/// carry — two additions and a compare a row instead of a division. The
+/// same integers as the direct form, so the spans are the same whatever row
+/// the stepping starts from (a band's first).
+#[derive(Clone, Copy, Debug)]
+struct EdgeStep {
+    dy: i64,
+    /// `r` itself (only for horizontal edges, whose test is `r ≤ 0`).
+    r: i64,
+    dr: i64,
+    q: i64,
+    m: i64,
+    tq: i64,
+    tm: i64,
+    d: i64,
+}
+
+impl Edge {
+    /// The stepper at the row with centre `py`.
+    fn step_from(&self, py: i64) -> EdgeStep {
+        let r = self.c + py * self.dx;
+        let dr = ONE * self.dx;
+        if self.dy == 0 {
+            return EdgeStep {
+                dy: 0,
+                r,
+                dr,
+                q: 0,
+                m: 0,
+                tq: 0,
+                tm: 0,
+                d: 1,
+            };
+        }
+        let (a, t, d) = (-r, -dr, self.d);
+        EdgeStep {
+            dy: self.dy,
+            r,
+            dr,
+            q: a.div_euclid(d),
+            m: a.rem_euclid(d),
+            tq: t.div_euclid(d),
+            tm: t.rem_euclid(d),
+            d,
+        }
+    }
+}
+
+impl EdgeStep {
+    /// This row's range, as [`Edge::row_range`] gives it.
+    #[inline]
+    fn range(&self) -> (i64, i64) {
+        match self.dy {
+            0 if self.r <= 0 => (i64::MIN, i64::MAX),
+            0 => (1, 0),
+            dy if dy > 0 => (-self.q, i64::MAX),
+            _ => (i64::MIN, self.q),
+        }
+    }
+
+    /// On to the next row.
+    #[inline]
+    fn advance(&mut self) {
+        self.r += self.dr;
+        self.q += self.tq;
+        self.m += self.tm;
+        if self.m >= self.d {
+            self.m -= self.d;
+            self.q += 1;
+        }
+    }
+}
+
 /// `⌊a / d⌋` for `d ≥ 256` and `|a| < 2^59` (the edge functions' ranges: `d`
 /// is 256 times a non-zero integer), given `inv_d = 1/d`: a floating-point
 /// estimate made exact by integer checks. Integer division costs tens of
@@ -274,6 +349,38 @@ impl TriangleSetup {
     /// The span of row `y`, or `None` if the row covers no pixel.
     pub fn span(&self, y: u32) -> Option<Span> {
         let (x0, x1) = self.coverage(y)?;
+        Some(self.span_at(y, x0, x1))
+    }
+
+    /// Appends the spans of `rows` (clipped to the triangle's own rows) to
+    /// `out`: the same spans as [`TriangleSetup::span`] row by row, with the
+    /// coverage stepped exactly from row to row ([`EdgeStep`]) instead of
+    /// three divisions a row.
+    pub fn spans_in(&self, rows: std::ops::Range<u32>, out: &mut Vec<Span>) {
+        let (y0, y1) = (rows.start.max(self.rows.0), rows.end.min(self.rows.1));
+        if y0 >= y1 {
+            return;
+        }
+        let py = y0 as i64 * ONE + HALF;
+        let mut steps = self.edges.map(|e| e.step_from(py));
+        let right = self.width as i64 - 1;
+        for y in y0..y1 {
+            let (mut lo, mut hi) = (0i64, right);
+            for s in &mut steps {
+                let (a, b) = s.range();
+                lo = lo.max(a);
+                hi = hi.min(b);
+                s.advance();
+            }
+            if lo <= hi {
+                out.push(self.span_at(y, lo as u32, hi as u32 + 1));
+            }
+        }
+    }
+
+    /// The span of pixels `x0..x1` of row `y`: its attributes from the planes.
+    #[inline]
+    fn span_at(&self, y: u32, x0: u32, x1: u32) -> Span {
         let (x, yc) = (x0 as f64 + 0.5 - self.x_ref, y as f64 + 0.5 - self.y_ref);
         let at = |p: &Plane| (p.v0 + p.vx * x + p.vy * yc) as f32;
         let v3 = |p: &[Plane; 3]| Vec3::new(at(&p[0]), at(&p[1]), at(&p[2]));
@@ -282,7 +389,7 @@ impl TriangleSetup {
             Some(c) => (v3(c), d3(c)),
             None => (Vec3::ZERO, Vec3::ZERO),
         };
-        Some(Span {
+        Span {
             y,
             x0,
             x1,
@@ -292,7 +399,7 @@ impl TriangleSetup {
             dn: d3(&self.n),
             c,
             dc,
-        })
+        }
     }
 }
 
@@ -370,6 +477,50 @@ mod tests {
         assert!(s.rows().all(|y| s.coverage(y).is_none()));
         let far = [vert(-1e7, 0.0), vert(5.0, 0.0), vert(0.0, 3.0)];
         assert_eq!(setup(&far, 8, 8, Cull::None, None).err(), Some(Skip::Guard));
+    }
+
+    /// Stepped coverage is the direct one: random triangles (sub-pixel,
+    /// huge, thin, with horizontal and vertical edges), every window of rows
+    /// a band could start at.
+    #[test]
+    fn stepped_spans_are_the_direct_spans() {
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut next = |scale: f32| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            ((x >> 40) as f32 / (1u64 << 24) as f32 - 0.25) * scale
+        };
+        for k in 0..3000 {
+            let scale = [8.0f32, 64.0, 300.0, 5000.0][k % 4];
+            let mut t = [0; 3].map(|_| vert(next(scale), next(scale)));
+            if k % 3 == 0 {
+                // On a coarse grid, edges pass exactly through pixel
+                // centres: the remainders hit their bounds.
+                for v in &mut t {
+                    (v.x, v.y) = ((v.x * 2.0).round() / 2.0, (v.y * 2.0).round() / 2.0);
+                }
+            }
+            if k % 7 == 0 {
+                t[1].y = t[0].y; // a horizontal edge
+            }
+            if k % 11 == 0 {
+                t[2].x = t[1].x; // a vertical edge
+            }
+            let Ok(s) = setup(&t, 200, 160, Cull::None, None) else {
+                continue;
+            };
+            let r = s.rows();
+            for start in [0, r.start, r.start + 1, (r.start + r.end) / 2, r.end] {
+                let mut got = Vec::new();
+                s.spans_in(start..start + 37, &mut got);
+                let want: Vec<Span> = (start..start + 37)
+                    .filter(|y| r.contains(y))
+                    .filter_map(|y| s.span(y))
+                    .collect();
+                assert_eq!(got, want, "triangle {k} from row {start}");
+            }
+        }
     }
 
     #[test]
