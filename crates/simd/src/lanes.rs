@@ -367,8 +367,10 @@ pub(crate) fn powi<V: Lanes>(b: V, mut e: u32) -> V {
 ///   `7.5e-9` relative) and `2^k` from the bits.
 ///
 /// `y = s·log2 b` lies in `[log2 1e-7, s·2^-10·1.45]`; it is clamped to
-/// `[−126, 126]` so that no lane, masked or not, builds an exponent out
-/// of range.
+/// `[−100, 100]` so that no lane, masked or not, builds an exponent out of
+/// range or a subnormal result: lanes below the cutoff (a zero base gives
+/// `y = −127·s`) would otherwise come out as `2^-126·e^g < 2^-126`, and a
+/// subnormal would cost a microcode assist per lane.
 #[inline(always)]
 pub(crate) fn pow_real<V: Lanes>(b: V, s: f32) -> V {
     let c = V::splat;
@@ -387,7 +389,7 @@ pub(crate) fn pow_real<V: Lanes>(b: V, s: f32) -> V {
     let p = t2.fma(p, c(K / 3.0));
     let p = t2.fma(p, c(K));
     let log2b = t.fma(p, e);
-    let y = (log2b * c(s)).max_or(c(-126.0)).min(c(126.0));
+    let y = (log2b * c(s)).max_or(c(-100.0)).min(c(100.0));
     let k = y.round();
     let g = (y - k) * c(std::f32::consts::LN_2);
     // exp(g), |g| ≤ ln2/2: Horner to g⁷/7!.
