@@ -2,7 +2,7 @@
 //! triangles, and scan-convert them band by band, one band per task.
 //!
 //! Bands: the image is cut into bands of whole rows, small enough to stay
-//! in a core's cache ([`BAND_BYTES`]); each band is cleared just before it
+//! in a core's cache (`BAND_BYTES`); each band is cleared just before it
 //! is drawn (the frame is not cleared up front), and each task owns its
 //! band's pixels and walks, in mesh order, the triangles that touch it —
 //! one thread takes the bands in turn, several share them. Every

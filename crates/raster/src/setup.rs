@@ -354,7 +354,7 @@ impl TriangleSetup {
 
     /// Appends the spans of `rows` (clipped to the triangle's own rows) to
     /// `out`: the same spans as [`TriangleSetup::span`] row by row, with the
-    /// coverage stepped exactly from row to row ([`EdgeStep`]) instead of
+    /// coverage stepped exactly from row to row (`EdgeStep`) instead of
     /// three divisions a row.
     pub fn spans_in(&self, rows: std::ops::Range<u32>, out: &mut Vec<Span>) {
         let (y0, y1) = (rows.start.max(self.rows.0), rows.end.min(self.rows.1));

@@ -40,7 +40,7 @@
 //! ## `unsafe`
 //!
 //! One island: the AVX-512 reciprocal square root estimate (`vrsqrt14ps`,
-//! [`Rsqrt::Rsqrt14`]) is reached through `core::arch`, whose AVX-512
+//! `Rsqrt::Rsqrt14`) is reached through `core::arch`, whose AVX-512
 //! functions are safe to call only from functions that enable the feature
 //! themselves, even in a build that enables it everywhere; `lanes::avx512`
 //! wraps each in one commented `unsafe` call, and exists only in builds with
@@ -91,7 +91,7 @@ pub enum Rsqrt {
     Rsqrt14,
 }
 
-/// Whether this build has [`Rsqrt::Rsqrt14`] (AVX-512F and AVX-512VL).
+/// Whether this build has `Rsqrt::Rsqrt14` (AVX-512F and AVX-512VL).
 pub const HAS_RSQRT14: bool = cfg!(all(
     target_arch = "x86_64",
     target_feature = "avx512f",
