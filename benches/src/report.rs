@@ -934,35 +934,13 @@ fn model_section(md: &mut String, cfg: &Config, groups: &[Group], instr: &Instru
         model::TERMS.join(" | "),
         "---|".repeat(model::TERMS.len())
     );
-    for &f in &cfg.table1.figures {
-        let gs: Vec<Group> = groups.iter().filter(|g| g.figure == f).cloned().collect();
-        for &b in &cfg.table1.backends {
-            let s = model::samples(&gs, b);
-            let Some(fit) = model::fit(&s) else {
-                let _ = writeln!(md, "| {f} | {b} | (too few cells to fit) |");
-                continue;
-            };
-            let (worst, cell) = fit.worst();
-            let cs: Vec<String> = fit
-                .c
-                .iter()
-                .enumerate()
-                .map(|(k, c)| {
-                    if k == 0 {
-                        format!("{:.1}", c * 1e3)
-                    } else {
-                        format!("{:.3}", c * 1e6)
-                    }
-                })
-                .collect();
-            let _ = writeln!(
-                md,
-                "| {f} | {b} | {} | {cell} | {:.1} % |",
-                cs.join(" | "),
-                worst * 100.0
-            );
+    model_rows(md, cfg, groups, &|gs, b| model::samples(gs, b), &|k, c| {
+        if k == 0 {
+            format!("{:.1}", c * 1e3)
+        } else {
+            format!("{:.3}", c * 1e6)
         }
-    }
+    });
     let _ = writeln!(
         md,
         "\n### The same model of instructions\n\n\
@@ -973,35 +951,19 @@ fn model_section(md: &mut String, cfg: &Config, groups: &[Group], instr: &Instru
         model::TERMS.join(" | "),
         "---|".repeat(model::TERMS.len())
     );
-    for &f in &cfg.table1.figures {
-        let gs: Vec<Group> = groups.iter().filter(|g| g.figure == f).cloned().collect();
-        for &b in &cfg.table1.backends {
-            let s = model::samples_of(&gs, b, |g, m, b| instr_of(instr, g, m, b));
-            let Some(fit) = model::fit(&s) else {
-                let _ = writeln!(md, "| {f} | {b} | (too few cells to fit) |");
-                continue;
-            };
-            let (worst, cell) = fit.worst();
-            let cs: Vec<String> = fit
-                .c
-                .iter()
-                .enumerate()
-                .map(|(k, c)| {
-                    if k == 0 {
-                        format!("{:.1}", c / 1e3)
-                    } else {
-                        format!("{:.2}", c)
-                    }
-                })
-                .collect();
-            let _ = writeln!(
-                md,
-                "| {f} | {b} | {} | {cell} | {:.1} % |",
-                cs.join(" | "),
-                worst * 100.0
-            );
-        }
-    }
+    model_rows(
+        md,
+        cfg,
+        groups,
+        &|gs, b| model::samples_of(gs, b, |g, m, b| instr_of(instr, g, m, b)),
+        &|k, c| {
+            if k == 0 {
+                format!("{:.1}", c / 1e3)
+            } else {
+                format!("{c:.2}")
+            }
+        },
+    );
     let _ = writeln!(
         md,
         "\n### What a row's ratios imply\n\n\
@@ -1465,4 +1427,32 @@ fn floors_section(md: &mut String, groups: &[Group]) {
         );
     }
     let _ = writeln!(md);
+}
+
+/// The rows of a cost-model table: per figure and backend, the model fitted
+/// to `samples`, its coefficients as `coef` writes them, and its worst cell.
+fn model_rows(
+    md: &mut String,
+    cfg: &Config,
+    groups: &[Group],
+    samples: &dyn Fn(&[Group], Backend) -> Vec<model::Sample>,
+    coef: &dyn Fn(usize, f64) -> String,
+) {
+    for &f in &cfg.table1.figures {
+        let gs: Vec<Group> = groups.iter().filter(|g| g.figure == f).cloned().collect();
+        for &b in &cfg.table1.backends {
+            let Some(fit) = model::fit(&samples(&gs, b)) else {
+                let _ = writeln!(md, "| {f} | {b} | (too few cells to fit) |");
+                continue;
+            };
+            let (worst, cell) = fit.worst();
+            let cs: Vec<String> = fit.c.iter().enumerate().map(|(k, &c)| coef(k, c)).collect();
+            let _ = writeln!(
+                md,
+                "| {f} | {b} | {} | {cell} | {:.1} % |",
+                cs.join(" | "),
+                worst * 100.0
+            );
+        }
+    }
 }
