@@ -186,7 +186,16 @@ fn draw_inner<S: SpanShader>(
     } else {
         height.div_ceil(threads as u32 * 8)
     };
-    let rows = cache_rows.min(thread_rows).max(1);
+    // Many small triangles (under 64 pixels each on average): the frame's
+    // time is per triangle, not per pixel, and binning them costs more
+    // than the cache saves (SIMD flat on a 10^6-triangle sphere at 1024²:
+    // 124 ms in bands against 112 ms in one), so one thread draws one band.
+    let small = drawable.len() as u64 * 64 > width as u64 * height as u64;
+    let rows = if threads == 1 && small {
+        height
+    } else {
+        cache_rows.min(thread_rows).max(1)
+    };
     let draw_band = |band: &mut Band<'_>, list: &mut dyn Iterator<Item = &TriangleSetup>| {
         band.clear();
         let mut st = RenderStats::default();
