@@ -7,12 +7,14 @@ use segshade::seam::{Cull, ScreenVertex, Segments, Span, SpanShader, SpanTarget}
 use segshade::shaders::{Draw, ShaderVisitor, with_shader};
 use segshade::{Backend, Frame, Lighting, Method, RenderOptions, Scene, SimdOptions};
 
-/// The methods every case shows: the ground truth, the two classics and the
-/// paper's four segment lengths.
-pub const METHODS: [Method; 7] = [
+/// The methods every case shows: the ground truth, the two classics,
+/// Bishop & Weimer's Taylor-series fast Phong (the classic competitor) and
+/// the paper's four segment lengths.
+pub const METHODS: [Method; 8] = [
     Method::Exact,
     Method::Phong,
     Method::Gouraud,
+    Method::Taylor,
     Method::Hybrid(2),
     Method::Hybrid(4),
     Method::Hybrid(8),
