@@ -40,8 +40,8 @@ use input::Bytes;
 
 /// Every method, with the segment lengths at the boundaries: 1 (which must
 /// equal `phong`), 2, 3 (not a power of two), 4, 8 and 16 (the paper's) and
-/// 64 (longer than most spans).
-pub const METHODS: [Method; 12] = [
+/// 64 (longer than most spans); `hermite` at 8 and 32.
+pub const METHODS: [Method; 14] = [
     Method::Exact,
     Method::Phong,
     Method::Gouraud,
@@ -54,6 +54,8 @@ pub const METHODS: [Method; 12] = [
     Method::Hybrid(8),
     Method::Hybrid(16),
     Method::Hybrid(64),
+    Method::Hermite(8),
+    Method::Hermite(32),
 ];
 
 /// One input in this many (by [`input_hash`]) gets the full cross-check.
@@ -608,7 +610,13 @@ pub fn backend_tolerance(
             }
             match method {
                 Method::Flat | Method::Gouraud | Method::Null | Method::Floor => Some(0.0),
-                Method::Exact | Method::Taylor => None,
+                // No twin tolerance is derived for these yet: each backend
+                // is checked against its own bounds and the range rules.
+                Method::Exact
+                | Method::Taylor
+                | Method::Hermite(_)
+                | Method::Coarse(_)
+                | Method::CoarseReplicate(_) => None,
                 Method::Phong | Method::Hybrid(_) => {
                     Some(segshade::twin_tolerance(variant.rsqrt, lighting))
                 }

@@ -127,13 +127,37 @@ pub fn phong(lit: &Lighting, span: &Span, i: usize) -> f64 {
     phong_rounding(lit, &iv, x_max)
 }
 
-/// Bound on `|hybrid − exact|` for the pixels of the segment from pixel `a`
-/// to pixel `b` of `span` (interpolation plus the endpoints' rounding).
-pub fn hybrid_segment(lit: &Lighting, span: &Span, a: usize, b: usize) -> f64 {
+/// What the interpolating methods' bounds share on the segment `[a, b]`.
+struct Segment {
+    /// Segment length `h` in pixels.
+    h: f64,
+    iv: Interval,
+    /// `D = kd·C_max`.
+    d: f64,
+    /// The shininess `s`.
+    s: f64,
+    /// `ks`.
+    ks: f64,
+    /// `ω = |dn|/r_min`, the largest `|u'|`.
+    u1: f64,
+    /// Whether a kink may lie on the segment.
+    kink: bool,
+    /// The range of `x = u·H` on the segment, clamped to `[0, 1]`.
+    lo: f64,
+    hi: f64,
+    /// Its unclamped top.
+    x_max: f64,
+    /// `K`, the Lipschitz constant of `I` on the segment.
+    k: f64,
+}
+
+/// [`Segment`] for pixels `a..=b` of `span`, or `None` when a normal on it
+/// is (nearly) zero (its direction is noise: the bound is then 1).
+fn segment(lit: &Lighting, span: &Span, a: usize, b: usize) -> Option<Segment> {
     let h = (b - a) as f64;
     let iv = interval(lit, span, a as f64, b as f64);
     if iv.r_min.is_nan() || iv.r_min <= 1e-6 {
-        return 1.0;
+        return None;
     }
     let m = lit.material();
     let (d, s, ks) = (
@@ -142,7 +166,6 @@ pub fn hybrid_segment(lit: &Lighting, span: &Span, a: usize, b: usize) -> f64 {
         m.ks as f64,
     );
     let u1 = iv.dn / iv.r_min;
-    let u2 = 3.0 * iv.dn * iv.dn / (iv.r_min * iv.r_min);
     // u·V is Lipschitz with constant |u'| ≤ u1, so on [a, b] it stays within
     // h/2·u1 of its endpoints' range.
     let (kink, x_lo, x_max) = kinks(lit, &iv, h / 2.0 * u1);
@@ -154,8 +177,47 @@ pub fn hybrid_segment(lit: &Lighting, span: &Span, a: usize, b: usize) -> f64 {
         ((s - 1.0) / s).sqrt(),
     );
     let k = (d + ks * s * slope) * u1;
-    let lipschitz = k * h / 2.0;
-    let interp = if kink {
+    Some(Segment {
+        h,
+        iv,
+        d,
+        s,
+        ks,
+        u1,
+        kink,
+        lo,
+        hi,
+        x_max,
+        k,
+    })
+}
+
+/// `max |d^j/dx^j x^s|` for `x ∈ [lo, hi] ⊂ [0, 1]`:
+/// `|s(s−1)…(s−j+1)|·max x^(s−j)` (infinite when `s − j < 0` and `lo = 0`).
+fn power_derivative(s: f64, j: i32, lo: f64, hi: f64) -> f64 {
+    let falling: f64 = (0..j).map(|i| (s - i as f64).abs()).product();
+    if falling == 0.0 {
+        return 0.0;
+    }
+    let e = s - j as f64;
+    let top = if e >= 0.0 { hi.powf(e) } else { lo.powf(e) };
+    if top.is_nan() {
+        f64::INFINITY
+    } else {
+        falling * top
+    }
+}
+
+/// Bound on `|hybrid − exact|` for the pixels of the segment from pixel `a`
+/// to pixel `b` of `span` (interpolation plus the endpoints' rounding).
+pub fn hybrid_segment(lit: &Lighting, span: &Span, a: usize, b: usize) -> f64 {
+    let Some(g) = segment(lit, span, a, b) else {
+        return 1.0;
+    };
+    let (h, d, s, ks, u1, lo, hi) = (g.h, g.d, g.s, g.ks, g.u1, g.lo, g.hi);
+    let u2 = 3.0 * g.iv.dn * g.iv.dn / (g.iv.r_min * g.iv.r_min);
+    let lipschitz = g.k * h / 2.0;
+    let interp = if g.kink {
         lipschitz
     } else {
         // Without a kink the range of u·H lies on one side of 0; where it
@@ -171,5 +233,106 @@ pub fn hybrid_segment(lit: &Lighting, span: &Span, a: usize, b: usize) -> f64 {
     };
     // The endpoints are f32 Phong values, and the fill adds a few roundings
     // of values up to 255 levels.
-    interp + phong_rounding(lit, &iv, x_max) + 8.0 * U
+    interp + phong_rounding(lit, &g.iv, g.x_max) + 8.0 * U
+}
+
+/// Bound on `|hermite − exact|` for the pixels of the segment from pixel
+/// `a` to pixel `b` of `span` (docs/method.md §3.7).
+///
+/// Where `I` is smooth on the segment, the cubic Hermite interpolant errs by
+/// at most `h⁴/384·max|I⁗|`. Along the span `u·V = C·cos(θ(t) − φ)` with
+/// `|C| ≤ 1` and `θ` the angle of `N(t)` along its great circle, whose
+/// derivatives obey `|θ^(k)| ≤ (k−1)!·ω^k` (`ω = |dn|/r`, from those of
+/// `atan`), so by Faà di Bruno `|(u·V)^(k)| ≤ k!·ω^k` and
+/// `|I⁗| ≤ ω⁴·(24·D + S·G)`, `G` from [`specular_fourth`]. Where a kink may lie on
+/// the segment the cubic is only as good as its slopes: it is the chord plus
+/// `h·(h10·(m_a − δ) + h11·(m_b − δ))` with `|h10| + |h11| = σ(1 − σ) ≤ 1/4`
+/// and `|m − δ| ≤ 2K`, which adds `K·h/2` to the chord's own `K·h/2`: `K·h`
+/// in all. The smaller bound that applies is used. Rounding: the endpoint
+/// values' (weights summing to 1), the slopes' error `δm` times `h/4`, the
+/// clamp's nothing (it moves a value toward `[0, 1]`, where the true value
+/// is), and Horner's few roundings.
+pub fn hermite_segment(lit: &Lighting, span: &Span, a: usize, b: usize) -> f64 {
+    let Some(g) = segment(lit, span, a, b) else {
+        return 1.0;
+    };
+    let (h, d, s, ks, w, lo, hi) = (g.h, g.d, g.s, g.ks, g.u1, g.lo, g.hi);
+    let lipschitz = g.k * h;
+    let interp = if g.kink {
+        lipschitz
+    } else {
+        let i4 = w.powi(4) * (24.0 * d + ks * specular_fourth(s, lo, hi));
+        (h.powi(4) / 384.0 * i4).min(lipschitz)
+    };
+    (interp + phong_rounding(lit, &g.iv, g.x_max) + slope_rounding(lit, &g) * h / 4.0 + horner(&g))
+        .min(1.0)
+}
+
+/// `max |d⁴(x^s)/dt⁴| / ω⁴` over `x ∈ [lo, hi]`, by Faà di Bruno,
+/// `g'·x⁗ + g''·(4x'x‴ + 3x''²) + 6g‴·x'²x'' + g⁗·x'⁴` with `g = x^s`,
+/// and the bounds on the derivatives of `x = u·H` along the span
+/// (`σ = √(1 − x²)`, docs/method.md §3.7): `|x'| ≤ σω` (`u' ⊥ u`),
+/// `|x''| ≤ (x + σ)ω² ≤ √2·ω²`, `|x‴| ≤ 6ω³`, `|x⁗| ≤ 24ω⁴`. Each product
+/// of a power and a power of `σ` is maximised at its one interior peak or
+/// an end. 0 where the range lies at or below 0 (the term is then 0).
+fn specular_fourth(s: f64, lo: f64, hi: f64) -> f64 {
+    if hi <= 0.0 {
+        return 0.0;
+    }
+    let falling = |j: i32| -> f64 { (0..j).map(|i| (s - i as f64).abs()).product() };
+    // max x^e·(1 − x²)^k on [lo, hi], whose peak is at x² = e/(e + 2k).
+    let peak = |e: f64, k: f64| {
+        let f = |x: f64| {
+            let p = if e == 0.0 { 1.0 } else { x.powf(e) };
+            p * (1.0 - x * x).max(0.0).powf(k)
+        };
+        let at = if e + 2.0 * k > 0.0 {
+            (e / (e + 2.0 * k)).max(0.0).sqrt()
+        } else {
+            0.0
+        };
+        max_on(lo, hi, f, at)
+    };
+    let term = |j: i32, k: f64| {
+        let c = falling(j);
+        if c == 0.0 {
+            0.0
+        } else {
+            c * peak(s - j as f64, k)
+        }
+    };
+    let t1 = 24.0 * term(1, 0.0);
+    // 4|x'x‴| + 3x''² ≤ (24σ + 6)·ω⁴.
+    let t2 = 24.0 * term(2, 0.5) + 6.0 * term(2, 0.0);
+    // 6x'²·|x''| ≤ 6√2·σ²·ω⁴.
+    let t3 = 6.0 * std::f64::consts::SQRT_2 * term(3, 1.0);
+    let t4 = term(4, 2.0);
+    let sum = t1 + t2 + t3 + t4;
+    if sum.is_nan() { f64::INFINITY } else { sum }
+}
+
+/// Bound on the error of one `f32` slope `dI/dx` at a point of the segment
+/// (docs/method.md §3.7): `d(u·V)/dx = (dn·V − (u·V)(u·dn))/r` has two terms
+/// up to `ω` each, computed from a direction off by `dx` (as in
+/// [`phong_rounding`]) plus a few roundings; the power's slope
+/// `s·x^(s−1)·x'` moves with `x` by `s(s−1)x^(s−2)·ω·dx` and rounds by
+/// `(s + 16)u` relative; the cutoff drops a slope of at most
+/// `s·1e-7/x_cut·ω`.
+fn slope_rounding(lit: &Lighting, g: &Segment) -> f64 {
+    let (d, s, ks, w) = (g.d, g.s, g.ks, g.u1);
+    let dx = 2.0 * 2.0 * U * g.iv.scale / g.iv.r_min + 16.0 * U;
+    let xm1 = power_derivative(s, 1, g.lo, g.hi) / s.max(f64::MIN_POSITIVE);
+    let xm2 = power_derivative(s, 2, g.lo, g.hi) / (s * (s - 1.0)).abs().max(f64::MIN_POSITIVE);
+    let dot_slope = 2.0 * w * (dx + 8.0 * U);
+    let cut = (lit.spec_cutoff() as f64).max(1e-3);
+    let dm = (d + ks * s * xm1) * dot_slope
+        + ks * s * w * ((s - 1.0).abs() * xm2 * dx + xm1 * (s + 16.0) * U)
+        + ks * s * 1e-7 / cut * w;
+    if dm.is_nan() { f64::INFINITY } else { dm }
+}
+
+/// Horner's rounding on a segment: four roundings of terms up to
+/// `1 + 2K·h` (intensity units) each.
+fn horner(g: &Segment) -> f64 {
+    8.0 * U * (1.0 + 2.0 * g.k * g.h)
 }

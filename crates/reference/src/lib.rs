@@ -10,7 +10,9 @@
 //! 3.   normals along the edges, per scanline — the rasterizer's attribute
 //!      planes give each span its start normal `N1` and increment `ΔN`;
 //! 4–6. per span: [`hybrid`] splits it into segments of `L = 2^k` pixels,
-//!      lights their ends by Phong and fills between by Gouraud interpolation.
+//!      lights their ends by Phong and fills between by Gouraud interpolation;
+//!      [`hermite`] fills between by cubic Hermite interpolation of the
+//!      endpoints' intensities and their analytic slopes.
 //!
 //! The baselines are [`exact`] (the ground truth, `f64` throughout), [`phong`]
 //! (classic per-pixel Phong in `f32`), [`taylor`] (Bishop & Weimer's fast
@@ -32,6 +34,7 @@ pub mod bounds;
 pub mod exact;
 pub mod flat;
 pub mod gouraud;
+pub mod hermite;
 pub mod hybrid;
 pub mod phong;
 pub mod pixels;
@@ -40,6 +43,7 @@ pub mod taylor;
 pub use exact::Exact;
 pub use flat::Flat;
 pub use gouraud::Gouraud;
+pub use hermite::Hermite;
 pub use hybrid::Hybrid;
 pub use phong::Phong;
 pub use taylor::Taylor;

@@ -6,8 +6,9 @@
 use glam::{DVec3, Vec3};
 use proptest::prelude::*;
 use segshade_raster::{BACKGROUND, Span, SpanShader, SpanTarget};
+use segshade_reference::hermite::{Cubic, light_with_slope};
 use segshade_reference::pixels::intensities;
-use segshade_reference::{Exact, Flat, Gouraud, Hybrid, Phong, bounds};
+use segshade_reference::{Exact, Flat, Gouraud, Hermite, Hybrid, Phong, bounds};
 use segshade_scene::{Lighting, Material};
 use segshade_testkit::{check_row, segments, shade_row, span, widths};
 
@@ -103,6 +104,9 @@ fn all_methods(lit: Lighting) -> Vec<(&'static str, Shader)> {
         ("hybrid:2", boxed(Hybrid::new(lit, 2))),
         ("hybrid:8", boxed(Hybrid::new(lit, 8))),
         ("hybrid:13", boxed(Hybrid::new(lit, 13))),
+        ("hermite:1", boxed(Hermite::new(lit, 1))),
+        ("hermite:8", boxed(Hermite::new(lit, 8))),
+        ("hermite:13", boxed(Hermite::new(lit, 13))),
     ]
 }
 
@@ -171,6 +175,82 @@ proptest! {
             }
         }
     }
+
+    /// (a) for hermite(L): every pixel within the derived bound of exact
+    /// (`bounds::hermite_segment`, docs/method.md §3.7), on the same spans.
+    #[test]
+    fn hermite_stays_within_its_derived_bound(
+        a in arb_unit(), b in arb_unit(), light in arb_unit(),
+        shininess in 1u32..1024, w in 1usize..4096, l in prop::sample::select(vec![2usize, 4, 8, 16, 32]),
+    ) {
+        let lit = Lighting::new(light, Material::with_shininess(shininess as f32)).expect("a valid lighting");
+        let s = span(a, b, w, &lit);
+        let exact = intensities(&Exact::new(lit), &s);
+        let her = intensities(&Hermite::new(lit, l), &s);
+        for (p, q) in segments(w, l) {
+            let bound = bounds::hermite_segment(&lit, &s, p, q);
+            for i in p..=q {
+                let e = max_diff(her[i], exact[i]);
+                prop_assert!(e <= bound, "hermite:{} pixel {} of segment {}..{}: {} > {}", l, i, p, q, e, bound);
+            }
+        }
+    }
+}
+
+#[test]
+fn hermite_of_one_is_hybrid_of_one_and_its_endpoints_are_phongs() {
+    let lit = lighting(48.0);
+    let (a, b) = (
+        Vec3::new(-0.6, 0.3, 0.74).normalize(),
+        Vec3::new(0.7, 0.5, 0.5).normalize(),
+    );
+    for w in widths(8) {
+        let s = span(a, b, w, &lit);
+        let phong = intensities(&Phong::new(lit), &s);
+        // In levels, as the hybrid stores them: hybrid(1)'s values, which
+        // quantise to phong's frame (`hybrid_of_one_is_phong`).
+        let hyb1 = intensities(&Hybrid::new(lit, 1), &s);
+        assert_eq!(intensities(&Hermite::new(lit, 1), &s), hyb1, "w={w}");
+        let her = intensities(&Hermite::new(lit, 8), &s);
+        for (p, q) in segments(w, 8) {
+            for e in [p, q] {
+                assert!(
+                    (her[e] - phong[e]).abs().max_element() < 1e-6,
+                    "w={w} endpoint {e}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_hermite_bound_is_not_vacuous_and_can_fail() {
+    // The smooth span of the hybrid's test: hermite's bound for a segment
+    // of 16 is under half a level, a sixth of the hybrid's for the same
+    // segment; the cubic with its slopes turned around breaks it, so the
+    // property above can fail.
+    let lit = lighting(32.0);
+    let s = span(
+        Vec3::new(-0.3, 0.1, 0.95).normalize(),
+        Vec3::new(0.1, -0.3, 0.95).normalize(),
+        65,
+        &lit,
+    );
+    let b = bounds::hermite_segment(&lit, &s, 0, 16);
+    assert!(b < 0.5 / 255.0, "{}", b * 255.0);
+    assert!(
+        6.0 * b < bounds::hybrid_segment(&lit, &s, 0, 16),
+        "{}",
+        b * 255.0
+    );
+    let e = intensities(&Exact::new(lit), &s);
+    let ends = |i: usize| light_with_slope(&lit, s.normal_at(i), s.dn);
+    let ((ia, ma), (ib, mb)) = (ends(0), ends(16));
+    let wrong = Cubic::new(ia, -ma, ib, -mb, 1.0 / 16.0);
+    let worst = (0..16)
+        .map(|t| max_diff(wrong.at(t as f32).as_dvec3() / 255.0, e[t]))
+        .fold(0.0, f64::max);
+    assert!(worst > b, "{} vs {}", worst * 255.0, b * 255.0);
 }
 
 fn arb_unit() -> impl Strategy<Value = Vec3> {

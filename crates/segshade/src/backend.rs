@@ -35,6 +35,7 @@ impl Backend {
     /// Whether this backend implements `method`.
     pub fn supports(self, method: Method) -> bool {
         match self {
+            _ if matches!(method, Method::Coarse(_) | Method::CoarseReplicate(_)) => false,
             Backend::Scalar => true,
             Backend::Simd(_) => method != Method::Exact,
         }
@@ -115,10 +116,13 @@ impl From<Method> for Variant {
 }
 
 impl fmt::Display for Variant {
-    /// The method alone for the default variant, else `METHOD@VARIANT`.
+    /// The method alone for the default variant, else `METHOD@VARIANT`
+    /// (`coarse:4@replicate+b4+…` for a method spelled with `@` already).
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if self.is_default() {
             write!(f, "{}", self.method)
+        } else if matches!(self.method, Method::CoarseReplicate(_)) {
+            write!(f, "{}+{}", self.method, self.simd)
         } else {
             write!(f, "{}@{}", self.method, self.simd)
         }
@@ -127,8 +131,24 @@ impl fmt::Display for Variant {
 
 impl FromStr for Variant {
     type Err = ParseMethodError;
+    /// `METHOD[@VARIANT]`; `coarse:L@replicate` is a method of its own, so
+    /// its `replicate` token stays with the method (`coarse:4@replicate+b4`
+    /// is the method `coarse:4@replicate` in the variant `b4`).
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let (m, v) = s.split_once('@').unwrap_or((s, ""));
+        let tokens: Vec<&str> = v.split('+').collect();
+        let (m, v) = match tokens.iter().position(|&t| t == "replicate") {
+            Some(i) if m.starts_with("coarse:") => {
+                let rest: Vec<&str> = tokens
+                    .iter()
+                    .enumerate()
+                    .filter(|&(j, _)| j != i)
+                    .map(|(_, t)| *t)
+                    .collect();
+                (format!("{m}@replicate"), rest.join("+"))
+            }
+            _ => (m.to_string(), v.to_string()),
+        };
         Ok(Variant {
             method: m.parse()?,
             simd: v
@@ -155,5 +175,18 @@ mod tests {
         // The name is the backend's; the variant is spelled with the method.
         assert_eq!(Backend::Simd(v.simd).to_string(), "simd");
         assert_eq!(v.to_string(), "hybrid:8@b4+triangle+estimate");
+    }
+
+    #[test]
+    fn replicate_belongs_to_the_method() {
+        let v: Variant = "coarse:4@replicate".parse().unwrap();
+        assert_eq!(v.method, Method::CoarseReplicate(4));
+        assert!(v.is_default());
+        assert_eq!(v.to_string(), "coarse:4@replicate");
+        let v: Variant = "coarse:4@b4+replicate".parse().unwrap();
+        assert_eq!(v.method, Method::CoarseReplicate(4));
+        assert_eq!(v.simd.batch, crate::Batch::Four);
+        assert_eq!(v.to_string().parse::<Variant>(), Ok(v));
+        assert!("hybrid:4@replicate".parse::<Variant>().is_err());
     }
 }

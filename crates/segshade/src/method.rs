@@ -14,6 +14,17 @@ pub enum Method {
     Gouraud,
     /// The paper's method: Phong at the ends of segments of `L ≥ 1` pixels, Gouraud between.
     Hybrid(u32),
+    /// Phong at the ends of the hybrid's segments of `L ≥ 1` pixels, with
+    /// the intensity's analytic slope there; cubic Hermite interpolation between.
+    Hermite(u32),
+    /// 2-D coarse shading: Phong at the screen grid of spacing `L ≥ 1`
+    /// (pixel centres with `x ≡ y ≡ 0 mod L`) on each triangle's plane,
+    /// bilinear interpolation between the four samples around each pixel.
+    Coarse(u32),
+    /// [`Method::Coarse`] without the interpolation: each pixel copies its
+    /// grid cell's top-left sample, as hardware variable-rate shading does
+    /// (`coarse:L@replicate`).
+    CoarseReplicate(u32),
     /// Constant colour with the same coverage and depth test: the floor.
     Flat,
     /// Bishop & Weimer's fast Phong (SIGGRAPH '86): `N̂·L` and `N̂·H`
@@ -38,21 +49,29 @@ impl Method {
         !matches!(self, Method::Null | Method::Floor)
     }
 
-    /// The segment length of a hybrid method.
+    /// The segment length of a hybrid or Hermite method, the grid spacing
+    /// of a coarse one.
     pub fn segment(self) -> Option<u32> {
         match self {
-            Method::Hybrid(l) => Some(l),
+            Method::Hybrid(l)
+            | Method::Hermite(l)
+            | Method::Coarse(l)
+            | Method::CoarseReplicate(l) => Some(l),
             _ => None,
         }
     }
 
-    /// The method's name without its parameter (`hybrid` for `hybrid:8`).
+    /// The method's name without its parameter (`hybrid` for `hybrid:8`,
+    /// `coarse@replicate` for `coarse:4@replicate`).
     pub fn family(self) -> &'static str {
         match self {
             Method::Exact => "exact",
             Method::Phong => "phong",
             Method::Gouraud => "gouraud",
             Method::Hybrid(_) => "hybrid",
+            Method::Hermite(_) => "hermite",
+            Method::Coarse(_) => "coarse",
+            Method::CoarseReplicate(_) => "coarse@replicate",
             Method::Flat => "flat",
             Method::Taylor => "taylor",
             Method::Null => "null",
@@ -65,6 +84,9 @@ impl fmt::Display for Method {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Method::Hybrid(l) => write!(f, "hybrid:{l}"),
+            Method::Hermite(l) => write!(f, "hermite:{l}"),
+            Method::Coarse(l) => write!(f, "coarse:{l}"),
+            Method::CoarseReplicate(l) => write!(f, "coarse:{l}@replicate"),
             m => f.write_str(m.family()),
         }
     }
@@ -98,20 +120,59 @@ impl FromStr for Method {
             "taylor" => Ok(Method::Taylor),
             "null" => Ok(Method::Null),
             "floor" => Ok(Method::Floor),
-            _ => match s.strip_prefix("hybrid:") {
-                Some(l) => match l.parse::<u32>() {
-                    Ok(l) if (1..=MAX_SEGMENT).contains(&l) => Ok(Method::Hybrid(l)),
+            _ => {
+                let (name, param) = s.split_once(':').unwrap_or((s, ""));
+                let (param, replicate) = match param.strip_suffix("@replicate") {
+                    Some(p) if name == "coarse" => (p, true),
+                    _ => (param, false),
+                };
+                let make: fn(u32) -> Method = match (name, replicate) {
+                    ("hybrid", _) => Method::Hybrid,
+                    ("hermite", _) => Method::Hermite,
+                    ("coarse", false) => Method::Coarse,
+                    ("coarse", true) => Method::CoarseReplicate,
+                    _ => {
+                        return err(format!(
+                            "unknown method '{s}' (expected exact, phong, gouraud, taylor, flat, null, floor, hybrid:L, hermite:L, coarse:L or coarse:L@replicate)"
+                        ));
+                    }
+                };
+                match param.parse::<u32>() {
+                    Ok(l) if (1..=MAX_SEGMENT).contains(&l) => Ok(make(l)),
                     Ok(l) => err(format!(
                         "segment length {l} in '{s}' is outside 1..={MAX_SEGMENT}"
                     )),
                     Err(_) => err(format!(
-                        "bad segment length in '{s}' (expected e.g. hybrid:8)"
+                        "bad segment length in '{s}' (expected e.g. {name}:8)"
                     )),
-                },
-                None => err(format!(
-                    "unknown method '{s}' (expected exact, phong, gouraud, taylor, flat, null, floor or hybrid:L)"
-                )),
-            },
+                }
+            }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_new_methods_round_trip_and_bad_names_say_why() {
+        for m in [
+            Method::Hermite(32),
+            Method::Coarse(4),
+            Method::CoarseReplicate(4),
+            Method::Hybrid(8),
+        ] {
+            assert_eq!(m.to_string().parse::<Method>(), Ok(m), "{m}");
+        }
+        assert_eq!("coarse:4@replicate".parse(), Ok(Method::CoarseReplicate(4)));
+        let e = "hermite:0".parse::<Method>().unwrap_err().0;
+        assert!(e.contains("outside"), "{e}");
+        let e = "coarse:x".parse::<Method>().unwrap_err().0;
+        assert!(e.contains("coarse:8"), "{e}");
+        let e = "hybrid:4@replicate".parse::<Method>().unwrap_err().0;
+        assert!(e.contains("bad segment length"), "{e}");
+        let e = "cubic:4".parse::<Method>().unwrap_err().0;
+        assert!(e.contains("hermite:L"), "{e}");
     }
 }

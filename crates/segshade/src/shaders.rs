@@ -76,6 +76,12 @@ pub fn with_shader<V: ShaderVisitor>(
         (Backend::Scalar, Method::Hybrid(l)) => {
             visitor.visit(&reference::Hybrid::new(lit, l as usize))
         }
+        (Backend::Scalar, Method::Hermite(l)) => {
+            visitor.visit(&reference::Hermite::new(lit, l as usize))
+        }
+        (Backend::Simd(o), Method::Hermite(l)) => {
+            visitor.visit(&simd::Hermite::with_rsqrt(lit, l as usize, o.rsqrt))
+        }
         (Backend::Scalar, Method::Flat) => visitor.visit(&reference::Flat::new(lit)),
         (Backend::Scalar, Method::Taylor) => visitor.visit(&reference::Taylor::new(lit)),
         (Backend::Simd(_), Method::Taylor) => visitor.visit(&simd::Taylor::new(lit)),
@@ -88,6 +94,9 @@ pub fn with_shader<V: ShaderVisitor>(
             visitor.visit(&simd::Hybrid::with_options(lit, l as usize, o))
         }
         (Backend::Simd(_), Method::Flat) => visitor.visit(&simd::Flat::new(lit)),
+        (_, Method::Coarse(_) | Method::CoarseReplicate(_)) => {
+            return Err(RenderError::Unsupported(method, backend));
+        }
     })
 }
 
@@ -162,6 +171,9 @@ mod tests {
                 Method::Phong,
                 Method::Gouraud,
                 Method::Hybrid(3),
+                Method::Hermite(8),
+                Method::Coarse(4),
+                Method::CoarseReplicate(4),
                 Method::Flat,
                 Method::Null,
             ] {
@@ -194,6 +206,7 @@ mod tests {
                 Method::Phong,
                 Method::Gouraud,
                 Method::Hybrid(4),
+                Method::Hermite(8),
                 Method::Flat,
             ] {
                 if !backend.supports(method) {

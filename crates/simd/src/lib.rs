@@ -14,7 +14,7 @@
 //! - `pixels` — 8 pixels at a time into the frame: depth test with `<`,
 //!   blends, whole-vector stores, one tail through a stack copy, and the
 //!   intensity capture.
-//! - [`flat`], [`gouraud`], [`phong`], [`hybrid`] — the methods.
+//! - [`flat`], [`gouraud`], [`phong`], [`hybrid`], [`hermite`] — the methods.
 //!
 //! ## Conventions shared with the scalar reference
 //!
@@ -50,6 +50,7 @@
 
 pub mod flat;
 pub mod gouraud;
+pub mod hermite;
 pub mod hybrid;
 mod lanes;
 mod light;
@@ -62,6 +63,7 @@ use std::str::FromStr;
 
 pub use flat::Flat;
 pub use gouraud::Gouraud;
+pub use hermite::{Hermite, HermiteScratch};
 pub use hybrid::{Hybrid, HybridScratch};
 pub use lanes::POW_ABS_ERR;
 pub use phong::Phong;

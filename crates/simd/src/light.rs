@@ -22,6 +22,8 @@ pub(crate) struct Light {
     ambient: [f32; 3],
     diffuse: [f32; 3],
     specular: f32,
+    /// The shininess `s` (for the slope of the specular term).
+    shininess: f32,
     cutoff: f32,
     power: Power,
 }
@@ -48,6 +50,7 @@ impl Light {
             ambient: (lighting.ambient() * 255.0).to_array(),
             diffuse: (lighting.diffuse() * 255.0).to_array(),
             specular: m.ks * 255.0,
+            shininess: m.shininess,
             cutoff: lighting.spec_cutoff(),
             power: match lighting.int_shininess() {
                 Some(e) => Power::Int(e),
@@ -81,21 +84,70 @@ impl Light {
     pub(crate) fn levels_of_dots<V: Lanes>(&self, nl: V, nh: V) -> [V; 3] {
         let s = V::splat;
         let diff = nl.max_or(s(0.0));
-        let above = nh.gt(s(self.cutoff));
-        let base = above & nh;
-        let spec = match self.power {
-            Power::Int(e) => powi(base, e),
-            // Masked again: lanes at or below the cutoff hold garbage (or
-            // `powf_simd(0, 0) = 1`) and must give 0 for every exponent.
-            Power::Real(e) => above & pow_real(base, e),
-            Power::Wide(e) => above & base.powf(s(e)),
-        };
-        let spec = spec * s(self.specular);
+        let spec = self.power(nh) * s(self.specular);
         std::array::from_fn(|c| {
             clamp0(
                 diff.fma(s(self.diffuse[c]), s(self.ambient[c])) + spec,
                 255.0,
             )
         })
+    }
+
+    /// `(N̂·H)^s` for the lanes above the cutoff, 0 for the others (NaN
+    /// included).
+    #[inline(always)]
+    fn power<V: Lanes>(&self, nh: V) -> V {
+        let s = V::splat;
+        let above = nh.gt(s(self.cutoff));
+        let base = above & nh;
+        match self.power {
+            Power::Int(e) => powi(base, e),
+            // Masked again: lanes at or below the cutoff hold garbage (or
+            // `powf_simd(0, 0) = 1`) and must give 0 for every exponent.
+            Power::Real(e) => above & pow_real(base, e),
+            Power::Wide(e) => above & base.powf(s(e)),
+        }
+    }
+
+    /// The RGB levels of the (unnormalised) normals `n`, as
+    /// [`Light::levels`] gives them, and their slopes along a span whose
+    /// normals change by `dn` per pixel, in levels per pixel: the scalar
+    /// `segshade_reference::hermite::light_with_slope` on lanes. With
+    /// `r = 1/|N|`, `d(N̂·V)/dx = (dn·V − (N̂·V)(N̂·dn))·r` (one FNMA), the
+    /// diffuse slope where `N̂·L > 0`, the specular one `ks·s·p/(N̂·H)·d(N̂·H)/dx`
+    /// where the power `p` is not 0, and 0 for a channel the clamp holds at
+    /// 255 or a slope that is not finite.
+    #[inline(always)]
+    pub(crate) fn levels_and_slopes<V: Lanes, R: RsqrtMode>(
+        &self,
+        n: [V; 3],
+        dn: [V; 3],
+    ) -> ([V; 3], [V; 3]) {
+        let s = V::splat;
+        let [nx, ny, nz] = n;
+        let len2 = nx.fma(nx, ny.fma(ny, nz * nz));
+        let (r, valid) = inv_length::<V, R>(len2);
+        let dot = |v: [f32; 3]| nx.fma(s(v[0]), ny.fma(s(v[1]), nz * s(v[2])));
+        let ddot = |v: [f32; 3]| dn[0].fma(s(v[0]), dn[1].fma(s(v[1]), dn[2] * s(v[2])));
+        let nl = valid & (dot(self.l) * r);
+        let nh = valid & (dot(self.h) * r);
+        let udn = valid & (nx.fma(dn[0], ny.fma(dn[1], nz * dn[2])) * r);
+        let dnl = valid & (nl.fnma(udn, ddot(self.l)) * r);
+        let dnh = valid & (nh.fnma(udn, ddot(self.h)) * r);
+        let diff = nl.max_or(s(0.0));
+        let p = self.power(nh);
+        let spec = p * s(self.specular);
+        let d_diff = nl.gt(s(0.0)) & dnl;
+        let d_spec = p.gt(s(0.0)) & ((p / nh) * dnh * s(self.specular * self.shininess));
+        let mut levels = [s(0.0); 3];
+        let mut slopes = [s(0.0); 3];
+        for c in 0..3 {
+            let raw = diff.fma(s(self.diffuse[c]), s(self.ambient[c])) + spec;
+            levels[c] = clamp0(raw, 255.0);
+            let m = d_diff.fma(s(self.diffuse[c]), d_spec);
+            let free = raw.lt(s(255.0)) & m.lt(s(f32::INFINITY)) & m.gt(s(f32::NEG_INFINITY));
+            slopes[c] = free & m;
+        }
+        (levels, slopes)
     }
 }

@@ -1,0 +1,314 @@
+//! `hermite(L)` on lanes: the reference's cubic Hermite fill
+//! (`segshade_reference::hermite`) with the hybrid's endpoint placement
+//! ([`Segments`]).
+//!
+//! 1. **Light** the endpoints of all spans of a triangle (up to
+//!    [`BUDGET`] endpoints) in batches of 8 lanes, value and slope at once
+//!    (`Light::levels_and_slopes`: the dot products' derivatives are a few
+//!    more FMAs per lane than the hybrid's lighting).
+//! 2. **Coefficients** of each segment's cubic, 8 segments per vector:
+//!    `c2 = (3δ − 2m_a − m_b)/h`, `c3 = (m_a + m_b − 2δ)/h²`, per channel.
+//! 3. **Fill** 8 pixels per vector by Horner's rule,
+//!    `c0 + t·(c1 + t·(c2 + t·c3))` (three FMAs per channel — fewer than
+//!    forward differences of a cubic, which need three additions per
+//!    channel plus the carried state, and do not round the same in every
+//!    lane), clamped to `[0, 255]`. With `L` a multiple of 8 a chunk lies in
+//!    one segment, whose coefficients are broadcast; otherwise (and for the
+//!    chunk holding the span's last pixel, which takes its endpoint's own
+//!    value) each lane finds its segment by counting.
+
+use segshade_raster::{Band, Segments, Span, SpanShader, SpanTarget};
+use segshade_scene::Lighting;
+
+use crate::Rsqrt;
+use crate::lanes::{Estimate, F8, Lanes, Newton, RsqrtMode, Sqrt, clamp0, f8, pixel_index};
+use crate::light::Light;
+use crate::pixels::{Chunks, Color, Kernel, Sink, depth, for_chunks, normals};
+
+/// Cubic Hermite interpolation between the ends of segments of `segment`
+/// pixels, on lanes.
+#[derive(Clone, Copy, Debug)]
+pub struct Hermite {
+    lighting: Lighting,
+    l: usize,
+    rsqrt: Rsqrt,
+    light: Light,
+}
+
+/// Most endpoints collected before lighting (a span with more is a group
+/// of its own).
+pub const BUDGET: usize = 1024;
+
+/// Slack after the last endpoint of every array: whole-vector stores of a
+/// batch and reads of 8 segments past the last one.
+const PAD: usize = 32;
+
+impl Hermite {
+    /// The Hermite method for `lighting` with segments of `segment` pixels
+    /// and the default reciprocal square root.
+    pub fn new(lighting: Lighting, segment: usize) -> Hermite {
+        Hermite::with_rsqrt(lighting, segment, Rsqrt::default())
+    }
+
+    /// The Hermite method with the given reciprocal square root.
+    pub fn with_rsqrt(lighting: Lighting, segment: usize, rsqrt: Rsqrt) -> Hermite {
+        Hermite {
+            lighting,
+            l: segment.max(1),
+            rsqrt,
+            light: Light::new(&lighting),
+        }
+    }
+
+    /// Light and material.
+    pub fn lighting(&self) -> &Lighting {
+        &self.lighting
+    }
+
+    /// Segment length `L ≥ 1`.
+    pub fn segment(&self) -> usize {
+        self.l
+    }
+}
+
+/// Per-band buffers (grown on demand, never shrunk), SoA by channel.
+#[derive(Debug, Default)]
+pub struct HermiteScratch {
+    /// Endpoint normals and their spans' `dn`.
+    normals: [Vec<f32>; 6],
+    /// Endpoint levels and slopes (R, G, B each).
+    lit: [Vec<f32>; 6],
+    /// Segment coefficients `c0..c3` per channel (`coef[4·c + q]`).
+    coef: [Vec<f32>; 12],
+    offsets: Vec<usize>,
+    room: usize,
+}
+
+impl HermiteScratch {
+    #[inline(always)]
+    fn reserve(&mut self, n: usize) {
+        if n >= self.room {
+            self.grow(n);
+        }
+    }
+
+    #[cold]
+    fn grow(&mut self, n: usize) {
+        let n = n.max(2 * self.room).max(BUDGET);
+        let all = self.normals.iter_mut().chain(&mut self.lit);
+        for v in all.chain(&mut self.coef) {
+            v.resize(n + PAD, 0.0);
+        }
+        self.room = n;
+    }
+}
+
+/// Stores the endpoint normals of `span` (and its `dn`) from `o` on.
+#[inline(always)]
+fn collect(span: &Span, seg: &Segments, out: &mut [Vec<f32>; 6], o: usize) {
+    let ne = seg.endpoints();
+    let dn = span.dn.to_array();
+    let mut k = 0;
+    while k < ne {
+        let p = f8(std::array::from_fn(|j| {
+            seg.endpoint((k + j).min(ne - 1)) as u32 as f32
+        }));
+        let n = normals(span, p);
+        for c in 0..3 {
+            n[c].store(&mut out[c][o + k..o + k + 8]);
+            F8::splat(dn[c]).store(&mut out[3 + c][o + k..o + k + 8]);
+        }
+        k += 8;
+    }
+}
+
+/// Lights `total` collected endpoints: levels and slopes.
+#[inline(always)]
+fn light_all<R: RsqrtMode>(light: &Light, sc: &mut HermiteScratch, total: usize) {
+    let mut k = 0;
+    while k < total {
+        let n: [F8; 3] = std::array::from_fn(|c| F8::load(&sc.normals[c][k..k + 8]));
+        let dn: [F8; 3] = std::array::from_fn(|c| F8::load(&sc.normals[3 + c][k..k + 8]));
+        let (lv, sl) = light.levels_and_slopes::<F8, R>(n, dn);
+        for c in 0..3 {
+            lv[c].store(&mut sc.lit[c][k..k + 8]);
+            sl[c].store(&mut sc.lit[3 + c][k..k + 8]);
+        }
+        k += 8;
+    }
+}
+
+/// The cubics of one span's segments (endpoints from `o` on), 8 segments
+/// per vector, and after the last one the constant "segment" of the last
+/// endpoint (the span's last pixel).
+#[inline(always)]
+fn coefficients(sc: &mut HermiteScratch, o: usize, seg: &Segments) {
+    let (ne, segs) = (seg.endpoints(), seg.count());
+    let inv_l = F8::splat(seg.inv_step());
+    let last = F8::splat(segs.saturating_sub(1) as u32 as f32);
+    let inv_last = F8::splat(if segs > 0 { seg.inv_len(segs - 1) } else { 0.0 });
+    let mut k = 0;
+    while k < segs {
+        let inv = pixel_index(k).eq(last).select(inv_last, inv_l);
+        for c in 0..3 {
+            let at = |v: &Vec<f32>, d: usize| F8::load(&v[o + k + d..o + k + d + 8]);
+            let (ia, ib) = (at(&sc.lit[c], 0), at(&sc.lit[c], 1));
+            let (ma, mb) = (at(&sc.lit[3 + c], 0), at(&sc.lit[3 + c], 1));
+            let delta = (ib - ia) * inv;
+            let c2 = (delta * F8::splat(3.0) - ma * F8::splat(2.0) - mb) * inv;
+            let c3 = (ma + mb - delta * F8::splat(2.0)) * (inv * inv);
+            for (q, v) in [ia, ma, c2, c3].into_iter().enumerate() {
+                v.store(&mut sc.coef[4 * c + q][o + k..o + k + 8]);
+            }
+        }
+        k += 8;
+    }
+    for c in 0..3 {
+        sc.coef[4 * c][o + ne - 1] = sc.lit[c][o + ne - 1];
+        for q in 1..4 {
+            sc.coef[4 * c + q][o + ne - 1] = 0.0;
+        }
+    }
+}
+
+/// The fill of one span from its coefficients.
+struct Fill<'a> {
+    span: &'a Span,
+    seg: Segments,
+    /// The span's coefficient arrays, from its first segment on.
+    coef: [&'a [f32]; 12],
+}
+
+impl Fill<'_> {
+    #[inline(always)]
+    fn horner(c: [F8; 4], t: F8) -> F8 {
+        clamp0(c[3].fma(t, c[2]).fma(t, c[1]).fma(t, c[0]), 255.0)
+    }
+}
+
+impl Chunks for Fill<'_> {
+    #[inline(always)]
+    fn chunk(&mut self, i0: usize) -> (F8, Color) {
+        let w = self.seg.width();
+        let l = self.seg.step();
+        let lv = if l.is_multiple_of(8) && i0 + 8 < w {
+            // One segment holds the whole chunk.
+            let (k, t0) = self.seg.locate(i0);
+            let t = pixel_index(t0);
+            std::array::from_fn(|c| {
+                Fill::horner(
+                    std::array::from_fn(|q| F8::splat(self.coef[4 * c + q][k])),
+                    t,
+                )
+            })
+        } else {
+            let last = self.seg.count();
+            let mut tt = [0f32; 8];
+            let mut kk = [0usize; 8];
+            for j in 0..8 {
+                let i = i0 + j;
+                (kk[j], tt[j]) = if i + 1 >= w {
+                    (last, 0.0)
+                } else {
+                    let (k, t) = self.seg.locate(i);
+                    (k, t as u32 as f32)
+                };
+            }
+            let t = f8(tt);
+            std::array::from_fn(|c| {
+                let cf = std::array::from_fn(|q| f8(kk.map(|k| self.coef[4 * c + q][k])));
+                Fill::horner(cf, t)
+            })
+        };
+        (depth(self.span, i0), Color::Levels(lv))
+    }
+}
+
+impl Kernel for Fill<'_> {
+    #[inline(always)]
+    fn run<S: Sink>(&self, px: &mut S) {
+        let mut me = Fill { ..*self };
+        for_chunks(px, self.seg.width(), &mut me);
+    }
+}
+
+impl Hermite {
+    fn triangle<R: RsqrtMode>(&self, spans: &[Span], band: &mut Band<'_>, sc: &mut HermiteScratch) {
+        let mut rest = spans;
+        while !rest.is_empty() {
+            sc.offsets.clear();
+            let mut total = 0;
+            for s in rest {
+                let seg = Segments::new(s.len(), self.l);
+                let ne = seg.endpoints();
+                if !sc.offsets.is_empty() && total + ne > BUDGET {
+                    break;
+                }
+                sc.reserve(total + ne);
+                collect(s, &seg, &mut sc.normals, total);
+                sc.offsets.push(total);
+                total += ne;
+            }
+            light_all::<R>(&self.light, sc, total);
+            let taken = sc.offsets.len();
+            for (j, s) in rest[..taken].iter().enumerate() {
+                let o = sc.offsets[j];
+                if s.is_empty() {
+                    continue;
+                }
+                let seg = Segments::new(s.len(), self.l);
+                coefficients(sc, o, &seg);
+                let fill = Fill {
+                    span: s,
+                    seg,
+                    coef: std::array::from_fn(|q| &sc.coef[q][o..]),
+                };
+                crate::pixels::with_sink(band.span_target(s), &fill);
+            }
+            rest = &rest[taken..];
+        }
+    }
+
+    fn span<R: RsqrtMode>(&self, span: &Span, target: SpanTarget<'_>, sc: &mut HermiteScratch) {
+        let w = span.len().min(target.color.len()).min(target.depth.len());
+        if w == 0 {
+            return;
+        }
+        let seg = Segments::new(w, self.l);
+        sc.reserve(seg.endpoints());
+        collect(span, &seg, &mut sc.normals, 0);
+        light_all::<R>(&self.light, sc, seg.endpoints());
+        coefficients(sc, 0, &seg);
+        let fill = Fill {
+            span,
+            seg,
+            coef: std::array::from_fn(|q| &sc.coef[q][..]),
+        };
+        crate::pixels::with_sink(target, &fill);
+    }
+}
+
+/// Calls `$self.$f::<R>(args)` for the reciprocal square root.
+macro_rules! by_rsqrt {
+    ($self:ident . $f:ident ( $($arg:expr),* )) => {
+        match $self.rsqrt {
+            Rsqrt::Estimate => $self.$f::<Estimate>($($arg),*),
+            Rsqrt::Newton => $self.$f::<Newton>($($arg),*),
+            Rsqrt::Sqrt => $self.$f::<Sqrt>($($arg),*),
+            #[cfg(all(target_arch = "x86_64", target_feature = "avx512f", target_feature = "avx512vl"))]
+            Rsqrt::Rsqrt14 => $self.$f::<crate::lanes::Rsqrt14>($($arg),*),
+        }
+    };
+}
+
+impl SpanShader for Hermite {
+    type Scratch = HermiteScratch;
+
+    fn shade_span(&self, span: &Span, target: SpanTarget<'_>, scratch: &mut HermiteScratch) {
+        by_rsqrt!(self.span(span, target, scratch))
+    }
+
+    fn shade_spans(&self, spans: &[Span], band: &mut Band<'_>, scratch: &mut HermiteScratch) {
+        by_rsqrt!(self.triangle(spans, band, scratch))
+    }
+}
