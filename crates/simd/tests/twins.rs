@@ -21,7 +21,8 @@ use segshade_reference::bounds;
 use segshade_reference::pixels::intensities;
 use segshade_scene::{Lighting, Material};
 use segshade_simd::{
-    Batch, Flat, Gouraud, Hybrid, Phong, Rsqrt, SimdOptions, Strategy as Batching, twin_tolerance,
+    Batch, Flat, Gouraud, Hermite, Hybrid, Phong, Rsqrt, SimdOptions, Strategy as Batching,
+    twin_tolerance,
 };
 use segshade_testkit::{Row as Out, UNTOUCHED, check_row, segments, span, widths};
 
@@ -32,6 +33,9 @@ enum Kind {
     Gouraud,
     Phong(Rsqrt),
     Hybrid(usize, SimdOptions),
+    /// Checked for its paths, its range and its visibility only: no twin
+    /// tolerance is derived for it.
+    Hermite(usize, Rsqrt),
 }
 
 /// Every variant: the three rsqrts for Phong; all 18 combinations for hybrid.
@@ -184,6 +188,7 @@ fn run(kind: Kind, lit: Lighting, spans: &[Span], depth0: Depth0) -> Vec<Out> {
         Kind::Gouraud => paths(&Gouraud::new(lit), spans, depth0),
         Kind::Phong(r) => paths(&Phong::with_rsqrt(lit, r), spans, depth0),
         Kind::Hybrid(l, o) => paths(&Hybrid::with_options(lit, l, o), spans, depth0),
+        Kind::Hermite(l, r) => paths(&Hermite::with_rsqrt(lit, l, r), spans, depth0),
     }
 }
 
@@ -194,6 +199,7 @@ fn twin(kind: Kind, lit: Lighting, spans: &[Span]) -> Vec<Out> {
         Kind::Gouraud => direct(&scalar::Gouraud::new(lit), s, k, true, masked),
         Kind::Phong(_) => direct(&scalar::Phong::new(lit), s, k, true, masked),
         Kind::Hybrid(l, _) => direct(&scalar::Hybrid::new(lit, l), s, k, true, masked),
+        Kind::Hermite(l, _) => direct(&scalar::Hermite::new(lit, l), s, k, true, masked),
     };
     spans.iter().enumerate().map(|(k, s)| go(k, s)).collect()
 }
@@ -422,7 +428,7 @@ proptest! {
     ) {
         let lit = lighting(Vec3::new(1.0, 1.0, 1.0), shininess);
         let s = Span { y: 0, x0: 0, x1: w as u32, z, dz, n, dn, c, dc };
-        for kind in [Kind::Flat, Kind::Gouraud, Kind::Phong(o.rsqrt), Kind::Hybrid(l, o)] {
+        for kind in [Kind::Flat, Kind::Gouraud, Kind::Phong(o.rsqrt), Kind::Hybrid(l, o), Kind::Hermite(l, o.rsqrt)] {
             let simd = run(kind, lit, std::slice::from_ref(&s), masked);
             let twin = twin(kind, lit, std::slice::from_ref(&s));
             prop_assert_eq!(bits(&simd[0].depth), bits(&twin[0].depth), "{:?}: visibility", kind);
@@ -442,6 +448,13 @@ proptest! {
         let lit = lighting(Vec3::ONE, 32.0);
         let spans: Vec<Span> = ws.iter().map(|&w| span(a, b, w, &lit)).collect();
         compare(Kind::Hybrid(l, o), lit, &spans)?;
+        // Hermite: the band path (triangle-wide batches) equals span by
+        // span (`paths` asserts it) and keeps the twin's visibility.
+        let l32 = [l, 32][ws.len() % 2];
+        let her = run(Kind::Hermite(l32, o.rsqrt), lit, &spans, masked);
+        for (a, b) in her.iter().zip(&twin(Kind::Hermite(l32, o.rsqrt), lit, &spans)) {
+            prop_assert_eq!(bits(&a.depth), bits(&b.depth));
+        }
     }
 }
 
