@@ -218,6 +218,7 @@ pub fn span_from(lighting: &Lighting, width: u32, n0: Vec3, dn: Vec3) -> Span {
         dn,
         c: c0,
         dc: (c1 - c0) / last,
+        ..Span::default()
     }
 }
 

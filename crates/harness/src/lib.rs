@@ -472,6 +472,7 @@ pub fn span(data: &[u8]) {
         dn: r.vec3(),
         c: r.vec3(),
         dc: r.vec3(),
+        ..Span::default()
     };
     let lit = lighting(&mut r);
     let depth_mode = r.u8() % 4;

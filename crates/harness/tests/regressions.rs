@@ -122,6 +122,7 @@ fn below_shininess_1_backends_differ_by_a_hoelder_bound() {
         dn: v,
         c: v,
         dc: v,
+        ..Span::default()
     };
     for s in [0.25f32, 0.5, 0.9] {
         let lit = segshade::Lighting::new(-Vec3::X, segshade::Material::with_shininess(s))

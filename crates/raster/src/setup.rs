@@ -202,6 +202,11 @@ pub struct TriangleSetup {
     z: Plane,
     n: [Plane; 3],
     c: Option<[Plane; 3]>,
+    /// The normal plane's row gradient, anchor pixel and value there
+    /// (`Span::dndy`, `Span::anchor`, `Span::n_anchor`).
+    dndy: Vec3,
+    anchor: [i32; 2],
+    n_anchor: Vec3,
 }
 
 fn snap(v: f32) -> i64 {
@@ -309,6 +314,15 @@ pub fn setup(
         .fold(0.0f32, f32::max);
     let k = 2f64.powi(normal_rescale_exponent(big));
     let normal = |f: &dyn Fn(&ScreenVertex) -> f32| plane(vv.map(|s| f(s) as f64 * k));
+    let n = [normal(&|s| s.n.x), normal(&|s| s.n.y), normal(&|s| s.n.z)];
+    // The anchor: the pixel holding the first snapped vertex (|x|, |y| are
+    // within the guard band, far inside `i32`).
+    let anchor = [q[0][0].floor() as i32, q[0][1].floor() as i32];
+    let (ax, ay) = (
+        anchor[0] as f64 + 0.5 - q[0][0],
+        anchor[1] as f64 + 0.5 - q[0][1],
+    );
+    let at = |p: &Plane| (p.v0 + p.vx * ax + p.vy * ay) as f32;
     Ok(TriangleSetup {
         edges,
         rows: (r0 as u32, r1 as u32),
@@ -316,7 +330,10 @@ pub fn setup(
         x_ref: q[0][0],
         y_ref: q[0][1],
         z: comp(&|s| s.z),
-        n: [normal(&|s| s.n.x), normal(&|s| s.n.y), normal(&|s| s.n.z)],
+        dndy: DVec3::new(n[0].vy, n[1].vy, n[2].vy).as_vec3(),
+        anchor,
+        n_anchor: Vec3::new(at(&n[0]), at(&n[1]), at(&n[2])),
+        n,
         c: intensity.map(|c| {
             let c = order.map(|i| c[i].as_dvec3());
             [
@@ -399,6 +416,9 @@ impl TriangleSetup {
             dn: d3(&self.n),
             c,
             dc,
+            dndy: self.dndy,
+            anchor: self.anchor,
+            n_anchor: self.n_anchor,
         }
     }
 }

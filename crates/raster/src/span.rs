@@ -56,6 +56,17 @@ pub struct Span {
     pub c: Vec3,
     /// Gouraud intensity increment per pixel.
     pub dc: Vec3,
+    /// Normal increment per row (the triangle's plane gradient in `y`),
+    /// for shaders that sample the normal plane off the span.
+    pub dndy: Vec3,
+    /// A pixel `(x, y)` fixed for the whole triangle (the pixel holding its
+    /// first snapped vertex), where the normal plane is [`Span::n_anchor`].
+    pub anchor: [i32; 2],
+    /// The normal plane at the centre of [`Span::anchor`], the same in every
+    /// span of the triangle: with [`Span::plane_normal`], a shader computes
+    /// the normal at any pixel centre from the triangle alone, whichever
+    /// span (band, thread) it is in.
+    pub n_anchor: Vec3,
 }
 
 impl Span {
@@ -83,6 +94,16 @@ impl Span {
     #[inline(always)]
     pub fn normal_at(&self, i: usize) -> Vec3 {
         self.n + self.dn * i as f32
+    }
+
+    /// The normal plane at the centre of pixel `(x, y)` of the image:
+    /// `n_anchor + dn·(x − ax) + dndy·(y − ay)`, unfused, in that order
+    /// (the same value from every span of the triangle).
+    #[inline(always)]
+    pub fn plane_normal(&self, x: i64, y: i64) -> Vec3 {
+        let dx = (x - self.anchor[0] as i64) as f32;
+        let dy = (y - self.anchor[1] as i64) as f32;
+        (self.n_anchor + self.dn * dx) + self.dndy * dy
     }
 
     /// Gouraud intensity of pixel `i`: `c + dc·i`, unfused like the others.

@@ -31,6 +31,7 @@
 #![warn(missing_docs)]
 
 pub mod bounds;
+pub mod coarse;
 pub mod exact;
 pub mod flat;
 pub mod gouraud;
@@ -40,6 +41,7 @@ pub mod phong;
 pub mod pixels;
 pub mod taylor;
 
+pub use coarse::Coarse;
 pub use exact::Exact;
 pub use flat::Flat;
 pub use gouraud::Gouraud;

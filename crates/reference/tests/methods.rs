@@ -138,7 +138,7 @@ proptest! {
         z in prop_oneof![Just(0.2f32), Just(f32::NAN), -2.0f32..2.0], dz in -0.01f32..0.01,
         x0 in 0u32..20, w in 0u32..70, shininess in 1u32..1024,
     ) {
-        let s = Span { y: 0, x0, x1: x0 + w, z, dz, n, dn, c, dc };
+        let s = Span { y: 0, x0, x1: x0 + w, z, dz, n, dn, c, dc, ..Span::default() };
         let lit = lighting(shininess as f32);
         let depth0 = |i: usize| if i % 3 == 2 { -1.0 } else { 0.5 };
         for (name, f) in all_methods(lit) {

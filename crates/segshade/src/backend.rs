@@ -35,8 +35,12 @@ impl Backend {
     /// Whether this backend implements `method`.
     pub fn supports(self, method: Method) -> bool {
         match self {
-            _ if matches!(method, Method::Coarse(_) | Method::CoarseReplicate(_)) => false,
             Backend::Scalar => true,
+            Backend::Simd(_)
+                if matches!(method, Method::Coarse(_) | Method::CoarseReplicate(_)) =>
+            {
+                false
+            }
             Backend::Simd(_) => method != Method::Exact,
         }
     }

@@ -94,7 +94,11 @@ pub fn with_shader<V: ShaderVisitor>(
             visitor.visit(&simd::Hybrid::with_options(lit, l as usize, o))
         }
         (Backend::Simd(_), Method::Flat) => visitor.visit(&simd::Flat::new(lit)),
-        (_, Method::Coarse(_) | Method::CoarseReplicate(_)) => {
+        (Backend::Scalar, Method::Coarse(l)) => visitor.visit(&reference::Coarse::new(lit, l)),
+        (Backend::Scalar, Method::CoarseReplicate(l)) => {
+            visitor.visit(&reference::Coarse::replicate(lit, l))
+        }
+        (Backend::Simd(_), Method::Coarse(_) | Method::CoarseReplicate(_)) => {
             return Err(RenderError::Unsupported(method, backend));
         }
     })

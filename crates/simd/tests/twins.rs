@@ -427,7 +427,7 @@ proptest! {
         l in 1usize..40, o in arb_variant(),
     ) {
         let lit = lighting(Vec3::new(1.0, 1.0, 1.0), shininess);
-        let s = Span { y: 0, x0: 0, x1: w as u32, z, dz, n, dn, c, dc };
+        let s = Span { y: 0, x0: 0, x1: w as u32, z, dz, n, dn, c, dc, ..Span::default() };
         for kind in [Kind::Flat, Kind::Gouraud, Kind::Phong(o.rsqrt), Kind::Hybrid(l, o), Kind::Hermite(l, o.rsqrt)] {
             let simd = run(kind, lit, std::slice::from_ref(&s), masked);
             let twin = twin(kind, lit, std::slice::from_ref(&s));

@@ -72,6 +72,7 @@ pub fn span(a: Vec3, b: Vec3, w: usize, lit: &Lighting) -> Span {
         dn: (b - a) / steps,
         c: ca,
         dc: (cb - ca) / steps,
+        ..Span::default()
     }
 }
 
