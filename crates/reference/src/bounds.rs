@@ -336,3 +336,74 @@ fn slope_rounding(lit: &Lighting, g: &Segment) -> f64 {
 fn horner(g: &Segment) -> f64 {
     8.0 * U * (1.0 + 2.0 * g.k * g.h)
 }
+
+/// A span of pixels `0..=h` from normal `n` in steps of `dn`: a line of
+/// the normal plane, for the 1-D bounds along rows and columns.
+fn line(n: glam::Vec3, dn: glam::Vec3, h: u32) -> Span {
+    Span {
+        x1: h + 1,
+        n,
+        dn,
+        ..Span::default()
+    }
+}
+
+/// Bound on `|coarse − exact|` at pixel `i` of `span` for the grid of
+/// spacing `l`, bilinear or (`replicate`) the cell's top-left sample
+/// (docs/method.md §3.8).
+///
+/// Pixel `p = (x, y)` in the cell with corner `(X, Y)`, `h = l`. Bilinear:
+/// with `g` the linear interpolant along the row of `p` between `(X, y)`
+/// and `(X + h, y)`, `f(p) − Πf(p) = [f(p) − g(x)] + [g(x) − Πf(p)]`; the
+/// first is a 1-D linear interpolation error along the row (the hybrid's
+/// bound, [`hybrid_segment`], on that line of the plane), the second a
+/// convex combination of the 1-D errors along the columns `X` and `X + h`
+/// (the same bound with `dn` replaced by the row gradient `dndy`): the
+/// `h²/8·(max|I_xx| + max|I_yy|)` of bilinear interpolation, each term with
+/// its kink fallback `K·h/2`. Replicate: `|f(p) − f(X, Y)| ≤ K_row·(x − X)
+/// + K_col·(y − Y)` (first order, `h·max|∇I|`), from the Lipschitz
+/// constants along the row of `p` and the column `X`. Both add the samples'
+/// `f32` rounding (in the 1-D bounds) and the rounding of the plane's
+/// extrapolation from the anchor: the normal there is off by at most
+/// `2u·(|n_a| + |dn|·|Δx| + |dndy|·|Δy|)` plus the span's own `u·|N|`,
+/// which turns the direction by that over `|N|` and moves `I` by at most
+/// `(D + S·s)` times it.
+pub fn coarse_pixel(lit: &Lighting, span: &Span, i: usize, l: u32, replicate: bool) -> f64 {
+    let h = l.max(1) as i64;
+    let (x, y) = (span.x0 as i64 + i as i64, span.y as i64);
+    let (gx, gy) = (x.div_euclid(h) * h, y.div_euclid(h) * h);
+    let (fx, fy) = ((x - gx) as u32, (y - gy) as u32);
+    let pn = |x: i64, y: i64| span.plane_normal(x, y);
+    let interp = if replicate {
+        let k = |s: Span, b: usize| segment(lit, &s, 0, b).map_or(f64::INFINITY, |g| g.k);
+        let row = k(line(pn(gx, y), span.dn, fx), fx as usize);
+        let col = k(line(pn(gx, gy), span.dndy, fy), fy as usize);
+        let at = phong(lit, &line(pn(gx, gy), span.dn, 0), 0);
+        row * fx as f64 + col * fy as f64 + at
+    } else {
+        let hh = h as u32;
+        let row = hybrid_segment(lit, &line(pn(gx, y), span.dn, hh), 0, hh as usize);
+        let col = |x| hybrid_segment(lit, &line(pn(x, gy), span.dndy, hh), 0, hh as usize);
+        row + col(gx).max(col(gx + h))
+    };
+    let m = lit.material();
+    let (d, s) = ((m.kd * m.color.max_element()) as f64, m.shininess as f64);
+    let far = |v: glam::Vec3| v.as_dvec3().length();
+    let (ax, ay) = (
+        (x - span.anchor[0] as i64)
+            .abs()
+            .max((gx + h - span.anchor[0] as i64).abs()) as f64,
+        (y - span.anchor[1] as i64)
+            .abs()
+            .max((gy + h - span.anchor[1] as i64).abs()) as f64,
+    );
+    let dn_err = 2.0 * U * (far(span.n_anchor) + far(span.dn) * ax + far(span.dndy) * ay)
+        + U * far(span.normal_at(i));
+    let r = far(span.normal_at(i)) - dn_err;
+    let plane = if r > 0.0 {
+        (d + m.ks as f64 * s) * 2.0 * dn_err / r
+    } else {
+        1.0
+    };
+    (interp + plane).min(1.0)
+}
