@@ -9,9 +9,9 @@
 //! and `S(·)` the lit samples (in 8-bit levels),
 //!
 //! ```text
-//! top    = S(X, Y)     + (S(X + L, Y)     − S(X, Y))·fx
-//! bottom = S(X, Y + L) + (S(X + L, Y + L) − S(X, Y + L))·fx
-//! I      = top + (bottom − top)·fy
+//! left  = S(X, Y)     + (S(X, Y + L)     − S(X, Y))·fy
+//! right = S(X + L, Y) + (S(X + L, Y + L) − S(X + L, Y))·fy
+//! I     = left + (right − left)·fx
 //! ```
 //!
 //! (bilinear interpolation, in `[0, 255]` because its weights are convex).
@@ -209,6 +209,16 @@ impl Coarse {
         } else {
             sc.row(self, span, gy0 + l, lo, hi).0[..(hi - lo + 1) as usize].to_vec()
         };
+        // Down each grid column first (the column's value on this row),
+        // then across: the same bilinear value as across-then-down.
+        let column: Vec<Vec3> = if self.replicate {
+            top
+        } else {
+            top.iter()
+                .zip(&bottom)
+                .map(|(&t, &b)| t + (b - t) * fy)
+                .collect()
+        };
         for i in 0..w {
             if !px.test(i, span.depth_at(i)) {
                 continue;
@@ -216,12 +226,10 @@ impl Coarse {
             let x = x0 + i as i64;
             let k = (x.div_euclid(l) - lo) as usize;
             let levels = if self.replicate {
-                top[k]
+                column[k]
             } else {
                 let fx = (x - (k as i64 + lo) * l) as f32 * inv_l;
-                let t = top[k] + (top[k + 1] - top[k]) * fx;
-                let b = bottom[k] + (bottom[k + 1] - bottom[k]) * fx;
-                t + (b - t) * fy
+                column[k] + (column[k + 1] - column[k]) * fx
             };
             px.put_levels(i, levels);
         }

@@ -36,11 +36,6 @@ impl Backend {
     pub fn supports(self, method: Method) -> bool {
         match self {
             Backend::Scalar => true,
-            Backend::Simd(_)
-                if matches!(method, Method::Coarse(_) | Method::CoarseReplicate(_)) =>
-            {
-                false
-            }
             Backend::Simd(_) => method != Method::Exact,
         }
     }

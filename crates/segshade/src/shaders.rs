@@ -98,8 +98,11 @@ pub fn with_shader<V: ShaderVisitor>(
         (Backend::Scalar, Method::CoarseReplicate(l)) => {
             visitor.visit(&reference::Coarse::replicate(lit, l))
         }
-        (Backend::Simd(_), Method::Coarse(_) | Method::CoarseReplicate(_)) => {
-            return Err(RenderError::Unsupported(method, backend));
+        (Backend::Simd(o), Method::Coarse(l)) => {
+            visitor.visit(&simd::Coarse::with_rsqrt(lit, l, false, o.rsqrt))
+        }
+        (Backend::Simd(o), Method::CoarseReplicate(l)) => {
+            visitor.visit(&simd::Coarse::with_rsqrt(lit, l, true, o.rsqrt))
         }
     })
 }
@@ -211,6 +214,8 @@ mod tests {
                 Method::Gouraud,
                 Method::Hybrid(4),
                 Method::Hermite(8),
+                Method::Coarse(4),
+                Method::CoarseReplicate(2),
                 Method::Flat,
             ] {
                 if !backend.supports(method) {

@@ -21,7 +21,7 @@ use segshade_raster::{Band, Segments, Span, SpanShader, SpanTarget};
 use segshade_scene::Lighting;
 
 use crate::Rsqrt;
-use crate::lanes::{Estimate, F8, Lanes, Newton, RsqrtMode, Sqrt, clamp0, f8, pixel_index};
+use crate::lanes::{F8, Lanes, RsqrtMode, clamp0, f8, pixel_index};
 use crate::light::Light;
 use crate::pixels::{Chunks, Color, Kernel, Sink, depth, for_chunks, normals};
 
@@ -286,19 +286,6 @@ impl Hermite {
         };
         crate::pixels::with_sink(target, &fill);
     }
-}
-
-/// Calls `$self.$f::<R>(args)` for the reciprocal square root.
-macro_rules! by_rsqrt {
-    ($self:ident . $f:ident ( $($arg:expr),* )) => {
-        match $self.rsqrt {
-            Rsqrt::Estimate => $self.$f::<Estimate>($($arg),*),
-            Rsqrt::Newton => $self.$f::<Newton>($($arg),*),
-            Rsqrt::Sqrt => $self.$f::<Sqrt>($($arg),*),
-            #[cfg(all(target_arch = "x86_64", target_feature = "avx512f", target_feature = "avx512vl"))]
-            Rsqrt::Rsqrt14 => $self.$f::<crate::lanes::Rsqrt14>($($arg),*),
-        }
-    };
 }
 
 impl SpanShader for Hermite {

@@ -48,6 +48,20 @@
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+/// Calls `$self.$f::<R>(args)` for the reciprocal square root.
+macro_rules! by_rsqrt {
+    ($self:ident . $f:ident ( $($arg:expr),* )) => {
+        match $self.rsqrt {
+            $crate::Rsqrt::Estimate => $self.$f::<$crate::lanes::Estimate>($($arg),*),
+            $crate::Rsqrt::Newton => $self.$f::<$crate::lanes::Newton>($($arg),*),
+            $crate::Rsqrt::Sqrt => $self.$f::<$crate::lanes::Sqrt>($($arg),*),
+            #[cfg(all(target_arch = "x86_64", target_feature = "avx512f", target_feature = "avx512vl"))]
+            $crate::Rsqrt::Rsqrt14 => $self.$f::<$crate::lanes::Rsqrt14>($($arg),*),
+        }
+    };
+}
+
+pub mod coarse;
 pub mod flat;
 pub mod gouraud;
 pub mod hermite;
@@ -61,6 +75,7 @@ pub mod taylor;
 use std::fmt;
 use std::str::FromStr;
 
+pub use coarse::{Coarse, CoarseScratch};
 pub use flat::Flat;
 pub use gouraud::Gouraud;
 pub use hermite::{Hermite, HermiteScratch};
