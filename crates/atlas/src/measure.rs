@@ -8,9 +8,10 @@ use segshade::shaders::{Draw, ShaderVisitor, with_shader};
 use segshade::{Backend, Frame, Lighting, Method, RenderOptions, Scene, SimdOptions};
 
 /// The methods every case shows: the ground truth, the two classics,
-/// Bishop & Weimer's Taylor-series fast Phong (the classic competitor) and
-/// the paper's four segment lengths.
-pub const METHODS: [Method; 8] = [
+/// Bishop & Weimer's Taylor-series fast Phong (the classic competitor),
+/// the paper's four segment lengths, cubic Hermite segments of 32 and 2-D
+/// coarse shading on the grid of 4, interpolated and replicated.
+pub const METHODS: [Method; 11] = [
     Method::Exact,
     Method::Phong,
     Method::Gouraud,
@@ -19,6 +20,9 @@ pub const METHODS: [Method; 8] = [
     Method::Hybrid(4),
     Method::Hybrid(8),
     Method::Hybrid(16),
+    Method::Hermite(32),
+    Method::Coarse(4),
+    Method::CoarseReplicate(4),
 ];
 
 /// The hybrid segment lengths of the paper's Table 1.
@@ -218,6 +222,9 @@ pub fn span_from(lighting: &Lighting, width: u32, n0: Vec3, dn: Vec3) -> Span {
         dn,
         c: c0,
         dc: (c1 - c0) / last,
+        // The normal plane of a span alone: constant down the rows, so
+        // coarse shading samples it along the span like the others.
+        n_anchor: n0,
         ..Span::default()
     }
 }

@@ -13,9 +13,9 @@
 //!    forward differences of a cubic, which need three additions per
 //!    channel plus the carried state, and do not round the same in every
 //!    lane), clamped to `[0, 255]`. With `L` a multiple of 8 a chunk lies in
-//!    one segment, whose coefficients are broadcast; otherwise (and for the
-//!    chunk holding the span's last pixel, which takes its endpoint's own
-//!    value) each lane finds its segment by counting.
+//!    one segment, whose coefficients are broadcast, and the span's last
+//!    pixel takes its endpoint's own value by a select; otherwise each lane
+//!    finds its segment by counting.
 
 use segshade_raster::{Band, Segments, Span, SpanShader, SpanTarget};
 use segshade_scene::Lighting;
@@ -191,15 +191,21 @@ impl Chunks for Fill<'_> {
     fn chunk(&mut self, i0: usize) -> (F8, Color) {
         let w = self.seg.width();
         let l = self.seg.step();
-        let lv = if l.is_multiple_of(8) && i0 + 8 < w {
-            // One segment holds the whole chunk.
-            let (k, t0) = self.seg.locate(i0);
-            let t = pixel_index(t0);
+        let lv = if l.is_multiple_of(8) {
+            // The chunk lies in one segment (the one of its first pixel,
+            // or the last segment for the chunk that ends on the span's
+            // last pixel), whose coefficients are broadcast; the span's
+            // last pixel takes its endpoint's own value.
+            let (k, t0) = self.seg.locate(i0.min(w.saturating_sub(2)));
+            let t = pixel_index(t0 + i0 - i0.min(w.saturating_sub(2)));
+            let end = self.seg.count();
+            let at_last = <F8 as Lanes>::iota().eq(F8::splat((w - 1 - i0) as u32 as f32));
             std::array::from_fn(|c| {
-                Fill::horner(
+                let v = Fill::horner(
                     std::array::from_fn(|q| F8::splat(self.coef[4 * c + q][k])),
                     t,
-                )
+                );
+                at_last.select(F8::splat(self.coef[4 * c][end]), v)
             })
         } else {
             let last = self.seg.count();
