@@ -1127,6 +1127,11 @@ fn sweep_methods() -> Vec<Method> {
         Method::Gouraud,
     ];
     v.extend(SEGMENTS.map(Method::Hybrid));
+    v.extend([
+        Method::Hermite(32),
+        Method::Coarse(4),
+        Method::CoarseReplicate(4),
+    ]);
     v.push(Method::Flat);
     v
 }
@@ -1274,7 +1279,13 @@ pub fn chart_variants() -> Vec<Cfg> {
     ]
     .into_iter()
     .chain(segments.map(Method::Hybrid))
-    {
+    .chain([
+        Method::Hermite(16),
+        Method::Hermite(32),
+        Method::Coarse(2),
+        Method::Coarse(4),
+        Method::CoarseReplicate(4),
+    ]) {
         v.push((m.into(), Backend::Scalar));
     }
     let parse = |s: &str| s.parse::<Variant>().expect("known variant");
@@ -1288,6 +1299,11 @@ pub fn chart_variants() -> Vec<Cfg> {
         "gouraud",
         "flat",
         "taylor",
+        "hermite:16",
+        "hermite:32",
+        "coarse:2",
+        "coarse:4",
+        "coarse:4@replicate",
         "hybrid:8@b4",
         "hybrid:8@b16",
         "hybrid:8@span",
