@@ -244,7 +244,7 @@ pub fn hybrid_segment(lit: &Lighting, span: &Span, a: usize, b: usize) -> f64 {
 /// `|C| ≤ 1` and `θ` the angle of `N(t)` along its great circle, whose
 /// derivatives obey `|θ^(k)| ≤ (k−1)!·ω^k` (`ω = |dn|/r`, from those of
 /// `atan`), so by Faà di Bruno `|(u·V)^(k)| ≤ k!·ω^k` and
-/// `|I⁗| ≤ ω⁴·(24·D + S·G)`, `G` from [`specular_fourth`]. Where a kink may lie on
+/// `|I⁗| ≤ ω⁴·(24·D + S·G)`, `G` from `specular_fourth`. Where a kink may lie on
 /// the segment the cubic is only as good as its slopes: it is the chord plus
 /// `h·(h10·(m_a − δ) + h11·(m_b − δ))` with `|h10| + |h11| = σ(1 − σ) ≤ 1/4`
 /// and `|m − δ| ≤ 2K`, which adds `K·h/2` to the chord's own `K·h/2`: `K·h`

@@ -223,6 +223,16 @@ fn hermite_of_one_is_hybrid_of_one_and_its_endpoints_are_phongs() {
     }
 }
 
+/// A span of 65 pixels clear of every kink at shininess 32.
+fn smooth_span(lit: &Lighting) -> Span {
+    span(
+        Vec3::new(-0.3, 0.1, 0.95).normalize(),
+        Vec3::new(0.1, -0.3, 0.95).normalize(),
+        65,
+        lit,
+    )
+}
+
 #[test]
 fn the_hermite_bound_is_not_vacuous_and_can_fail() {
     // The smooth span of the hybrid's test: hermite's bound for a segment
@@ -230,12 +240,7 @@ fn the_hermite_bound_is_not_vacuous_and_can_fail() {
     // segment; the cubic with its slopes turned around breaks it, so the
     // property above can fail.
     let lit = lighting(32.0);
-    let s = span(
-        Vec3::new(-0.3, 0.1, 0.95).normalize(),
-        Vec3::new(0.1, -0.3, 0.95).normalize(),
-        65,
-        &lit,
-    );
+    let s = smooth_span(&lit);
     let b = bounds::hermite_segment(&lit, &s, 0, 16);
     assert!(b < 0.5 / 255.0, "{}", b * 255.0);
     assert!(
@@ -269,12 +274,7 @@ fn the_bound_is_not_vacuous_on_smooth_spans() {
     // and a hybrid with segments 8 times too long breaks it — so the
     // property above can fail.
     let lit = lighting(32.0);
-    let s = span(
-        Vec3::new(-0.3, 0.1, 0.95).normalize(),
-        Vec3::new(0.1, -0.3, 0.95).normalize(),
-        65,
-        &lit,
-    );
+    let s = smooth_span(&lit);
     let b = bounds::hybrid_segment(&lit, &s, 32, 40);
     assert!(b < 1.0 / 255.0, "{}", b * 255.0);
     let e = intensities(&Exact::new(lit), &s);

@@ -35,9 +35,9 @@ pub struct Hermite {
     light: Light,
 }
 
-/// Most endpoints collected before lighting (a span with more is a group
-/// of its own).
-pub const BUDGET: usize = 1024;
+/// Most endpoints collected before lighting: the hybrid's budget (a span
+/// with more is a group of its own).
+pub use crate::hybrid::BUDGET;
 
 /// Slack after the last endpoint of every array: whole-vector stores of a
 /// batch and reads of 8 segments past the last one.
