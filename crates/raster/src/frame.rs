@@ -61,6 +61,8 @@ pub struct Frame {
     pub intensity: Option<Vec<glam::Vec3>>,
     /// What the rasterizer did.
     pub stats: RenderStats,
+    /// The pipeline's buffers, kept for the next render into this frame.
+    pub(crate) reuse: crate::pipeline::Reuse,
 }
 
 impl Frame {
@@ -74,6 +76,7 @@ impl Frame {
             depth: vec![f32::INFINITY; n],
             intensity: None,
             stats: RenderStats::default(),
+            reuse: Default::default(),
         }
     }
 

@@ -49,8 +49,9 @@ use glam::Vec3;
 /// colours for any span, including empty ones, NaN or infinite values and
 /// zero-length normals (docs/design.md §4).
 pub trait SpanShader: Sync {
-    /// Per-band scratch memory (e.g. endpoint batches), created once per band.
-    type Scratch: Default + Send;
+    /// Scratch memory (e.g. endpoint batches), one per drawing thread, kept
+    /// with the frame between renders ([`render_into`]).
+    type Scratch: Default + Send + Sync + 'static;
 
     /// Whether spans must carry Gouraud vertex intensities (`c`, `dc`). If
     /// so, the pipeline lights every vertex with

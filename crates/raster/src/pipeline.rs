@@ -10,6 +10,8 @@
 //! row, so a pixel's value does not depend on how the image was cut: frames
 //! are bit-identical for every thread count.
 
+use std::any::Any;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
 use glam::Vec3;
@@ -37,38 +39,54 @@ pub fn render<S: SpanShader>(scene: &Scene, shader: &S, options: &RenderOptions)
 }
 
 /// [`render`] into an existing frame, which is cleared and resized first:
-/// repeated renders reuse its memory, so that a frame's time is the
-/// clearing of its buffers, not the page faults of fresh ones.
+/// repeated renders reuse its memory — the pixel buffers and every buffer
+/// of the pipeline (screen vertices, triangle setups, bins, spans and the
+/// shader's scratch) — so that a frame's time is its work, not the
+/// allocation and page faults of fresh buffers.
 pub fn render_into<S: SpanShader>(
     scene: &Scene,
     shader: &S,
     options: &RenderOptions,
     frame: &mut Frame,
 ) {
+    let mut reuse = std::mem::take(&mut frame.reuse);
     let (w, h) = (scene.width, scene.height);
     let vp = scene.camera.view_projection(w as f32 / h.max(1) as f32);
-    // Vertices behind or on the near plane get a NaN x, so that their
+    // Vertices behind or on the near plane are marked, so that their
     // triangles are skipped as `near` below.
-    let mut behind = vec![false; scene.mesh.positions.len()];
-    let verts: Vec<ScreenVertex> = scene
-        .mesh
-        .positions
-        .iter()
-        .zip(&scene.mesh.normals)
-        .zip(behind.iter_mut())
-        .map(|((&p, &n), behind)| {
-            let clip = vp * (scene.model * p).extend(1.0);
-            *behind = clip.z < -clip.w && clip.is_finite();
-            let ndc = clip / clip.w;
-            let n = scene.model * n;
-            ScreenVertex {
-                x: (ndc.x * 0.5 + 0.5) * w as f32,
-                y: (0.5 - ndc.y * 0.5) * h as f32,
-                z: ndc.z * 0.5 + 0.5,
-                n,
-            }
-        })
-        .collect();
+    let transform = |(&p, &n): (&glam::Vec3, &glam::Vec3)| {
+        let clip = vp * (scene.model * p).extend(1.0);
+        let behind = clip.z < -clip.w && clip.is_finite();
+        let ndc = clip / clip.w;
+        let v = ScreenVertex {
+            x: (ndc.x * 0.5 + 0.5) * w as f32,
+            y: (0.5 - ndc.y * 0.5) * h as f32,
+            z: ndc.z * 0.5 + 0.5,
+            n: scene.model * n,
+        };
+        (v, behind)
+    };
+    let (positions, normals) = (&scene.mesh.positions, &scene.mesh.normals);
+    let mut verts = std::mem::take(&mut reuse.verts);
+    let mut behind = std::mem::take(&mut reuse.behind);
+    verts.clear();
+    behind.clear();
+    let threads = options.threads.max(1);
+    if threads > 1 && positions.len() >= PARALLEL_VERTICES {
+        in_pool(threads, || {
+            positions
+                .par_iter()
+                .zip(normals.par_iter())
+                .with_min_len(PARALLEL_VERTICES / 4)
+                .map(transform)
+                .unzip_into_vecs(&mut verts, &mut behind)
+        });
+    } else {
+        for (v, b) in positions.iter().zip(normals).map(transform) {
+            verts.push(v);
+            behind.push(b);
+        }
+    }
     let triangles = Triangles {
         width: w,
         height: h,
@@ -77,7 +95,9 @@ pub fn render_into<S: SpanShader>(
         cull: scene.cull,
         behind: &behind,
     };
-    draw_inner(&triangles, shader, options, frame);
+    draw_inner(&triangles, shader, options, frame, &mut reuse.work);
+    (reuse.verts, reuse.behind) = (verts, behind);
+    frame.reuse = reuse;
 }
 
 /// Draws screen-space triangles (indices into `verts`) into a new frame.
@@ -99,7 +119,8 @@ pub fn draw<S: SpanShader>(
         cull,
         behind: &[],
     };
-    draw_inner(&triangles, shader, options, &mut frame);
+    let mut work = Work::default();
+    draw_inner(&triangles, shader, options, &mut frame, &mut work);
     frame
 }
 
@@ -117,11 +138,186 @@ struct Triangles<'a> {
     behind: &'a [bool],
 }
 
+/// The memory a [`Frame`] keeps for the pipeline between renders (never
+/// part of its value: a clone starts empty, and frames compare equal
+/// whatever their buffers hold).
+#[derive(Default)]
+pub(crate) struct Reuse {
+    verts: Vec<ScreenVertex>,
+    behind: Vec<bool>,
+    work: Work,
+}
+
+impl Clone for Reuse {
+    fn clone(&self) -> Reuse {
+        Reuse::default()
+    }
+}
+
+impl PartialEq for Reuse {
+    fn eq(&self, _: &Reuse) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for Reuse {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Reuse").finish_non_exhaustive()
+    }
+}
+
+/// The per-frame buffers past the vertices: vertex intensities, the
+/// chunks of set-up triangles with their bins, and each worker's spans and
+/// shader scratch (type-erased, as the shader's type changes between
+/// renders; a different one starts afresh).
+#[derive(Default)]
+struct Work {
+    lit: Vec<Vec3>,
+    chunks: Vec<Chunk>,
+    workers: Option<Box<dyn Any + Send + Sync>>,
+}
+
+/// Consecutive triangles of the mesh, set up and binned by one task.
+#[derive(Default)]
+struct Chunk {
+    /// The drawable triangles' setups, in mesh order.
+    setups: Vec<TriangleSetup>,
+    /// Per band, the indices into `setups` of the triangles touching it
+    /// (empty with one band).
+    bins: Vec<Vec<u32>>,
+    /// The chunk's counts of triangles (drawn, culled, ...).
+    stats: RenderStats,
+}
+
+/// One thread's memory for drawing bands: the spans of a triangle and the
+/// shader's scratch.
+struct Worker<T> {
+    spans: Vec<Span>,
+    scratch: T,
+    stats: RenderStats,
+}
+
+/// Triangles a chunk holds: each chunk is set up (and binned) by one task,
+/// chunks in parallel with several threads.
+const CHUNK: usize = 16 * 1024;
+
+/// Triangles set up, then drawn, at a time when one thread draws one band:
+/// their setups (about 300 bytes each) stay in a core's L2 cache.
+const STREAM_CHUNK: usize = 2048;
+
+/// Adds a chunk's triangle counts (all but the span and pixel counts).
+fn add_counts(stats: &mut RenderStats, s: &RenderStats) {
+    stats.drawn += s.drawn;
+    stats.culled += s.culled;
+    stats.invalid += s.invalid;
+    stats.degenerate += s.degenerate;
+    stats.offscreen += s.offscreen;
+    stats.near += s.near;
+    stats.guard += s.guard;
+}
+
+/// Fewer vertices than this are transformed on the calling thread.
+const PARALLEL_VERTICES: usize = 16 * 1024;
+
+/// Runs `f` on a pool of `threads` threads (or, if none can be made, on
+/// rayon's global pool).
+fn in_pool<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
+    match pool(threads) {
+        Some(pool) => pool.install(f),
+        None => f(),
+    }
+}
+
+/// Sets up and classifies the triangles of `tris` (the chunk starting at
+/// mesh index `first`) into `chunk`, and bins them into bands of `rows`
+/// rows (`None`: one band, no bins).
+fn setup_chunk(
+    chunk: &mut Chunk,
+    t: &Triangles<'_>,
+    tris: &[[u32; 3]],
+    lit: Option<&[Vec3]>,
+    bands: Option<(u32, usize)>,
+) {
+    let verts = t.verts;
+    let fetch = |t: &[u32; 3]| t.map(|i| verts.get(i as usize).copied().unwrap_or(NAN_VERTEX));
+    let lit_of =
+        |t: &[u32; 3]| lit.map(|c| t.map(|i| c.get(i as usize).copied().unwrap_or(Vec3::ZERO)));
+    let is_near = |tri: &[u32; 3]| {
+        tri.iter()
+            .any(|&i| t.behind.get(i as usize).copied().unwrap_or(false))
+    };
+    chunk.setups.clear();
+    let mut stats = RenderStats::default();
+    for tri in tris {
+        if is_near(tri) {
+            stats.near += 1;
+            continue;
+        }
+        match setup(&fetch(tri), t.width, t.height, t.cull, lit_of(tri)) {
+            Ok(s) => {
+                stats.drawn += 1;
+                chunk.setups.push(s);
+            }
+            // Drawn, covering no pixel centre: nothing to keep.
+            Err(Skip::Empty) => stats.drawn += 1,
+            Err(Skip::Culled) => stats.culled += 1,
+            Err(Skip::Invalid) => stats.invalid += 1,
+            Err(Skip::Degenerate) => stats.degenerate += 1,
+            Err(Skip::Offscreen) => stats.offscreen += 1,
+            Err(Skip::Guard) => stats.guard += 1,
+        }
+    }
+    chunk.stats = stats;
+    let Some((rows, nbands)) = bands else {
+        chunk.bins.clear();
+        return;
+    };
+    chunk.bins.resize_with(nbands, Vec::new);
+    chunk.bins.truncate(nbands);
+    for b in &mut chunk.bins {
+        b.clear();
+    }
+    for (i, s) in chunk.setups.iter().enumerate() {
+        let r = s.rows();
+        for b in (r.start / rows)..=((r.end - 1) / rows) {
+            chunk.bins[b as usize].push(i as u32);
+        }
+    }
+}
+
+/// Draws into `band`, in mesh order, the triangles of the chunks binned to
+/// band `b` (`None`: every triangle, one band).
+fn draw_band<S: SpanShader>(
+    shader: &S,
+    chunks: &[Chunk],
+    band: &mut Band<'_>,
+    b: Option<usize>,
+    w: &mut Worker<S::Scratch>,
+) {
+    let (y0, y1) = (band.y0(), band.y1());
+    let mut one = |s: &TriangleSetup, w: &mut Worker<S::Scratch>| {
+        w.spans.clear();
+        s.spans_in(y0..y1, &mut w.spans);
+        w.stats.spans += w.spans.len() as u64;
+        w.stats.pixels += w.spans.iter().map(|s| s.len() as u64).sum::<u64>();
+        shader.shade_spans(&w.spans, band, &mut w.scratch);
+    };
+    for c in chunks {
+        match b {
+            None => c.setups.iter().for_each(|s| one(s, w)),
+            Some(b) => c.bins[b]
+                .iter()
+                .for_each(|&i| one(&c.setups[i as usize], w)),
+        }
+    }
+}
+
 fn draw_inner<S: SpanShader>(
     t: &Triangles<'_>,
     shader: &S,
     options: &RenderOptions,
     frame: &mut Frame,
+    work: &mut Work,
 ) {
     let (width, height) = (t.width, t.height);
     // Sized, not cleared: each band clears its own rows just before it
@@ -135,50 +331,32 @@ fn draw_inner<S: SpanShader>(
         frame.stats = stats;
         return;
     }
-    let verts = t.verts;
-    let fetch = |t: &[u32; 3]| t.map(|i| verts.get(i as usize).copied().unwrap_or(NAN_VERTEX));
+    let threads = options.threads.max(1);
+
     // Gouraud's vertex intensities, lit by the shader, once per vertex;
     // only for a shader that interpolates them.
-    let lit: Option<Vec<Vec3>> = shader
-        .needs_vertex_intensity()
-        .then(|| verts.iter().map(|v| shader.light_vertex(v.n)).collect());
-    let lit_of = |t: &[u32; 3]| {
-        lit.as_ref()
-            .map(|c| t.map(|i| c.get(i as usize).copied().unwrap_or(Vec3::ZERO)))
-    };
-    let is_near = |tri: &[u32; 3]| {
-        tri.iter()
-            .any(|&i| t.behind.get(i as usize).copied().unwrap_or(false))
-    };
-
-    // Set up and classify every triangle once, so the counts do not depend
-    // on the bands, and keep the drawable ones' setups for the bands: each
-    // triangle is set up once per frame, whatever the number of bands.
-    let mut drawable: Vec<TriangleSetup> = Vec::with_capacity(t.tris.len());
-    for tri in t.tris {
-        if is_near(tri) {
-            stats.near += 1;
-            continue;
+    let lit = shader.needs_vertex_intensity().then(|| {
+        let l = &mut work.lit;
+        l.clear();
+        if threads > 1 && t.verts.len() >= PARALLEL_VERTICES {
+            in_pool(threads, || {
+                t.verts
+                    .par_iter()
+                    .with_min_len(PARALLEL_VERTICES / 4)
+                    .map(|v| shader.light_vertex(v.n))
+                    .collect_into_vec(l)
+            });
+        } else {
+            l.extend(t.verts.iter().map(|v| shader.light_vertex(v.n)));
         }
-        match setup(&fetch(tri), width, height, t.cull, lit_of(tri)) {
-            Ok(s) => {
-                stats.drawn += 1;
-                drawable.push(s);
-            }
-            Err(Skip::Culled) => stats.culled += 1,
-            Err(Skip::Invalid) => stats.invalid += 1,
-            Err(Skip::Degenerate) => stats.degenerate += 1,
-            Err(Skip::Offscreen) => stats.offscreen += 1,
-            Err(Skip::Guard) => stats.guard += 1,
-        }
-    }
+        &work.lit[..]
+    });
 
     // Bands of rows, each cleared and then drawn by one task: small enough
     // that a band's colour and depth (with the intensities, if captured)
     // stay in a core's L2 cache between its clear and its drawing
     // (BAND_BYTES), and with more threads at least 8 bands per thread, so
-    // that work stealing evens out the load.
-    let threads = options.threads.max(1);
+    // that the workers even out the load.
     let bytes_per_row = width as usize * if options.intensity { 20 } else { 8 };
     let cache_rows = (BAND_BYTES / bytes_per_row.max(1)).max(1) as u32;
     let thread_rows = if threads == 1 {
@@ -186,75 +364,126 @@ fn draw_inner<S: SpanShader>(
     } else {
         height.div_ceil(threads as u32 * 8)
     };
-    // Many small triangles (under 64 pixels each on average): the frame's
-    // time is per triangle, not per pixel, and binning them costs more
-    // than the cache saves (SIMD flat on a 10^6-triangle sphere at 1024²:
-    // 124 ms in bands against 112 ms in one), so one thread draws one band.
-    let small = drawable.len() as u64 * 64 > width as u64 * height as u64;
+    // Many small triangles (under 128 pixels per submitted triangle, about
+    // 64 per drawn one with half of them facing away): the frame's time
+    // is per triangle, not per pixel, and binning them costs more than
+    // the cache saves (SIMD flat on a 10^6-triangle sphere at 1024²: 124 ms
+    // in bands against 112 ms in one), so one thread draws one band.
+    let small = t.tris.len() as u64 * 128 > width as u64 * height as u64;
     let rows = if threads == 1 && small {
         height
     } else {
         cache_rows.min(thread_rows).max(1)
     };
-    let draw_band = |band: &mut Band<'_>, list: &mut dyn Iterator<Item = &TriangleSetup>| {
-        band.clear();
-        let mut st = RenderStats::default();
-        let mut spans: Vec<Span> = Vec::new();
-        let mut scratch = S::Scratch::default();
-        for s in list {
-            spans.clear();
-            s.spans_in(band.y0()..band.y1(), &mut spans);
+    let mut bands = frame.bands(rows);
+    let nb = bands.len();
+    let binning = (nb > 1).then_some((rows, nb));
 
-            st.spans += spans.len() as u64;
-            st.pixels += spans.iter().map(|s| s.len() as u64).sum::<u64>();
-            shader.shade_spans(&spans, band, &mut scratch);
+    // The workers: one per thread, each with its spans and the shader's
+    // scratch, kept in the frame between renders.
+    let workers: &mut Vec<Worker<S::Scratch>> = {
+        let keep = work
+            .workers
+            .take()
+            .and_then(|b| b.downcast::<Vec<Worker<S::Scratch>>>().ok());
+        let mut v = keep.map(|b| *b).unwrap_or_default();
+        v.resize_with(threads, || Worker {
+            spans: Vec::new(),
+            scratch: S::Scratch::default(),
+            stats: RenderStats::default(),
+        });
+        for w in &mut v {
+            w.stats = RenderStats::default();
         }
-        st
+        work.workers = Some(Box::new(v));
+        work.workers
+            .as_mut()
+            .and_then(|b| b.downcast_mut())
+            .expect("just stored")
     };
 
-    let mut bands = frame.bands(rows);
-    if bands.len() == 1 {
-        let s = draw_band(&mut bands[0], &mut drawable.iter());
-        stats.add_spans(&s);
-    } else {
-        // Bin the drawable triangles by band, keeping mesh order within each.
-        let mut bins: Vec<Vec<u32>> = vec![Vec::new(); bands.len()];
-        // A drawn triangle may cover no row of pixel centres (`r0 == r1`,
-        // possibly 0): it belongs to no band.
-        for (i, s) in drawable.iter().enumerate() {
-            let r = s.rows();
-            if r.is_empty() {
-                continue;
+    // One band on one thread: the triangles are set up and drawn a few
+    // thousand at a time, so that their setups are read back from the
+    // cache they were written to, not from memory (10^6 triangles' setups
+    // are over 100 MB).
+    if nb == 1 && threads == 1 {
+        let chunk = match work.chunks.first_mut() {
+            Some(c) => c,
+            None => {
+                work.chunks.push(Chunk::default());
+                &mut work.chunks[0]
             }
-            for b in (r.start / rows)..=((r.end - 1) / rows) {
-                bins[b as usize].push(i as u32);
-            }
+        };
+        let w = &mut workers[0];
+        bands[0].clear();
+        for tris in t.tris.chunks(STREAM_CHUNK) {
+            setup_chunk(chunk, t, tris, lit, None);
+            add_counts(&mut stats, &chunk.stats);
+            draw_band(shader, std::slice::from_ref(chunk), &mut bands[0], None, w);
         }
-        let drawable = &drawable;
-        if threads == 1 {
-            // The calling thread, band after band.
-            for (band, bin) in bands.iter_mut().zip(&bins) {
-                let s = draw_band(band, &mut bin.iter().map(|&i| &drawable[i as usize]));
-                stats.add_spans(&s);
-            }
-            drop(bands);
-            frame.stats = stats;
-            return;
-        }
-        let mut work = || {
-            bands
+        stats.add_spans(&w.stats);
+        drop(bands);
+        frame.stats = stats;
+        return;
+    }
+
+    // Set up and classify every triangle once, so the counts do not depend
+    // on the bands, keeping the drawable ones' setups for the bands; chunks
+    // of the mesh in parallel with several threads, each binned by its
+    // own task, so that mesh order holds chunk by chunk.
+    let nchunks = t.tris.len().div_ceil(CHUNK).max(1);
+    work.chunks.resize_with(nchunks, Chunk::default);
+    work.chunks.truncate(nchunks);
+    let chunks = &mut work.chunks;
+    if threads > 1 && nchunks > 1 {
+        in_pool(threads, || {
+            chunks
                 .par_iter_mut()
-                .zip(bins.par_iter())
-                .map(|(band, bin)| draw_band(band, &mut bin.iter().map(|&i| &drawable[i as usize])))
-                .collect::<Vec<_>>()
-        };
-        let per_band = match pool(threads) {
-            Some(pool) => pool.install(work),
-            None => work(),
-        };
-        for s in &per_band {
-            stats.add_spans(s);
+                .zip(t.tris.par_chunks(CHUNK))
+                .for_each(|(c, tris)| setup_chunk(c, t, tris, lit, binning))
+        });
+    } else {
+        for (c, tris) in chunks.iter_mut().zip(t.tris.chunks(CHUNK)) {
+            setup_chunk(c, t, tris, lit, binning);
         }
+        if t.tris.is_empty() {
+            setup_chunk(&mut chunks[0], t, &[], lit, binning);
+        }
+    }
+    for c in chunks.iter() {
+        add_counts(&mut stats, &c.stats);
+    }
+    let chunks = &work.chunks[..];
+
+    if nb == 1 {
+        bands[0].clear();
+        draw_band(shader, chunks, &mut bands[0], None, &mut workers[0]);
+    } else if threads == 1 {
+        // The calling thread, band after band.
+        for (b, band) in bands.iter_mut().enumerate() {
+            band.clear();
+            draw_band(shader, chunks, band, Some(b), &mut workers[0]);
+        }
+    } else {
+        // Each worker takes the next band not yet taken until none is left:
+        // one atomic increment and one uncontended lock per band, none in
+        // the pixel path.
+        let bands: Vec<Mutex<Band<'_>>> = bands.drain(..).map(Mutex::new).collect();
+        let next = AtomicUsize::new(0);
+        in_pool(threads, || {
+            workers.par_iter_mut().for_each(|w| {
+                loop {
+                    let b = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(band) = bands.get(b) else { break };
+                    let mut band = band.lock().unwrap_or_else(|e| e.into_inner());
+                    band.clear();
+                    draw_band(shader, chunks, &mut band, Some(b), w);
+                }
+            })
+        });
+    }
+    for w in workers.iter() {
+        stats.add_spans(&w.stats);
     }
     drop(bands);
     frame.stats = stats;

@@ -35,6 +35,12 @@ pub enum Skip {
     Offscreen,
     /// A vertex beyond [`GUARD_BAND`].
     Guard,
+    /// Front-facing (or turned around) and in the image, but its bounding
+    /// box holds no pixel centre, so it covers none: there is nothing to
+    /// scan-convert, and the pipeline counts it as drawn. Told apart before
+    /// the attribute planes are made, the larger part of a setup — most
+    /// triangles of a mesh far finer than the pixel grid end here.
+    Empty,
 }
 
 /// One edge `a → b` as an integer edge function
@@ -47,9 +53,6 @@ struct Edge {
     /// The row-independent part of `r` below: `bias + a.x·dy − a.y·dx − 128·dy`,
     /// with `bias` 0 if the edge is top or left (pixels on it are inside), else 1.
     c: i64,
-    /// `|256·dy|` and its reciprocal, for the quotient per row.
-    d: i64,
-    inv_d: f64,
 }
 
 impl Edge {
@@ -61,14 +64,19 @@ impl Edge {
         // claim, nor both drop, a pixel centre lying on it.
         let top_left = dy > 0 || (dy == 0 && dx < 0);
         let bias = if top_left { 0 } else { 1 };
-        let d = (ONE * dy).abs();
         Edge {
             dx,
             dy,
             c: bias + a[0] * dy - a[1] * dx - HALF * dy,
-            d,
-            inv_d: if d > 0 { 1.0 / d as f64 } else { 0.0 },
         }
+    }
+
+    /// `|256·dy|`, the divisor of the quotient per row, and its reciprocal
+    /// (for [`floor_div`]); only for a non-horizontal edge.
+    #[inline]
+    fn divisor(&self) -> (i64, f64) {
+        let d = (ONE * self.dy).abs();
+        (d, 1.0 / d as f64)
     }
 
     /// The pixels `x` of the row with centre `py` (fixed point) that are
@@ -81,9 +89,15 @@ impl Edge {
             0 if r <= 0 => (i64::MIN, i64::MAX),
             0 => (1, 0),
             // x ≥ ⌈r / 256dy⌉ = −⌊−r / 256dy⌋.
-            dy if dy > 0 => (-floor_div(-r, self.d, self.inv_d), i64::MAX),
+            dy if dy > 0 => {
+                let (d, inv_d) = self.divisor();
+                (-floor_div(-r, d, inv_d), i64::MAX)
+            }
             // x ≤ ⌊r / 256dy⌋ = ⌊−r / |256dy|⌋.
-            _ => (i64::MIN, floor_div(-r, self.d, self.inv_d)),
+            _ => {
+                let (d, inv_d) = self.divisor();
+                (i64::MIN, floor_div(-r, d, inv_d))
+            }
         }
     }
 }
@@ -124,15 +138,19 @@ impl Edge {
                 d: 1,
             };
         }
-        let (a, t, d) = (-r, -dr, self.d);
+        // Euclidean quotients and remainders by the estimated division
+        // (`floor_div`: exact, without an integer division instruction).
+        let (a, t) = (-r, -dr);
+        let (d, inv_d) = self.divisor();
+        let (q, tq) = (floor_div(a, d, inv_d), floor_div(t, d, inv_d));
         EdgeStep {
             dy: self.dy,
             r,
             dr,
-            q: a.div_euclid(d),
-            m: a.rem_euclid(d),
-            tq: t.div_euclid(d),
-            tm: t.rem_euclid(d),
+            q,
+            m: a - q * d,
+            tq,
+            tm: t - tq * d,
             d,
         }
     }
@@ -204,8 +222,14 @@ pub struct TriangleSetup {
     c: Option<[Plane; 3]>,
 }
 
+/// `round(256·v)`, halves away from zero, for a finite `v` within the guard
+/// band: as `f64::round`, but as `⌊|x| + ½⌋` with the sign put back —
+/// exact, since `|x| < 2^28` leaves `|x| + ½` exact in `f64` — which
+/// compiles to one rounding instruction where `round` needs several.
+#[inline]
 fn snap(v: f32) -> i64 {
-    (v as f64 * ONE as f64).round() as i64
+    let x = v as f64 * ONE as f64;
+    (x.abs() + 0.5).floor().copysign(x) as i64
 }
 
 /// The rows `y` whose pixel centre `y + ½` lies in `[lo, hi]` (fixed point).
@@ -270,12 +294,16 @@ pub fn setup(
         return Err(Skip::Offscreen);
     }
     // A triangle between two rows (or columns) of pixel centres is drawn and
-    // covers nothing.
+    // covers nothing: no pixel centre outside the bounding box is inside.
     let (r0, r1) = centre_rows(ylo, yhi);
     let (r0, r1) = (
         r0.clamp(0, height as i64),
         r1.clamp(0, height as i64).max(r0.clamp(0, height as i64)),
     );
+    let (c0, c1) = centre_rows(xlo, xhi);
+    if r0 >= r1 || c0.max(0) >= c1.min(width as i64) {
+        return Err(Skip::Empty);
+    }
 
     let edges = [
         Edge::new(p[0], p[1]),
@@ -297,7 +325,6 @@ pub fn setup(
             vy: (x1 * a2 - x2 * a1) / det,
         }
     };
-    let comp = |f: &dyn Fn(&ScreenVertex) -> f32| plane(vv.map(|s| f(s) as f64));
     // Normals far from unit length are brought near it by one power of two
     // for the whole triangle (exact, and the same for its three vertices, so
     // the interpolated direction is unchanged): squaring a component above
@@ -308,15 +335,15 @@ pub fn setup(
         .map(|s| s.n.abs().max_element())
         .fold(0.0f32, f32::max);
     let k = 2f64.powi(normal_rescale_exponent(big));
-    let normal = |f: &dyn Fn(&ScreenVertex) -> f32| plane(vv.map(|s| f(s) as f64 * k));
+    let normal = |c: usize| plane(vv.map(|s| s.n[c] as f64 * k));
     Ok(TriangleSetup {
         edges,
         rows: (r0 as u32, r1 as u32),
         width,
         x_ref: q[0][0],
         y_ref: q[0][1],
-        z: comp(&|s| s.z),
-        n: [normal(&|s| s.n.x), normal(&|s| s.n.y), normal(&|s| s.n.z)],
+        z: plane(vv.map(|s| s.z as f64)),
+        n: [normal(0), normal(1), normal(2)],
         c: intensity.map(|c| {
             let c = order.map(|i| c[i].as_dvec3());
             [
@@ -471,9 +498,26 @@ mod tests {
             setup(&off, 8, 8, Cull::None, None).err(),
             Some(Skip::Offscreen)
         );
-        // Inside the image but between pixel centres: drawn, covering nothing.
+        // Inside the image but between pixel centres (rows, or columns):
+        // covering nothing, told apart before the planes are made.
         let thin = [vert(1.6, 1.6), vert(1.6, 1.9), vert(1.9, 1.6)];
-        let s = setup(&thin, 8, 8, Cull::None, None).unwrap();
+        assert_eq!(
+            setup(&thin, 8, 8, Cull::None, None).err(),
+            Some(Skip::Empty)
+        );
+        let narrow = [vert(1.6, 0.2), vert(1.6, 3.9), vert(1.9, 1.6)];
+        assert_eq!(
+            setup(&narrow, 8, 8, Cull::None, None).err(),
+            Some(Skip::Empty)
+        );
+        let flat = [vert(0.2, 1.6), vert(3.9, 1.6), vert(1.6, 1.9)];
+        assert_eq!(
+            setup(&flat, 8, 8, Cull::None, None).err(),
+            Some(Skip::Empty)
+        );
+        // A bounding box holding a centre that the triangle misses is set up.
+        let miss = [vert(1.0, 1.0), vert(1.9, 1.0), vert(1.0, 1.9)];
+        let s = setup(&miss, 8, 8, Cull::None, None).unwrap();
         assert!(s.rows().all(|y| s.coverage(y).is_none()));
         let far = [vert(-1e7, 0.0), vert(5.0, 0.0), vert(0.0, 3.0)];
         assert_eq!(setup(&far, 8, 8, Cull::None, None).err(), Some(Skip::Guard));

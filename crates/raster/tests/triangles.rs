@@ -174,40 +174,98 @@ fn every_thread_count_gives_the_same_frame() {
         seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
         (seed >> 40) as f32 / (1u64 << 24) as f32
     };
-    let verts: Vec<ScreenVertex> = (0..600)
-        .map(|_| ScreenVertex {
-            x: rnd() * 140.0 - 6.0,
-            y: rnd() * 140.0 - 6.0,
-            z: rnd(),
-            n: Vec3::splat(rnd()),
-        })
-        .collect();
-    let tris: Vec<[u32; 3]> = (0..200).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
-    let one = draw(
-        128,
-        128,
-        &verts,
-        &tris,
-        Cull::None,
-        &Depth,
-        &RenderOptions {
-            threads: 1,
+    // 200 triangles (bands of the image), and 40,000 small ones: several
+    // chunks of the mesh set up in parallel, one band on one thread.
+    for (count, size) in [(200u32, 140.0), (40_000, 12.0)] {
+        let verts: Vec<ScreenVertex> = (0..3 * count)
+            .map(|_| ScreenVertex {
+                x: rnd() * size - 6.0,
+                y: rnd() * size - 6.0,
+                z: rnd(),
+                n: Vec3::splat(rnd()),
+            })
+            .collect();
+        let verts: Vec<ScreenVertex> = verts
+            .chunks(3)
+            .enumerate()
+            .flat_map(|(i, t)| {
+                // Scatter the (small) triangles over the image.
+                let (ox, oy) = if size < 100.0 {
+                    ((i * 37 % 128) as f32, (i * 91 % 128) as f32)
+                } else {
+                    (0.0, 0.0)
+                };
+                t.iter().map(move |v| ScreenVertex {
+                    x: v.x + ox,
+                    y: v.y + oy,
+                    ..*v
+                })
+            })
+            .collect();
+        let tris: Vec<[u32; 3]> = (0..count).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect();
+        let opts = |threads| RenderOptions {
+            threads,
             intensity: false,
-        },
-    );
-    for threads in [2, 3, 7] {
-        let many = draw(
-            128,
-            128,
-            &verts,
-            &tris,
-            Cull::None,
-            &Depth,
-            &RenderOptions {
-                threads,
-                intensity: false,
-            },
-        );
-        assert_eq!(one, many, "{threads} threads");
+        };
+        let one = draw(128, 128, &verts, &tris, Cull::None, &Depth, &opts(1));
+        assert!(one.stats.pixels > 0);
+        for threads in [2, 3, 7] {
+            let many = draw(128, 128, &verts, &tris, Cull::None, &Depth, &opts(threads));
+            assert_eq!(one, many, "{count} triangles, {threads} threads");
+        }
+    }
+}
+
+#[test]
+fn a_frame_rendered_into_again_is_a_fresh_render() {
+    // `render_into` keeps the pipeline's buffers (and each worker's shader
+    // scratch) in the frame: another scene, size, thread count or shader —
+    // with another scratch type — must give what a fresh frame gives.
+    struct Rows;
+    impl SpanShader for Rows {
+        type Scratch = Vec<u32>;
+        fn shade_span(&self, s: &Span, mut t: SpanTarget<'_>, seen: &mut Vec<u32>) {
+            seen.clear();
+            seen.extend(s.x0..s.x1);
+            t.fill_tested(s, seen.iter().sum::<u32>() ^ s.y);
+        }
+    }
+    struct Normal;
+    impl SpanShader for Normal {
+        type Scratch = ();
+        fn shade_span(&self, s: &Span, mut t: SpanTarget<'_>, _: &mut ()) {
+            t.fill_tested(s, (s.n.x.to_bits() >> 8) ^ s.y);
+        }
+    }
+    use segshade_scene::{Figure, Scene};
+    let scene = |f: Figure, n: usize, size: u32| Scene::new(&f.mesh(n), size, 32.0).unwrap();
+    let cases = [
+        (scene(Figure::Sphere, 500, 96), 1),
+        (scene(Figure::Teapot, 2000, 64), 2),
+        (scene(Figure::Sphere, 40_000, 80), 1),
+        (scene(Figure::Robot, 40_000, 120), 3),
+        (scene(Figure::Sphere, 500, 96), 2),
+    ];
+    let mut reused = Frame::new(0, 0);
+    for (i, (sc, threads)) in cases.iter().enumerate() {
+        let opts = RenderOptions {
+            threads: *threads,
+            intensity: i % 2 == 1,
+        };
+        if i % 2 == 0 {
+            segshade_raster::render_into(sc, &Normal, &opts, &mut reused);
+            assert_eq!(
+                reused,
+                segshade_raster::render(sc, &Normal, &opts),
+                "case {i}"
+            );
+        } else {
+            segshade_raster::render_into(sc, &Rows, &opts, &mut reused);
+            assert_eq!(
+                reused,
+                segshade_raster::render(sc, &Rows, &opts),
+                "case {i}"
+            );
+        }
     }
 }
