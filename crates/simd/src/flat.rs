@@ -61,6 +61,9 @@ impl Kernel for Run<'_> {
 
 impl SpanShader for Flat {
     type Scratch = ();
+    // Inlined into the loop over a triangle's spans: a span's call costs
+    // more than its few chunks on small triangles.
+    #[inline(always)]
     fn shade_span(&self, span: &Span, target: SpanTarget<'_>, _: &mut ()) {
         with_sink(target, &Run(self, span));
     }

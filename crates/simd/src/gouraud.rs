@@ -54,6 +54,8 @@ impl SpanShader for Gouraud {
     fn light_vertex(&self, n: glam::Vec3) -> glam::Vec3 {
         self.lighting.shade_vertex(n)
     }
+    // Inlined into the loop over a triangle's spans (as `Flat`'s).
+    #[inline(always)]
     fn shade_span(&self, span: &Span, target: SpanTarget<'_>, _: &mut ()) {
         with_sink(target, &Run(span));
     }

@@ -71,6 +71,8 @@ impl<R: RsqrtMode> Kernel for Run<'_, R> {
 
 impl SpanShader for Phong {
     type Scratch = ();
+    // Inlined into the loop over a triangle's spans (as `Flat`'s).
+    #[inline(always)]
     fn shade_span(&self, span: &Span, target: SpanTarget<'_>, _: &mut ()) {
         use std::marker::PhantomData as P;
         match self.rsqrt {
