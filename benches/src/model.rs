@@ -1,14 +1,21 @@
 //! A cost model of frame time, fitted per figure and backend to the
 //! protocol's Table 1 cells of both readings (docs/report.md):
 //!
-//! `T = c₀ + c_A·A + c_T·tris + c_S·spans + c_P·P_phong + c_F·P_fill + c_E·E`
+//! `T = c₀ + c_A·A + c_T·tris + c_S·spans + c_P·P_phong + c_F·P_fill + c_E·E + c_H·spans_shaded`
 //!
 //! with `A` the image's pixels (clearing), `tris` the mesh's triangles
 //! (transform, setup), `spans` the spans drawn, `P_phong` the covered pixels
 //! of a Phong frame (each lit), `P_fill` those of a hybrid frame (each
-//! interpolated) and `E` the points a hybrid frame lights. `null` frames
-//! (shading nothing) have only the first four terms. The fit minimises the
+//! interpolated), `E` the points a hybrid frame lights and `spans_shaded`
+//! the spans again for every method but `null` (what shading a span costs
+//! beyond generating it: its set-up and last, partial vector). `null`
+//! frames (shading nothing) have only the first four terms. The fit minimises the
 //! squared *relative* error, so every cell counts alike.
+//!
+//! For the SIMD backend, `P_phong` and `P_fill` count 8-pixel vectors
+//! instead of pixels ([`vectors`]: a span of `w` pixels is `⌈w/8⌉` of
+//! them), since that is the unit its fills and its per-pixel lighting work
+//! in.
 //!
 //! An approximation, stated: `P` is the frame's shaded-pixel count
 //! (`RenderStats::pixels`, overdraw included), while Phong lights only the
@@ -24,7 +31,7 @@ use segshade::{Backend, Method};
 use crate::protocol::Group;
 
 /// Names of the model's terms, in coefficient order.
-pub const TERMS: [&str; 7] = [
+pub const TERMS: [&str; 8] = [
     "fixed",
     "per image pixel",
     "per triangle",
@@ -32,7 +39,11 @@ pub const TERMS: [&str; 7] = [
     "per Phong pixel",
     "per hybrid fill pixel",
     "per lit endpoint",
+    "per shaded span",
 ];
+
+/// Number of terms.
+const K: usize = TERMS.len();
 
 /// One cell the model is fitted to.
 #[derive(Clone, Debug)]
@@ -40,7 +51,7 @@ pub struct Sample {
     /// `figure/reading/n/method`.
     pub name: String,
     /// The terms' counts.
-    pub x: [f64; 7],
+    pub x: [f64; K],
     /// The measured value: median frame time in ms (or, for a model of
     /// instructions, the instructions per frame).
     pub ms: f64,
@@ -50,7 +61,7 @@ pub struct Sample {
 #[derive(Clone, Debug)]
 pub struct Fit {
     /// Coefficients, ms per unit of each term.
-    pub c: [f64; 7],
+    pub c: [f64; K],
     /// Per cell: name, measured ms, predicted ms.
     pub cells: Vec<(String, f64, f64)>,
 }
@@ -85,13 +96,23 @@ pub fn samples_of(
     for g in groups {
         let area = g.size as f64 * g.size as f64;
         let spans: f64 = g.widths.iter().skip(1).sum::<u64>() as f64;
-        let pixels = g.stats.pixels as f64;
+        // The SIMD backend shades a span in 8-pixel vectors (the last one
+        // partly masked), so its per-pixel terms count vectors: a span of
+        // `w` pixels costs ⌈w/8⌉, which is w/8 on wide spans and 1 on the
+        // narrow spans of small images and fine meshes.
+        let pixels = match backend {
+            Backend::Scalar => g.stats.pixels as f64,
+            Backend::Simd(_) => vectors(&g.widths) as f64,
+        };
         let base = [1.0, area, g.triangles as f64, spans];
         let mut push = |m: Method, b: Backend, rest: [f64; 3]| {
             if let Some(v) = value(g, m, b) {
-                let mut x = [0.0; 7];
+                let mut x = [0.0; K];
                 x[..4].copy_from_slice(&base);
-                x[4..].copy_from_slice(&rest);
+                x[4..7].copy_from_slice(&rest);
+                // What shading a span costs beyond generating it (its
+                // set-up, its last vector): every method but `null`.
+                x[7] = if m == Method::Null { 0.0 } else { spans };
                 out.push(Sample {
                     name: format!("{}/{}/{}/{m}", g.figure, g.reading.name(), g.n),
                     x,
@@ -112,10 +133,19 @@ pub fn samples_of(
     out
 }
 
+/// The 8-pixel vectors that cover spans of these widths (`widths[w]`
+/// spans of `w` pixels): `Σ widths[w]·⌈w/8⌉`.
+pub fn vectors(widths: &[u64]) -> u64 {
+    widths
+        .iter()
+        .enumerate()
+        .map(|(w, &k)| k * (w as u64).div_ceil(8))
+        .sum()
+}
+
 /// Least squares on the relative error; `None` when the samples cannot
 /// determine the terms.
 pub fn fit(samples: &[Sample]) -> Option<Fit> {
-    const K: usize = 7;
     // Columns scaled to unit size so that the normal equations stay well
     // conditioned; a tiny ridge keeps unobserved terms at zero.
     let mut scale = [0.0f64; K];
@@ -207,7 +237,7 @@ mod tests {
 
     #[test]
     fn a_model_that_generated_the_data_is_recovered() {
-        let truth = [0.5, 2e-7, 1e-4, 5e-5, 1.5e-5, 3e-6, 1.4e-5];
+        let truth = [0.5, 2e-7, 1e-4, 5e-5, 1.5e-5, 3e-6, 1.4e-5, 2e-5];
         let mut samples = Vec::new();
         let mut k = 0u64;
         for area in [2500.0f64, 250_000.0, 1_048_576.0] {
@@ -215,9 +245,9 @@ mod tests {
                 let spans = tris * 3.0 + area.sqrt();
                 let px = area * 0.6;
                 for kind in 0..6 {
-                    let mut x = [1.0, area, tris, spans, 0.0, 0.0, 0.0];
+                    let mut x = [1.0, area, tris, spans, 0.0, 0.0, 0.0, spans];
                     match kind {
-                        0 => {}
+                        0 => x[7] = 0.0,
                         1 => x[4] = px,
                         l => {
                             x[5] = px;
@@ -239,6 +269,18 @@ mod tests {
             assert!((c - t).abs() <= 1e-6 * t.abs() + 1e-12, "{:?}", f.c);
         }
         assert!(f.worst().0 < 1e-9);
+    }
+
+    #[test]
+    fn vectors_round_each_span_up_to_whole_vectors() {
+        // Widths 1, 8, 9 and 17: one span each, 1 + 1 + 2 + 3 vectors.
+        let mut w = vec![0u64; 18];
+        for i in [1, 8, 9, 17] {
+            w[i] = 1;
+        }
+        assert_eq!(vectors(&w), 7);
+        w[8] = 3;
+        assert_eq!(vectors(&w), 9);
     }
 
     #[test]

@@ -928,8 +928,9 @@ fn model_section(md: &mut String, cfg: &Config, groups: &[Group], instr: &Instru
         "## A cost model of the frame\n\n\
          Fitted per figure and backend to every timed cell of both readings (`null`, Phong, hybrid:2…16; \
          least squares on the relative error; `benches/src/model.rs`): \
-         `T = c₀ + c_A·image pixels + c_T·triangles + c_S·spans + c_P·Phong pixels + c_F·hybrid fill pixels + c_E·lit endpoints`. \
-         Coefficients in ns per unit (c₀ in µs).\n\n\
+         `T = c₀ + c_A·image pixels + c_T·triangles + c_S·spans + c_P·Phong pixels + c_F·hybrid fill pixels + c_E·lit endpoints + c_H·shaded spans` (shaded spans: the spans of every method but `null`); \
+         for the SIMD backend the Phong and fill terms count 8-pixel vectors (`Σ ⌈w/8⌉` over the spans' widths `w`), \
+         the unit it shades in. Coefficients in ns per unit (c₀ in µs).\n\n\
          | figure | backend | {} | worst cell | its error |\n|---|---|{}---|---|",
         model::TERMS.join(" | "),
         "---|".repeat(model::TERMS.len())
@@ -944,7 +945,7 @@ fn model_section(md: &mut String, cfg: &Config, groups: &[Group], instr: &Instru
     let _ = writeln!(
         md,
         "\n### The same model of instructions\n\n\
-         The seven terms fitted, per figure and backend, to callgrind's instructions per frame of the same \
+         The eight terms fitted, per figure and backend, to callgrind's instructions per frame of the same \
          cells (`table1-instructions.csv`; repeatable, so a misfit here is the model's, not the machine's). \
          Coefficients in instructions per unit (c₀ in thousands).\n\n\
          | figure | backend | {} | worst cell | its error |\n|---|---|{}---|---|",
