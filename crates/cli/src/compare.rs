@@ -48,9 +48,12 @@ pub struct CompareArgs {
     /// Give up the stopping rule after this many seconds (the rows say so).
     #[arg(long, default_value_t = 300.0, value_parser = parse_seconds)]
     max_time: f64,
-    /// Threads (1 = the calling thread).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=256))]
-    threads: u32,
+    /// Threads (1 = the calling thread); several, comma-separated
+    /// (`1,2`), time every row at each count in the same rounds, and rows
+    /// after the first count get `speedup`: T(first count) / T(this),
+    /// within rounds.
+    #[arg(long, value_delimiter = ',', default_value = "1", value_parser = clap::value_parser!(u32).range(1..=256))]
+    threads: Vec<u32>,
     /// Print one JSON array of rows instead of a table.
     #[arg(long)]
     json: bool,
@@ -96,6 +99,14 @@ struct Row {
     ratio_lo: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     ratio_hi: Option<f64>,
+    /// With several thread counts, for the rows after the first count:
+    /// `T(this row at the first count) / T(this)`, within rounds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    speedup: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    speedup_lo: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    speedup_hi: Option<f64>,
     pixels: u64,
     /// Errors against `exact` in 8-bit levels (`null` for the `null` method,
     /// which draws nothing).
@@ -147,9 +158,29 @@ fn parse_seconds(s: &str) -> Result<f64, String> {
     parse_positive(s, "time cap", 86_400.0)
 }
 
-/// The `(variant, backend)` rows asked for, in table order; an error when
-/// none of the combinations exists.
-fn plan(a: &CompareArgs) -> Result<Vec<(Variant, Backend)>, String> {
+/// One row: a variant on a backend at a thread count.
+type Job = (Variant, Backend, usize);
+
+/// The `(variant, backend, threads)` rows asked for, in table order (thread
+/// count, then backend, then method); an error when none of the
+/// method and backend combinations exists.
+fn plan(a: &CompareArgs) -> Result<Vec<Job>, String> {
+    let pairs = plan_pairs(a)?;
+    let mut threads: Vec<usize> = Vec::new();
+    for &t in &a.threads {
+        if !threads.contains(&(t as usize)) {
+            threads.push(t as usize);
+        }
+    }
+    Ok(threads
+        .iter()
+        .flat_map(|&t| pairs.iter().map(move |&(v, b)| (v, b, t)))
+        .collect())
+}
+
+/// The `(variant, backend)` combinations asked for, in table order; an
+/// error when none of them exists.
+fn plan_pairs(a: &CompareArgs) -> Result<Vec<(Variant, Backend)>, String> {
     let mut rows = Vec::new();
     let mut dropped = Vec::new();
     for &backend in &a.backend {
@@ -209,9 +240,10 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
     crate::limits::check_rows(&a.methods, &a.backend)?;
     let jobs = plan(a)?;
     let (scene, figure, n) = a.scene.build(crate::limits::COMPARE_BYTES_PER_PIXEL)?;
-    let threads = a.threads as usize;
+    // Frames are bit-identical for every thread count, so the untimed
+    // renders use the first.
     let capture = segshade::RenderOptions {
-        threads,
+        threads: jobs[0].2,
         intensity: true,
     };
     let truth = segshade::render(&scene, Method::Exact, Backend::Scalar, &capture)
@@ -221,7 +253,7 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
     // Accuracy first, from untimed renders that keep the float intensity.
     let mut scores: Vec<Option<Errors>> = Vec::with_capacity(jobs.len());
     let mut sums = Vec::with_capacity(jobs.len());
-    for (v, b) in &jobs {
+    for (v, b, _) in &jobs {
         let captured = segshade::render(&scene, v.method, b.with_simd(v.simd), &capture)
             .map_err(|e| e.to_string())?;
         sums.push(captured.checksum());
@@ -246,24 +278,43 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
     let frame = SharedFrame::new(segshade::Frame::new(0, 0).into());
     let mut subjects: Vec<RenderSubject<'_>> = jobs
         .iter()
-        .map(|&(v, b)| {
-            RenderSubject::sharing(&scene, v, b, threads, &frame).map_err(|e| e.to_string())
+        .map(|&(v, b, t)| {
+            RenderSubject::sharing(&scene, v, b, t, &frame).map_err(|e| e.to_string())
         })
         .collect::<Result<_, _>>()?;
+    // Ratios: against the first row of the same backend and thread count;
+    // speedups: against the same row at the first thread count.
     let reference: Vec<usize> = jobs
         .iter()
-        .map(|(_, b)| jobs.iter().position(|(_, c)| c == b).unwrap_or(0))
+        .map(|&(_, b, t)| {
+            jobs.iter()
+                .position(|&(_, c, u)| c == b && u == t)
+                .unwrap_or(0)
+        })
+        .collect();
+    let first_threads = jobs[0].2;
+    let single: Vec<Option<usize>> = jobs
+        .iter()
+        .map(|&(v, b, t)| {
+            (t != first_threads)
+                .then(|| {
+                    jobs.iter()
+                        .position(|&(w, c, u)| w == v && c == b && u == first_threads)
+                })
+                .flatten()
+        })
         .collect();
     let pairs: Vec<(usize, usize)> = (0..jobs.len())
         .filter(|&i| reference[i] != i)
         .map(|i| (reference[i], i))
+        .chain((0..jobs.len()).filter_map(|i| single[i].map(|s| (s, i))))
         .collect();
     let mut dyns: Vec<&mut dyn Subject> =
         subjects.iter_mut().map(|s| s as &mut dyn Subject).collect();
     let m: Measurement = protocol(a).measure(&mut dyns, &pairs)?;
     for (i, t) in m.timings.iter().enumerate() {
         if t.checksum != sums[i] {
-            let (v, b) = &jobs[i];
+            let (v, b, _) = &jobs[i];
             return Err(format!(
                 "{v} on {b}: the timed frame differs from the scored one (capturing intensities changed the frame)"
             ));
@@ -273,9 +324,10 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
     let rows: Vec<Row> = jobs
         .iter()
         .enumerate()
-        .map(|(i, (v, b))| {
+        .map(|(i, (v, b, threads))| {
             let t = &m.timings[i];
-            let r = m.ratios.iter().find(|r| r.b == i);
+            let r = m.ratios.iter().find(|r| r.b == i && r.a == reference[i]);
+            let sp = single[i].and_then(|s| m.ratios.iter().find(|r| r.b == i && r.a == s));
             let e = scores[i];
             let fl = e.and_then(|e| e.float);
             Row {
@@ -293,7 +345,7 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
                     && !v.is_default()
                     && matches!(v.method, Method::Phong | Method::Hybrid(_)))
                 .then(|| v.simd.to_string()),
-                threads: a.threads,
+                threads: *threads as u32,
                 median_ms: t.median_ms,
                 min_ms: t.min_ms,
                 ci_lo_ms: t.ci_lo_ms,
@@ -305,12 +357,15 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
                 capped: m.capped,
                 noisy: m.noisy,
                 ratio_to: r.map(|r| {
-                    let (rv, rb) = &jobs[r.a];
+                    let (rv, rb, _) = &jobs[r.a];
                     format!("{}/{rb}", display_name(rv, *rb))
                 }),
                 ratio: r.map(|r| r.median),
                 ratio_lo: r.map(|r| r.lo),
                 ratio_hi: r.map(|r| r.hi),
+                speedup: sp.map(|r| r.median),
+                speedup_lo: sp.map(|r| r.lo),
+                speedup_hi: sp.map(|r| r.hi),
                 pixels: truth.stats.pixels,
                 max_err: e.map(|e| e.max_err),
                 mean_err: e.map(|e| e.mean_err),
@@ -344,7 +399,11 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
         scene.height,
         scene.lighting.material().shininess,
         s.pixels,
-        a.threads,
+        a.threads
+            .iter()
+            .map(|t| t.to_string())
+            .collect::<Vec<_>>()
+            .join(", "),
     );
     let load = if m.load.is_finite() {
         format!("{:.2} cores (max {:.2})", m.load, m.load_max)
@@ -372,19 +431,20 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
     );
     print!("{}", table(&jobs, &rows, m.rounds));
     println!(
-        "(times: median over rounds of each round's median frame, [95 % interval]; ratio: T(first method of the backend) / T(this), within rounds;\n errors in 8-bit levels against exact; float: the intensity before quantisation, ×255;\n flip: mean LDR-FLIP over the whole image at 67.02 pixels per degree, 0 = identical)"
+        "(times: median over rounds of each round's median frame, [95 % interval]; ratio: T(first method of the backend) / T(this), within rounds;\n speedup (several thread counts): T(this row at the first count) / T(this), within rounds;\n errors in 8-bit levels against exact; float: the intensity before quantisation, ×255;\n flip: mean LDR-FLIP over the whole image at 67.02 pixels per degree, 0 = identical)"
     );
     Ok(())
 }
 
 /// The table, with every column as wide as its widest cell.
-fn table(jobs: &[(Variant, Backend)], rows: &[Row], rounds: usize) -> String {
+fn table(jobs: &[Job], rows: &[Row], rounds: usize) -> String {
     // Fewer than 6 rounds have no 95 % order-statistic interval: the range.
     let iv = if rounds >= 6 { "95% interval" } else { "range" };
     let opt = |v: Option<f64>, p: usize| v.map_or("–".to_string(), |x| format!("{x:.p$}"));
     let header = [
         "method",
         "backend",
+        "threads",
         "median ms",
         iv,
         "min ms",
@@ -399,12 +459,15 @@ fn table(jobs: &[(Variant, Backend)], rows: &[Row], rounds: usize) -> String {
         "float rmse",
         "float psnr",
         "flip",
+        "speedup",
+        iv,
     ];
     let mut cells: Vec<Vec<String>> = vec![header.iter().map(|s| s.to_string()).collect()];
-    for ((v, b), r) in jobs.iter().zip(rows) {
+    for ((v, b, _), r) in jobs.iter().zip(rows) {
         cells.push(vec![
             display_name(v, *b),
             r.backend.clone(),
+            r.threads.to_string(),
             format!("{:.3}", r.median_ms),
             format!("[{:.3}, {:.3}]", r.ci_lo_ms, r.ci_hi_ms),
             format!("{:.3}", r.min_ms),
@@ -423,7 +486,18 @@ fn table(jobs: &[(Variant, Backend)], rows: &[Row], rounds: usize) -> String {
             opt(r.float_rmse, 4),
             opt(r.float_psnr_db, 2),
             opt(r.flip_mean, 5),
+            opt(r.speedup, 3),
+            match (r.speedup_lo, r.speedup_hi) {
+                (Some(lo), Some(hi)) => format!("[{lo:.3}, {hi:.3}]"),
+                _ => "–".into(),
+            },
         ]);
+    }
+    // Without a second thread count, no speedup columns.
+    if rows.iter().all(|r| r.speedup.is_none()) {
+        for row in &mut cells {
+            row.truncate(row.len() - 2);
+        }
     }
     let widths: Vec<usize> = (0..header.len())
         .map(|c| {

@@ -144,3 +144,62 @@ fn the_former_spelling_of_the_sqrt_variant_is_read_with_a_note() {
     assert!(!quiet.contains("now spelled"), "{quiet}");
     assert!(new.contains("b4+triangle+sqrt"), "{new}");
 }
+
+/// Several thread counts in one run: every row at each count, the ratios
+/// within each count, and the rows after the first count carry the speedup
+/// over the same row at the first count, with its interval.
+#[test]
+fn compare_times_several_thread_counts_in_the_same_rounds() {
+    let o = Command::new(env!("CARGO_BIN_EXE_segshade"))
+        .args([
+            "compare",
+            "--figure",
+            "sphere",
+            "--n",
+            "200",
+            "--size",
+            "64",
+            "--repeat",
+            "6",
+            "--methods",
+            "flat,hybrid:8",
+            "--backend",
+            "simd",
+            "--threads",
+            "1,2",
+            "--json",
+        ])
+        .output()
+        .expect("run the segshade binary");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "stderr: {err}");
+    let rows: Vec<serde_json::Value> = serde_json::from_slice(&o.stdout).unwrap();
+    let got: Vec<(String, u64, bool, bool)> = rows
+        .iter()
+        .map(|r| {
+            (
+                r["method"].as_str().unwrap().to_string(),
+                r["threads"].as_u64().unwrap(),
+                r.get("ratio").is_some(),
+                r.get("speedup").is_some(),
+            )
+        })
+        .collect();
+    let want = [
+        ("flat", 1, false, false),
+        ("hybrid", 1, true, false),
+        ("flat", 2, false, true),
+        ("hybrid", 2, true, true),
+    ]
+    .map(|(m, t, r, s)| (m.to_string(), t, r, s));
+    assert_eq!(got, want);
+    for r in rows.iter().filter(|r| r.get("speedup").is_some()) {
+        let t = |k: &str| r[k].as_f64().unwrap();
+        assert!(
+            t("speedup_lo") <= t("speedup") && t("speedup") <= t("speedup_hi"),
+            "{r}"
+        );
+    }
+    // The same frame at every thread count.
+    assert_eq!(rows[0]["max_err"], rows[2]["max_err"]);
+}
