@@ -197,9 +197,12 @@ struct Worker<T> {
     stats: RenderStats,
 }
 
-/// Triangles a chunk holds: each chunk is set up (and binned) by one task,
-/// chunks in parallel with several threads.
+/// The most triangles a chunk holds: each chunk is set up (and binned) by
+/// one task, chunks in parallel with several threads.
 const CHUNK: usize = 16 * 1024;
+
+/// The fewest triangles a chunk holds when several threads share the setup.
+const MIN_CHUNK: usize = 128;
 
 /// Triangles set up, then drawn, at a time when one thread draws one band:
 /// their setups (about 300 bytes each) stay in a core's L2 cache.
@@ -431,7 +434,17 @@ fn draw_inner<S: SpanShader>(
     // on the bands, keeping the drawable ones' setups for the bands; chunks
     // of the mesh in parallel with several threads, each binned by its
     // own task, so that mesh order holds chunk by chunk.
-    let nchunks = t.tris.len().div_ceil(CHUNK).max(1);
+    // With several threads, at least 4 chunks a thread (of at least
+    // `MIN_CHUNK` triangles), so that even a small mesh's setup is shared.
+    let chunk_len = if threads > 1 {
+        t.tris
+            .len()
+            .div_ceil(4 * threads)
+            .clamp(MIN_CHUNK, CHUNK)
+    } else {
+        CHUNK
+    };
+    let nchunks = t.tris.len().div_ceil(chunk_len).max(1);
     work.chunks.resize_with(nchunks, Chunk::default);
     work.chunks.truncate(nchunks);
     let chunks = &mut work.chunks;
@@ -439,11 +452,11 @@ fn draw_inner<S: SpanShader>(
         in_pool(threads, || {
             chunks
                 .par_iter_mut()
-                .zip(t.tris.par_chunks(CHUNK))
+                .zip(t.tris.par_chunks(chunk_len))
                 .for_each(|(c, tris)| setup_chunk(c, t, tris, lit, binning))
         });
     } else {
-        for (c, tris) in chunks.iter_mut().zip(t.tris.chunks(CHUNK)) {
+        for (c, tris) in chunks.iter_mut().zip(t.tris.chunks(chunk_len)) {
             setup_chunk(c, t, tris, lit, binning);
         }
         if t.tris.is_empty() {
