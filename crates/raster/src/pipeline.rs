@@ -19,7 +19,7 @@ use rayon::prelude::*;
 pub use segshade_scene::Cull;
 use segshade_scene::Scene;
 
-use crate::setup::{Skip, TriangleSetup, setup};
+use crate::setup::{Skip, Snapped, TriangleSetup, setup_snapped};
 use crate::{Band, Frame, RenderStats, ScreenVertex, Span, SpanShader};
 
 /// How to render a frame.
@@ -173,6 +173,7 @@ impl std::fmt::Debug for Reuse {
 #[derive(Default)]
 struct Work {
     lit: Vec<Vec3>,
+    snapped: Vec<Snapped>,
     chunks: Vec<Chunk>,
     workers: Option<Box<dyn Any + Send + Sync>>,
 }
@@ -237,12 +238,15 @@ fn in_pool<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
 fn setup_chunk(
     chunk: &mut Chunk,
     t: &Triangles<'_>,
+    snaps: &[Snapped],
     tris: &[[u32; 3]],
     lit: Option<&[Vec3]>,
     bands: Option<(u32, usize)>,
 ) {
     let verts = t.verts;
     let fetch = |t: &[u32; 3]| t.map(|i| verts.get(i as usize).copied().unwrap_or(NAN_VERTEX));
+    let snapped =
+        |t: &[u32; 3]| t.map(|i| snaps.get(i as usize).copied().unwrap_or(Snapped::INVALID));
     let lit_of =
         |t: &[u32; 3]| lit.map(|c| t.map(|i| c.get(i as usize).copied().unwrap_or(Vec3::ZERO)));
     let is_near = |tri: &[u32; 3]| {
@@ -256,7 +260,14 @@ fn setup_chunk(
             stats.near += 1;
             continue;
         }
-        match setup(&fetch(tri), t.width, t.height, t.cull, lit_of(tri)) {
+        match setup_snapped(
+            &fetch(tri),
+            &snapped(tri),
+            t.width,
+            t.height,
+            t.cull,
+            lit_of(tri),
+        ) {
             Ok(s) => {
                 stats.drawn += 1;
                 chunk.setups.push(s);
@@ -355,6 +366,25 @@ fn draw_inner<S: SpanShader>(
         &work.lit[..]
     });
 
+    // Every vertex snapped to the sub-pixel grid once, not once per
+    // triangle it belongs to.
+    {
+        let sn = &mut work.snapped;
+        sn.clear();
+        if threads > 1 && t.verts.len() >= PARALLEL_VERTICES {
+            in_pool(threads, || {
+                t.verts
+                    .par_iter()
+                    .with_min_len(PARALLEL_VERTICES / 4)
+                    .map(Snapped::of)
+                    .collect_into_vec(sn)
+            });
+        } else {
+            sn.extend(t.verts.iter().map(Snapped::of));
+        }
+    }
+    let snaps = &work.snapped[..];
+
     // Bands of rows, each cleared and then drawn by one task: small enough
     // that a band's colour and depth (with the intensities, if captured)
     // stay in a core's L2 cache between its clear and its drawing
@@ -420,7 +450,7 @@ fn draw_inner<S: SpanShader>(
         let w = &mut workers[0];
         bands[0].clear();
         for tris in t.tris.chunks(STREAM_CHUNK) {
-            setup_chunk(chunk, t, tris, lit, None);
+            setup_chunk(chunk, t, snaps, tris, lit, None);
             add_counts(&mut stats, &chunk.stats);
             draw_band(shader, std::slice::from_ref(chunk), &mut bands[0], None, w);
         }
@@ -437,10 +467,7 @@ fn draw_inner<S: SpanShader>(
     // With several threads, at least 4 chunks a thread (of at least
     // `MIN_CHUNK` triangles), so that even a small mesh's setup is shared.
     let chunk_len = if threads > 1 {
-        t.tris
-            .len()
-            .div_ceil(4 * threads)
-            .clamp(MIN_CHUNK, CHUNK)
+        t.tris.len().div_ceil(4 * threads).clamp(MIN_CHUNK, CHUNK)
     } else {
         CHUNK
     };
@@ -453,14 +480,14 @@ fn draw_inner<S: SpanShader>(
             chunks
                 .par_iter_mut()
                 .zip(t.tris.par_chunks(chunk_len))
-                .for_each(|(c, tris)| setup_chunk(c, t, tris, lit, binning))
+                .for_each(|(c, tris)| setup_chunk(c, t, snaps, tris, lit, binning))
         });
     } else {
         for (c, tris) in chunks.iter_mut().zip(t.tris.chunks(chunk_len)) {
-            setup_chunk(c, t, tris, lit, binning);
+            setup_chunk(c, t, snaps, tris, lit, binning);
         }
         if t.tris.is_empty() {
-            setup_chunk(&mut chunks[0], t, &[], lit, binning);
+            setup_chunk(&mut chunks[0], t, snaps, &[], lit, binning);
         }
     }
     for c in chunks.iter() {

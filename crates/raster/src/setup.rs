@@ -251,21 +251,84 @@ pub fn setup(
     cull: Cull,
     intensity: Option<[Vec3; 3]>,
 ) -> Result<TriangleSetup, Skip> {
-    // Reject what cannot be drawn: non-finite positions, then the guard band.
-    if v.iter()
-        .any(|p| !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()))
-    {
-        return Err(Skip::Invalid);
+    setup_snapped(
+        v,
+        &v.map(|q| Snapped::of(&q)),
+        width,
+        height,
+        cull,
+        intensity,
+    )
+}
+
+/// A vertex snapped to the sub-pixel grid, or why it cannot be drawn: the
+/// part of a triangle's setup that depends on one vertex alone, found once
+/// per vertex by the pipeline (a vertex of a closed mesh is shared by about
+/// six triangles).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Snapped {
+    x: i32,
+    y: i32,
+    class: VertexClass,
+}
+
+/// What a vertex allows, worst last (a triangle takes its worst vertex's).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum VertexClass {
+    Drawable,
+    /// Beyond [`GUARD_BAND`].
+    Guard,
+    /// A NaN or infinite coordinate.
+    Invalid,
+}
+
+impl Snapped {
+    /// Stands in for a vertex index out of range.
+    pub(crate) const INVALID: Snapped = Snapped {
+        x: 0,
+        y: 0,
+        class: VertexClass::Invalid,
+    };
+
+    /// The vertex `v` snapped (fixed point, `|x|, |y| ≤ 2^27` within the
+    /// guard band, so `i32`), or its class if it cannot be drawn.
+    #[inline]
+    pub(crate) fn of(v: &ScreenVertex) -> Snapped {
+        let class = if !(v.x.is_finite() && v.y.is_finite() && v.z.is_finite()) {
+            VertexClass::Invalid
+        } else if v.x.abs() > GUARD_BAND || v.y.abs() > GUARD_BAND {
+            VertexClass::Guard
+        } else {
+            return Snapped {
+                x: snap(v.x) as i32,
+                y: snap(v.y) as i32,
+                class: VertexClass::Drawable,
+            };
+        };
+        Snapped { x: 0, y: 0, class }
     }
-    if v.iter()
-        .any(|p| p.x.abs() > GUARD_BAND || p.y.abs() > GUARD_BAND)
-    {
-        return Err(Skip::Guard);
+}
+
+/// [`setup`] of a triangle whose vertices `v` are already snapped (`s[i]`
+/// is [`Snapped::of`] `v[i]`).
+pub(crate) fn setup_snapped(
+    v: &[ScreenVertex; 3],
+    s: &[Snapped; 3],
+    width: u32,
+    height: u32,
+    cull: Cull,
+    intensity: Option<[Vec3; 3]>,
+) -> Result<TriangleSetup, Skip> {
+    // Reject what cannot be drawn: non-finite positions, then the guard band.
+    match s[0].class.max(s[1].class).max(s[2].class) {
+        VertexClass::Invalid => return Err(Skip::Invalid),
+        VertexClass::Guard => return Err(Skip::Guard),
+        VertexClass::Drawable => {}
     }
 
     // Snap to the sub-pixel grid and find the winding from the integer area.
     let mut order = [0usize, 1, 2];
-    let mut p = v.map(|q| [snap(q.x), snap(q.y)]);
+    let mut p = s.map(|q| [q.x as i64, q.y as i64]);
     let e = |a: [i64; 2], b: [i64; 2], c: [i64; 2]| {
         (c[0] - a[0]) * (b[1] - a[1]) - (c[1] - a[1]) * (b[0] - a[0])
     };
