@@ -314,6 +314,7 @@ pub fn measure_all(
                 .map_err(|e| format!("{}: {e}", prepared[i].spec.name()))?,
         );
     }
+    let mut first = vec![true; runs.len()];
     while runs.iter().any(|r| !r.is_done()) {
         for (i, run) in runs.iter_mut().enumerate() {
             if run.is_done() {
@@ -323,9 +324,26 @@ pub fn measure_all(
                 .iter_mut()
                 .map(|s| s as &mut dyn Subject)
                 .collect();
+            // Fresh buffers for every visit, grown by its untimed first
+            // frame while the old ones are still held (so at other
+            // addresses, on other physical pages): where a run's buffers
+            // happen to lie is then one more thing that varies from round
+            // to round, inside the intervals, instead of a constant of the
+            // run that two runs disagree on.
+            // (Not before the first visit, which has no untimed frame: the
+            // warm-up grew its buffers.)
+            let old = if std::mem::take(&mut first[i]) {
+                None
+            } else {
+                Some(std::mem::replace(
+                    &mut *frames[i].borrow_mut(),
+                    segshade::Frame::new(0, 0),
+                ))
+            };
             let done = run
                 .advance(&mut dyns, VISIT_ROUNDS)
                 .map_err(|e| format!("{}: {e}", prepared[i].spec.name()))?;
+            drop(old);
             visited(i, done);
         }
     }
