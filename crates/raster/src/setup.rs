@@ -108,12 +108,12 @@ impl Edge {
 /// carry — two additions and a compare a row instead of a division. The
 /// same integers as the direct form, so the spans are the same whatever row
 /// the stepping starts from (a band's first).
+///
+/// A horizontal edge (`dy = 0`) steps `r` itself in `q` (by `tq = 256·dx`,
+/// with no remainder: `d` is never reached), for its test `r ≤ 0`.
 #[derive(Clone, Copy, Debug)]
 struct EdgeStep {
     dy: i64,
-    /// `r` itself (only for horizontal edges, whose test is `r ≤ 0`).
-    r: i64,
-    dr: i64,
     q: i64,
     m: i64,
     tq: i64,
@@ -129,11 +129,9 @@ impl Edge {
         if self.dy == 0 {
             return EdgeStep {
                 dy: 0,
-                r,
-                dr,
-                q: 0,
+                q: r,
                 m: 0,
-                tq: 0,
+                tq: dr,
                 tm: 0,
                 d: 1,
             };
@@ -145,8 +143,6 @@ impl Edge {
         let (q, tq) = (floor_div(a, d, inv_d), floor_div(t, d, inv_d));
         EdgeStep {
             dy: self.dy,
-            r,
-            dr,
             q,
             m: a - q * d,
             tq,
@@ -161,7 +157,7 @@ impl EdgeStep {
     #[inline]
     fn range(&self) -> (i64, i64) {
         match self.dy {
-            0 if self.r <= 0 => (i64::MIN, i64::MAX),
+            0 if self.q <= 0 => (i64::MIN, i64::MAX),
             0 => (1, 0),
             dy if dy > 0 => (-self.q, i64::MAX),
             _ => (i64::MIN, self.q),
@@ -171,7 +167,6 @@ impl EdgeStep {
     /// On to the next row.
     #[inline]
     fn advance(&mut self) {
-        self.r += self.dr;
         self.q += self.tq;
         self.m += self.tm;
         if self.m >= self.d {
