@@ -499,7 +499,8 @@ fn table(jobs: &[Job], rows: &[Row], rounds: usize) -> String {
             row.truncate(row.len() - 2);
         }
     }
-    let widths: Vec<usize> = (0..header.len())
+    // Over the columns kept (the speedup ones may have been dropped).
+    let widths: Vec<usize> = (0..cells[0].len())
         .map(|c| {
             cells
                 .iter()
