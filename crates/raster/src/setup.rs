@@ -481,7 +481,10 @@ impl TriangleSetup {
     }
 
     /// The span of pixels `x0..x1` of row `y`: its attributes from the planes.
-    #[inline]
+    // Always inlined into the row loop: called, it returns its 100 bytes
+    // through memory (0.49 M more instructions in the null frame of the
+    // sphere at n = 1000, 1024², 23 k spans).
+    #[inline(always)]
     fn span_at(&self, y: u32, x0: u32, x1: u32) -> Span {
         let (x, yc) = (x0 as f64 + 0.5 - self.x_ref, y as f64 + 0.5 - self.y_ref);
         let at = |p: &Plane| (p.v0 + p.vx * x + p.vy * yc) as f32;
