@@ -109,7 +109,8 @@ impl SceneArgs {
 struct RenderArgs {
     #[command(flatten)]
     scene: SceneArgs,
-    /// Shading method: exact, phong, gouraud, flat or hybrid:L, optionally
+    /// Shading method: exact, phong, gouraud, flat, taylor, hybrid:L,
+    /// adaptive or adaptive:T (T in 8-bit levels, e.g. adaptive:0.5), optionally
     /// with a SIMD variant after `@` (e.g. hybrid:8@b4+estimate; tokens as
     /// in compare), which needs --backend simd.
     #[arg(long, default_value = "hybrid:8", value_parser = compare::parse_variant)]

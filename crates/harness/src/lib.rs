@@ -40,8 +40,9 @@ use input::Bytes;
 
 /// Every method, with the segment lengths at the boundaries: 1 (which must
 /// equal `phong`), 2, 3 (not a power of two), 4, 8 and 16 (the paper's) and
-/// 64 (longer than most spans).
-pub const METHODS: [Method; 12] = [
+/// 64 (longer than most spans); `adaptive` at its default budget and at 4
+/// levels.
+pub const METHODS: [Method; 14] = [
     Method::Exact,
     Method::Phong,
     Method::Gouraud,
@@ -54,6 +55,8 @@ pub const METHODS: [Method; 12] = [
     Method::Hybrid(8),
     Method::Hybrid(16),
     Method::Hybrid(64),
+    Method::Adaptive(segshade::DEFAULT_BUDGET),
+    Method::Adaptive(400),
 ];
 
 /// One input in this many (by [`input_hash`]) gets the full cross-check.
@@ -609,7 +612,9 @@ pub fn backend_tolerance(
             match method {
                 Method::Flat | Method::Gouraud | Method::Null | Method::Floor => Some(0.0),
                 Method::Exact | Method::Taylor => None,
-                Method::Phong | Method::Hybrid(_) => {
+                // Adaptive: both backends place alike (one placement code)
+                // and light and fill as the hybrid does.
+                Method::Phong | Method::Hybrid(_) | Method::Adaptive(_) => {
                     Some(segshade::twin_tolerance(variant.rsqrt, lighting))
                 }
             }

@@ -125,20 +125,27 @@ impl SpanTarget<'_> {
 /// method (paper, step 4), kept apart from how the pixels between the
 /// endpoints are filled, which stays with each backend.
 ///
-/// The placement is the paper's, span-relative ([`Segments::new`]):
-/// segments start at pixel 0 of the span and step by `L`; the last one ends
-/// at the span's last pixel `w − 1` and may be shorter. Neighbouring
-/// segments share their endpoint, so a span of `w ≥ 1` pixels has
-/// `⌈(w − 1)/L⌉ + 1` endpoints, each lit once; endpoint `k` is pixel
-/// `min(k·L, w − 1)`. A one-pixel span has one endpoint and no segment; an
-/// empty span has neither.
+/// Two placements, one type:
+///
+/// - **uniform** ([`Segments::new`]), the paper's, span-relative: segments
+///   start at pixel 0 of the span and step by `L`; the last one ends at the
+///   span's last pixel `w − 1` and may be shorter. Neighbouring segments
+///   share their endpoint, so a span of `w ≥ 1` pixels has
+///   `⌈(w − 1)/L⌉ + 1` endpoints, each lit once; endpoint `k` is pixel
+///   `min(k·L, w − 1)`. A one-pixel span has one endpoint and no segment; an
+///   empty span has neither.
+/// - **listed** ([`Segments::listed`]): the endpoint pixels are given, in a
+///   caller-owned buffer (an adaptive placement computes them per span):
+///   strictly increasing from 0 to `w − 1`, so that the segments again
+///   tile the span and share their endpoints.
 ///
 /// Consumers read the placement through this type only: one
 /// [`Segment`] at a time ([`Segments::iter`]), endpoint by endpoint
 /// ([`Segments::endpoint`], [`Segments::inv_len`]), or as arrays of endpoint
 /// pixels and reciprocal lengths that a SIMD backend loads in lanes
-/// ([`Segments::write_soa`]). Another placement (screen-aligned, adaptive)
-/// is another constructor of this type.
+/// ([`Segments::write_soa`]). [`Segments::step`], [`Segments::div`] and
+/// [`Segments::rem`] speak of the uniform placement's `L`
+/// ([`Segments::is_uniform`]); [`Segments::locate`] serves both.
 ///
 /// Divisions by `L` are shifts when `L` is a power of two (the paper's
 /// point: `L = 2^k` turns divisions into shifts), so that the per-span
@@ -151,13 +158,21 @@ impl SpanTarget<'_> {
 /// let ends: Vec<_> = s.iter().map(|g| (g.a, g.b)).collect();
 /// assert_eq!(ends, [(0, 4), (4, 8), (8, 9)]);
 /// assert_eq!(s.inv_len(2), 1.0);
+/// let buf = [0, 3, 4, 9];
+/// let t = Segments::listed(&buf).unwrap();
+/// let ends: Vec<_> = t.iter().map(|g| (g.a, g.b)).collect();
+/// assert_eq!(ends, [(0, 3), (3, 4), (4, 9)]);
+/// assert_eq!((t.width(), t.locate(5)), (10, (2, 1)));
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Segments {
+pub struct Segments<'a> {
     w: usize,
+    /// The uniform `L` (0 for a listed placement).
     l: usize,
     /// `log2 L` if `L` is a power of two.
     shift: Option<u32>,
+    /// The listed placement's endpoint pixels (empty for a uniform one).
+    ends: &'a [u32],
 }
 
 /// One segment `[a, b]` of a span: pixels `a..b` are filled between the
@@ -175,17 +190,44 @@ pub struct Segment {
     pub inv_len: f32,
 }
 
-impl Segments {
+impl Segments<'static> {
     /// The paper's placement for a span of `w` pixels and segments of `l`
     /// pixels (`l` is raised to at least 1).
     #[inline(always)]
-    pub fn new(w: usize, l: usize) -> Segments {
+    pub fn new(w: usize, l: usize) -> Segments<'static> {
         let l = l.max(1);
         Segments {
             w,
             l,
             shift: l.is_power_of_two().then(|| l.trailing_zeros()),
+            ends: &[],
         }
+    }
+}
+
+impl<'a> Segments<'a> {
+    /// A listed placement: endpoint `k` is pixel `ends[k]`. `ends` must
+    /// start at 0 and increase strictly (the span is `ends[last] + 1`
+    /// pixels wide, below 2^24); `None` otherwise. An empty list is the
+    /// empty span's placement.
+    #[inline]
+    pub fn listed(ends: &'a [u32]) -> Option<Segments<'a>> {
+        let w = ends.last().map_or(0, |&e| e as usize + 1);
+        let ok = ends.first().is_none_or(|&e| e == 0)
+            && w <= 1 << 24
+            && ends.windows(2).all(|p| p[0] < p[1]);
+        ok.then_some(Segments {
+            w,
+            l: 0,
+            shift: None,
+            ends,
+        })
+    }
+
+    /// Whether this is the uniform placement ([`Segments::new`]).
+    #[inline(always)]
+    pub fn is_uniform(&self) -> bool {
+        self.l != 0
     }
 
     /// The span's width `w`.
@@ -194,33 +236,43 @@ impl Segments {
         self.w
     }
 
-    /// The segment length `L ≥ 1` (every segment's but the last's).
+    /// The uniform segment length `L ≥ 1` (every segment's but the
+    /// last's); 0 for a listed placement, whose segments have no common
+    /// length.
     #[inline(always)]
     pub fn step(&self) -> usize {
         self.l
     }
 
-    /// `x / L`, a shift when `L` is a power of two.
+    /// `x / L` for the uniform placement, a shift when `L` is a power of
+    /// two; the segment holding pixel `x` for a listed one.
     #[inline(always)]
     pub fn div(&self, x: usize) -> usize {
         match self.shift {
             Some(s) => x >> s,
+            None if self.l == 0 => self.locate_listed(x).0,
             None => x / self.l,
         }
     }
 
-    /// `x mod L`, a mask when `L` is a power of two.
+    /// `x mod L` for the uniform placement, a mask when `L` is a power of
+    /// two; the offset of pixel `x` into its segment for a listed one.
     #[inline(always)]
     pub fn rem(&self, x: usize) -> usize {
         match self.shift {
             Some(_) => x & (self.l - 1),
+            None if self.l == 0 => self.locate_listed(x).1,
             None => x % self.l,
         }
     }
 
-    /// Number of endpoints: `⌈(w − 1)/L⌉ + 1` for `w ≥ 1`, 0 for an empty span.
+    /// Number of endpoints: `⌈(w − 1)/L⌉ + 1` for `w ≥ 1` (uniform), the
+    /// list's length (listed); 0 for an empty span.
     #[inline(always)]
     pub fn endpoints(&self) -> usize {
+        if !self.is_uniform() {
+            return self.ends.len();
+        }
         match self.w {
             0 | 1 => self.w,
             w => self.div(w - 2 + self.l) + 1,
@@ -234,15 +286,24 @@ impl Segments {
     }
 
     /// The pixel of endpoint `k` (`k <` [`Segments::endpoints`]):
-    /// `min(k·L, w − 1)`.
+    /// `min(k·L, w − 1)` (uniform), the list's `k`-th entry (listed).
     #[inline(always)]
     pub fn endpoint(&self, k: usize) -> usize {
+        if !self.is_uniform() {
+            return self
+                .ends
+                .get(k)
+                .map_or(self.w.saturating_sub(1), |&e| e as usize);
+        }
         (k * self.l).min(self.w.saturating_sub(1))
     }
 
     /// Whether pixel `i < w` of the span is an endpoint (lit, not filled).
     #[inline(always)]
     pub fn is_endpoint(&self, i: usize) -> bool {
+        if !self.is_uniform() {
+            return i < self.w && self.locate_listed(i).1 == 0;
+        }
         i + 1 == self.w || (i < self.w && self.rem(i) == 0)
     }
 
@@ -259,13 +320,14 @@ impl Segments {
     }
 
     /// `1 / len` of segment `k` in `f32`, as [`Segment::inv_len`]: `1/L`
-    /// but for the last segment.
+    /// but for the last segment of a uniform placement.
     #[inline(always)]
     pub fn inv_len(&self, k: usize) -> f32 {
         1.0 / (self.endpoint(k + 1) - self.endpoint(k)) as f32
     }
 
-    /// `1 / L` in `f32`: the reciprocal length of every segment but the last.
+    /// `1 / L` in `f32`: the reciprocal length of every segment but the
+    /// last of a uniform placement (`inf` for a listed one).
     #[inline(always)]
     pub fn inv_step(&self) -> f32 {
         1.0 / self.l as f32
@@ -276,6 +338,17 @@ impl Segments {
     #[inline(always)]
     pub fn locate(&self, i: usize) -> (usize, usize) {
         (self.div(i), self.rem(i))
+    }
+
+    /// [`Segments::locate`] in a listed placement, by bisection: the last
+    /// endpoint at or before `i` (endpoint 0 is pixel 0, so there is one).
+    #[inline]
+    fn locate_listed(&self, i: usize) -> (usize, usize) {
+        let k = self
+            .ends
+            .partition_point(|&e| e as usize <= i)
+            .saturating_sub(1);
+        (k, i - self.endpoint(k).min(i))
     }
 
     /// The segments in order.
@@ -350,6 +423,53 @@ mod tests {
             }
         }
         assert_eq!(Segments::new(5, 0), Segments::new(5, 1));
+    }
+
+    #[test]
+    fn a_listed_placement_reads_like_a_uniform_one() {
+        // Every uniform placement, listed, answers every question alike.
+        for l in 1..=12 {
+            for w in 0..80 {
+                let u = Segments::new(w, l);
+                let buf: Vec<u32> = (0..u.endpoints()).map(|k| u.endpoint(k) as u32).collect();
+                let s = Segments::listed(&buf).unwrap();
+                assert!(!s.is_uniform() && u.is_uniform());
+                assert_eq!(
+                    (s.width(), s.endpoints(), s.count()),
+                    (w, u.endpoints(), u.count())
+                );
+                assert!(s.iter().eq(u.iter()), "w {w}, L {l}");
+                for i in 0..w {
+                    assert_eq!(s.is_endpoint(i), u.is_endpoint(i), "w {w}, L {l}, i {i}");
+                    if i + 1 < w {
+                        assert_eq!(s.locate(i), u.locate(i), "w {w}, L {l}, i {i}");
+                    }
+                }
+                let (mut e1, mut v1) = (vec![0.0; w + 1], vec![0.0; w + 1]);
+                let (mut e2, mut v2) = (vec![0.0; w + 1], vec![0.0; w + 1]);
+                assert_eq!(s.write_soa(&mut e1, &mut v1), u.write_soa(&mut e2, &mut v2));
+                assert_eq!((e1, v1), (e2, v2));
+            }
+        }
+        // Irregular lengths.
+        let buf = [0, 1, 5, 6, 13];
+        let s = Segments::listed(&buf).unwrap();
+        let got: Vec<_> = s.iter().map(|g| (g.a, g.b, g.inv_len)).collect();
+        assert_eq!(
+            got,
+            [(0, 1, 1.0), (1, 5, 0.25), (5, 6, 1.0), (6, 13, 1.0 / 7.0)]
+        );
+        assert_eq!(s.locate(12), (3, 6));
+        assert_eq!(s.locate(5), (2, 0));
+        // Not a placement: not from 0, not increasing, repeated.
+        for bad in [&[1u32, 4][..], &[0, 4, 3], &[0, 2, 2, 5], &[0, 1 << 24]] {
+            assert_eq!(Segments::listed(bad), None, "{bad:?}");
+        }
+        assert_eq!(Segments::listed(&[]).map(|s| s.endpoints()), Some(0));
+        assert_eq!(
+            Segments::listed(&[0]).map(|s| (s.width(), s.count())),
+            Some((1, 0))
+        );
     }
 
     #[test]

@@ -169,7 +169,28 @@ pub fn hybrid_segment(lit: &Lighting, span: &Span, a: usize, b: usize) -> f64 {
         let i2 = d * u2 + ks * (curve * u1 * u1 + s * hi.powf(s - 1.0) * u2);
         (h * h / 8.0 * i2).min(lipschitz)
     };
-    // The endpoints are f32 Phong values, and the fill adds a few roundings
-    // of values up to 255 levels.
-    interp + phong_rounding(lit, &iv, x_max) + 8.0 * U
+    interp + fill_rounding_of(lit, &iv, x_max)
+}
+
+/// The endpoints are f32 Phong values, and the fill adds a few roundings
+/// of values up to 255 levels.
+fn fill_rounding_of(lit: &Lighting, iv: &Interval, x_max: f64) -> f64 {
+    phong_rounding(lit, iv, x_max) + 8.0 * U
+}
+
+/// Bound on what the `f32` arithmetic adds to the interpolation error of a
+/// fill between pixels `a` and `b` of `span` (the endpoints' Phong
+/// rounding and the fill's own, as in [`hybrid_segment`]); 1 where the
+/// normal's direction is noise (`|N| ≤ 1e-6` on the segment). The adaptive
+/// method's error is at most its budget plus this (docs/method.md §3.7).
+pub fn fill_rounding(lit: &Lighting, span: &Span, a: usize, b: usize) -> f64 {
+    let iv = interval(lit, span, a as f64, b as f64);
+    if iv.r_min.is_nan() || iv.r_min <= 1e-6 {
+        return 1.0;
+    }
+    // u·H on the segment is at most its largest value at the ends plus
+    // h/2·|u'| (Lipschitz), as in `hybrid_segment`.
+    let h = (b - a) as f64;
+    let (_, _, x_max) = kinks(lit, &iv, h / 2.0 * iv.dn / iv.r_min);
+    fill_rounding_of(lit, &iv, x_max)
 }

@@ -18,7 +18,6 @@
 //! `L = 1` lights every pixel with the same normals as [`crate::Phong`], so
 //! `hybrid(1)` equals `phong` pixel for pixel.
 
-use glam::Vec3;
 use segshade_raster::{Segments, Span};
 use segshade_scene::{Lighting, normalize_or_zero};
 
@@ -50,38 +49,51 @@ impl Hybrid {
     pub fn segment(&self) -> usize {
         self.segment
     }
-
-    /// Phong at pixel `i` of the span (step 5).
-    #[inline(always)]
-    fn light(&self, span: &Span, i: usize) -> Vec3 {
-        self.lighting.shade(normalize_or_zero(span.normal_at(i)))
-    }
 }
 
 impl Shade for Hybrid {
     fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
-        let w = span.len();
-        if w == 0 {
-            return;
-        }
-        let last = w - 1;
-        // Step 4: walk the segments [a, b] where `Segments` places them.
-        // Intensities are kept in 8-bit levels (× 255) so that the fill
-        // rounds without a clamp: between clamped endpoints it cannot leave
-        // [0, 255].
-        let mut la = self.light(span, 0) * 255.0;
-        for seg in Segments::new(w, self.segment).iter() {
-            // Step 5: light the segment's far end (its near end is shared).
-            let lb = self.light(span, seg.b) * 255.0;
-            // Step 6: linear interpolation for the pixels a .. b − 1.
-            let slope = (lb - la) * seg.inv_len;
-            px.fill_levels(span, seg.a, seg.b, la, slope);
-            la = lb;
-        }
-        // The span's last pixel is an endpoint: its own Phong value.
-        if px.test(last, span.depth_at(last)) {
-            px.put_levels(last, la);
-        }
+        fill_segments(
+            &self.lighting,
+            span,
+            &Segments::new(span.len(), self.segment),
+            px,
+        );
+    }
+}
+
+/// Steps 4–6 for any placement: lights the endpoints of `segs` (the
+/// placement of `span`'s first `segs.width()` pixels) and fills between
+/// them — the hybrid's rule, shared by every placement ([`crate::adaptive`]).
+#[inline(always)]
+pub(crate) fn fill_segments<P: Pixels>(
+    lighting: &Lighting,
+    span: &Span,
+    segs: &Segments,
+    px: &mut P,
+) {
+    let w = segs.width();
+    if w == 0 {
+        return;
+    }
+    let last = w - 1;
+    let light = |i: usize| lighting.shade(normalize_or_zero(span.normal_at(i)));
+    // Step 4: walk the segments [a, b] where `Segments` places them.
+    // Intensities are kept in 8-bit levels (× 255) so that the fill
+    // rounds without a clamp: between clamped endpoints it cannot leave
+    // [0, 255].
+    let mut la = light(0) * 255.0;
+    for seg in segs.iter() {
+        // Step 5: light the segment's far end (its near end is shared).
+        let lb = light(seg.b) * 255.0;
+        // Step 6: linear interpolation for the pixels a .. b − 1.
+        let slope = (lb - la) * seg.inv_len;
+        px.fill_levels(span, seg.a, seg.b, la, slope);
+        la = lb;
+    }
+    // The span's last pixel is an endpoint: its own Phong value.
+    if px.test(last, span.depth_at(last)) {
+        px.put_levels(last, la);
     }
 }
 

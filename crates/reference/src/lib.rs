@@ -10,7 +10,9 @@
 //! 3.   normals along the edges, per scanline — the rasterizer's attribute
 //!      planes give each span its start normal `N1` and increment `ΔN`;
 //! 4–6. per span: [`hybrid`] splits it into segments of `L = 2^k` pixels,
-//!      lights their ends by Phong and fills between by Gouraud interpolation.
+//!      lights their ends by Phong and fills between by Gouraud interpolation;
+//!      [`adaptive`] places the segments per span, as long as a derived bound
+//!      on the interpolation error allows.
 //!
 //! The baselines are [`exact`] (the ground truth, `f64` throughout), [`phong`]
 //! (classic per-pixel Phong in `f32`), [`taylor`] (Bishop & Weimer's fast
@@ -28,6 +30,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod adaptive;
 pub mod bounds;
 pub mod exact;
 pub mod flat;
@@ -37,6 +40,7 @@ pub mod phong;
 pub mod pixels;
 pub mod taylor;
 
+pub use adaptive::Adaptive;
 pub use exact::Exact;
 pub use flat::Flat;
 pub use gouraud::Gouraud;

@@ -40,7 +40,7 @@ pub mod shaders;
 pub mod timing;
 
 pub use backend::{Backend, Variant};
-pub use method::{MAX_SEGMENT, Method, ParseMethodError};
+pub use method::{DEFAULT_BUDGET, MAX_BUDGET, MAX_SEGMENT, Method, ParseMethodError};
 pub use render::{MAX_SIZE, RenderError, RenderSubject, SharedFrame, render, render_into};
 
 pub use segshade_raster::{Frame, RenderOptions, RenderStats};

@@ -14,6 +14,12 @@ pub enum Method {
     Gouraud,
     /// The paper's method: Phong at the ends of segments of `L ≥ 1` pixels, Gouraud between.
     Hybrid(u32),
+    /// The hybrid method with error-bounded segments: per span, segments as
+    /// long as a derived bound keeps the linear interpolation within `T`
+    /// 8-bit levels, `T` in hundredths of a level (`adaptive:0.5` is
+    /// `Adaptive(50)`; `adaptive` alone is [`DEFAULT_BUDGET`], half a level,
+    /// for an 8-bit result within 1 level of exact).
+    Adaptive(u32),
     /// Constant colour with the same coverage and depth test: the floor.
     Flat,
     /// Bishop & Weimer's fast Phong (SIGGRAPH '86): `N̂·L` and `N̂·H`
@@ -46,6 +52,15 @@ impl Method {
         }
     }
 
+    /// The interpolation budget of an adaptive method, in hundredths of an
+    /// 8-bit level.
+    pub fn budget(self) -> Option<u32> {
+        match self {
+            Method::Adaptive(t) => Some(t),
+            _ => None,
+        }
+    }
+
     /// The method's name without its parameter (`hybrid` for `hybrid:8`).
     pub fn family(self) -> &'static str {
         match self {
@@ -53,6 +68,7 @@ impl Method {
             Method::Phong => "phong",
             Method::Gouraud => "gouraud",
             Method::Hybrid(_) => "hybrid",
+            Method::Adaptive(_) => "adaptive",
             Method::Flat => "flat",
             Method::Taylor => "taylor",
             Method::Null => "null",
@@ -65,9 +81,49 @@ impl fmt::Display for Method {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Method::Hybrid(l) => write!(f, "hybrid:{l}"),
+            Method::Adaptive(DEFAULT_BUDGET) => f.write_str("adaptive"),
+            Method::Adaptive(t) => write!(f, "adaptive:{}", Levels(*t)),
             m => f.write_str(m.family()),
         }
     }
+}
+
+/// Hundredths of a level written as a decimal: `50` → `0.5`, `400` → `4`,
+/// `125` → `1.25`.
+struct Levels(u32);
+
+impl fmt::Display for Levels {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (i, c) = (self.0 / 100, self.0 % 100);
+        match c {
+            0 => write!(f, "{i}"),
+            c if c % 10 == 0 => write!(f, "{i}.{}", c / 10),
+            c => write!(f, "{i}.{c:02}"),
+        }
+    }
+}
+
+/// The default budget of [`Method::Adaptive`]: half a level
+/// (docs/method.md §3.7).
+pub const DEFAULT_BUDGET: u32 = segshade_reference::adaptive::DEFAULT_BUDGET;
+
+/// The largest budget accepted, in hundredths: 255 levels, the whole range.
+pub const MAX_BUDGET: u32 = 25500;
+
+/// Parses a budget in levels (`0.5`, `4`, `1.25`: digits with at most two
+/// decimals) into hundredths of a level, in `1..=MAX_BUDGET`.
+fn parse_budget(t: &str) -> Option<u32> {
+    let (int, frac) = t.split_once('.').unwrap_or((t, ""));
+    let digits = |s: &str| s.bytes().all(|b| b.is_ascii_digit());
+    if int.is_empty() || int.len() > 5 || frac.len() > 2 || !digits(int) || !digits(frac) {
+        return None;
+    }
+    if t.ends_with('.') {
+        return None;
+    }
+    let cents = format!("{frac:0<2}").parse::<u32>().ok()?;
+    let v = int.parse::<u32>().ok()? * 100 + cents;
+    (1..=MAX_BUDGET).contains(&v).then_some(v)
 }
 
 /// Why a method name was not understood.
@@ -98,6 +154,13 @@ impl FromStr for Method {
             "taylor" => Ok(Method::Taylor),
             "null" => Ok(Method::Null),
             "floor" => Ok(Method::Floor),
+            "adaptive" => Ok(Method::Adaptive(DEFAULT_BUDGET)),
+            _ if s.starts_with("adaptive:") => match parse_budget(&s["adaptive:".len()..]) {
+                Some(t) => Ok(Method::Adaptive(t)),
+                None => err(format!(
+                    "bad budget in '{s}' (expected levels from 0.01 to 255 with at most two decimals, e.g. adaptive:0.5 or adaptive:4)"
+                )),
+            },
             _ => match s.strip_prefix("hybrid:") {
                 Some(l) => match l.parse::<u32>() {
                     Ok(l) if (1..=MAX_SEGMENT).contains(&l) => Ok(Method::Hybrid(l)),
@@ -109,9 +172,61 @@ impl FromStr for Method {
                     )),
                 },
                 None => err(format!(
-                    "unknown method '{s}' (expected exact, phong, gouraud, taylor, flat, null, floor or hybrid:L)"
+                    "unknown method '{s}' (expected exact, phong, gouraud, taylor, flat, null, floor, hybrid:L, adaptive or adaptive:T)"
                 )),
             },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn adaptive_budgets_round_trip_and_bad_ones_are_refused() {
+        for (s, t) in [
+            ("adaptive", 50),
+            ("adaptive:0.5", 50),
+            ("adaptive:0.50", 50),
+            ("adaptive:4", 400),
+            ("adaptive:4.0", 400),
+            ("adaptive:1.25", 125),
+            ("adaptive:0.01", 1),
+            ("adaptive:255", 25500),
+            ("adaptive:007", 700),
+        ] {
+            let m: Method = s.parse().unwrap();
+            assert_eq!(m, Method::Adaptive(t), "{s}");
+            assert_eq!(m.to_string().parse::<Method>().unwrap(), m, "{s}");
+        }
+        assert_eq!(Method::Adaptive(50).to_string(), "adaptive");
+        assert_eq!(Method::Adaptive(400).to_string(), "adaptive:4");
+        assert_eq!(Method::Adaptive(125).to_string(), "adaptive:1.25");
+        assert_eq!(Method::Adaptive(10).to_string(), "adaptive:0.1");
+        assert_eq!(Method::Adaptive(7).to_string(), "adaptive:0.07");
+        for t in 1..=MAX_BUDGET {
+            let m = Method::Adaptive(t);
+            assert_eq!(m.to_string().parse::<Method>(), Ok(m));
+        }
+        for bad in [
+            "adaptive:",
+            "adaptive:0",
+            "adaptive:0.00",
+            "adaptive:-1",
+            "adaptive:0.125",
+            "adaptive:1e2",
+            "adaptive:nan",
+            "adaptive:inf",
+            "adaptive:.5",
+            "adaptive:5.",
+            "adaptive:255.01",
+            "adaptive:1 ",
+            "adaptive:+1",
+            "adaptive:999999",
+        ] {
+            let e = bad.parse::<Method>().unwrap_err();
+            assert!(e.0.contains("bad budget"), "{bad}: {e}");
         }
     }
 }

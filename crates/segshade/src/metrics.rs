@@ -265,7 +265,9 @@ pub struct BoundCheck {
 /// Checks, pixel by pixel on the float intensities, that a frame of
 /// `method` on the scalar backend is within the derived error bound of
 /// `segshade_reference::bounds` against `exact`: [`bounds::phong`] for
-/// `phong`, [`bounds::hybrid_segment`] for each segment of `hybrid:L`.
+/// `phong`, [`bounds::hybrid_segment`] for each segment of `hybrid:L`,
+/// the budget plus [`bounds::fill_rounding`] for each segment of
+/// `adaptive:T` (docs/method.md §3.7).
 /// Both frames must have captured intensities ([`crate::RenderOptions::intensity`])
 /// of the same scene. A pixel is checked for the span that is visible there
 /// (its depth is the frame's), and the bound is widened by the `f32`
@@ -273,16 +275,25 @@ pub struct BoundCheck {
 ///
 /// [`bounds::phong`]: segshade_reference::bounds::phong
 /// [`bounds::hybrid_segment`]: segshade_reference::bounds::hybrid_segment
+/// [`bounds::fill_rounding`]: segshade_reference::bounds::fill_rounding
 pub fn check_bounds(
     scene: &crate::Scene,
     method: crate::Method,
     frame: &Frame,
     exact: &Frame,
 ) -> Result<BoundCheck, String> {
+    use segshade_reference::adaptive::Placer;
     use segshade_reference::bounds;
-    let l = match method {
-        crate::Method::Phong => None,
-        crate::Method::Hybrid(l) => Some(l.max(1) as usize),
+    /// Which bound a span's pixels take.
+    enum Rule {
+        Phong,
+        Hybrid(usize),
+        Adaptive(Placer),
+    }
+    let rule = match method {
+        crate::Method::Phong => Rule::Phong,
+        crate::Method::Hybrid(l) => Rule::Hybrid(l.max(1) as usize),
+        crate::Method::Adaptive(t) => Rule::Adaptive(Placer::new(&scene.lighting, t)),
         m => return Err(format!("{m} has no derived bound")),
     };
     let (Some(fi), Some(ei)) = (&frame.intensity, &exact.intensity) else {
@@ -295,7 +306,7 @@ pub fn check_bounds(
     }
     struct Checker<'a> {
         lit: crate::Lighting,
-        l: Option<usize>,
+        rule: Rule,
         width: usize,
         depth: &'a [f32],
         fi: &'a [glam::Vec3],
@@ -330,19 +341,31 @@ pub fn check_bounds(
                 acc.violations += u64::from(excess > 0.0);
                 acc.worst_excess = acc.worst_excess.max(excess * 255.0);
             };
-            match self.l {
-                None => (0..w).for_each(|i| visit(i, bounds::phong(&self.lit, s, i))),
-                // A one-pixel span is its own endpoint: Phong's value.
-                Some(_) if w == 1 => visit(0, bounds::phong(&self.lit, s, 0)),
-                Some(l) => {
-                    // The hybrid's segments, where `Segments` places them.
-                    for seg in segshade_raster::Segments::new(w, l).iter() {
+            // The placement's segments, each with its bound.
+            let mut per_segment =
+                |segs: segshade_raster::Segments<'_>, b: &dyn Fn(usize, usize) -> f64| {
+                    for seg in segs.iter() {
                         let (p, q) = (seg.a, seg.b);
-                        let b = bounds::hybrid_segment(&self.lit, s, p, q);
+                        let b = b(p, q);
                         // Pixel q belongs to the next segment, or is the last.
                         let end = if q == w - 1 { q + 1 } else { q };
                         (p..end).for_each(|i| visit(i, b));
                     }
+                };
+            match &self.rule {
+                Rule::Phong => (0..w).for_each(|i| visit(i, bounds::phong(&self.lit, s, i))),
+                // A one-pixel span is its own endpoint: Phong's value.
+                _ if w == 1 => visit(0, bounds::phong(&self.lit, s, 0)),
+                // The hybrid's segments, where `Segments` places them.
+                Rule::Hybrid(l) => per_segment(segshade_raster::Segments::new(w, *l), &|p, q| {
+                    bounds::hybrid_segment(&self.lit, s, p, q)
+                }),
+                // The adaptive placement's, within the budget plus rounding.
+                Rule::Adaptive(placer) => {
+                    let mut buf = Vec::new();
+                    per_segment(placer.place(s, w, &mut buf), &|p, q| {
+                        placer.budget() + bounds::fill_rounding(&self.lit, s, p, q)
+                    })
                 }
             }
             let mut out = self.out.lock().unwrap_or_else(|e| e.into_inner());
@@ -353,7 +376,7 @@ pub fn check_bounds(
     }
     let checker = Checker {
         lit: scene.lighting,
-        l,
+        rule,
         width: scene.width as usize,
         depth: &frame.depth,
         fi,
@@ -384,7 +407,13 @@ mod bound_tests {
     fn scalar_frames_hold_their_bounds_and_a_wrong_one_does_not() {
         let scene = Scene::new(&Figure::Sphere.mesh(200), 96, 32.0).unwrap();
         let exact = captured(&scene, Method::Exact);
-        for m in [Method::Phong, Method::Hybrid(4), Method::Hybrid(16)] {
+        for m in [
+            Method::Phong,
+            Method::Hybrid(4),
+            Method::Hybrid(16),
+            Method::Adaptive(crate::DEFAULT_BUDGET),
+            Method::Adaptive(400),
+        ] {
             let c = check_bounds(&scene, m, &captured(&scene, m), &exact).unwrap();
             assert!(c.pixels > 1000, "{m}: {c:?}");
             assert_eq!(c.violations, 0, "{m}: {c:?}");
@@ -395,6 +424,15 @@ mod bound_tests {
             &scene,
             Method::Hybrid(2),
             &captured(&scene, Method::Hybrid(16)),
+            &exact,
+        )
+        .unwrap();
+        assert!(c.violations > 0, "{c:?}");
+        // So does adaptive:4's frame checked against a tenth of its budget.
+        let c = check_bounds(
+            &scene,
+            Method::Adaptive(40),
+            &captured(&scene, Method::Adaptive(400)),
             &exact,
         )
         .unwrap();

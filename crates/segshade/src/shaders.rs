@@ -76,6 +76,7 @@ pub fn with_shader<V: ShaderVisitor>(
         (Backend::Scalar, Method::Hybrid(l)) => {
             visitor.visit(&reference::Hybrid::new(lit, l as usize))
         }
+        (Backend::Scalar, Method::Adaptive(t)) => visitor.visit(&reference::Adaptive::new(lit, t)),
         (Backend::Scalar, Method::Flat) => visitor.visit(&reference::Flat::new(lit)),
         (Backend::Scalar, Method::Taylor) => visitor.visit(&reference::Taylor::new(lit)),
         (Backend::Simd(_), Method::Taylor) => visitor.visit(&simd::Taylor::new(lit)),
@@ -86,6 +87,9 @@ pub fn with_shader<V: ShaderVisitor>(
         (Backend::Simd(_), Method::Gouraud) => visitor.visit(&simd::Gouraud::new(lit)),
         (Backend::Simd(o), Method::Hybrid(l)) => {
             visitor.visit(&simd::Hybrid::with_options(lit, l as usize, o))
+        }
+        (Backend::Simd(_), Method::Adaptive(_)) => {
+            return Err(RenderError::Unsupported(method, backend));
         }
         (Backend::Simd(_), Method::Flat) => visitor.visit(&simd::Flat::new(lit)),
     })
@@ -162,6 +166,7 @@ mod tests {
                 Method::Phong,
                 Method::Gouraud,
                 Method::Hybrid(3),
+                Method::Adaptive(50),
                 Method::Flat,
                 Method::Null,
             ] {
@@ -194,6 +199,7 @@ mod tests {
                 Method::Phong,
                 Method::Gouraud,
                 Method::Hybrid(4),
+                Method::Adaptive(50),
                 Method::Flat,
             ] {
                 if !backend.supports(method) {

@@ -255,7 +255,7 @@ fn records(levels: &[Vec<f32>; 3], records: &mut [[f32; 8]], o: usize, seg: &Seg
 struct Fill<'a> {
     span: &'a Span,
     w: usize,
-    seg: Segments,
+    seg: Segments<'a>,
     /// Endpoints of the span.
     ne: usize,
     /// Endpoint levels from the span's first endpoint on (at least `ne`).
@@ -437,7 +437,7 @@ impl Hybrid {
     fn prepare<'a>(
         &self,
         span: &'a Span,
-        seg: Segments,
+        seg: Segments<'a>,
         sc: &'a mut HybridScratch,
         o: usize,
     ) -> Fill<'a> {

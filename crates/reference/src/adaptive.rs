@@ -1,0 +1,448 @@
+//! `adaptive(T)`: the hybrid method with error-bounded digital segments.
+//! Instead of one segment length `L` per frame, each span gets segments as
+//! long as a derived, conservative bound on the linear-interpolation error
+//! of the lit intensity allows: at most `T` 8-bit levels
+//! (docs/method.md §3.7). The endpoints are lit and the pixels between
+//! filled exactly as in [`crate::hybrid`]; only the placement differs, and
+//! it is a listed [`Segments`] built by [`Placer::place`], which the SIMD
+//! backend calls too (one home for the rule).
+//!
+//! The placement, per span of `w` pixels (`t ∈ [0, w − 1]`, `N(t) = n + dn·t`):
+//!
+//! 1. **Kinks.** `N(t)·L` is linear in `t`, so the diffuse clamp's kink
+//!    (`N̂·L` crossing 0) is at the closed-form root `t = −n·L/(dn·L)`; the
+//!    pixels either side of it become endpoints, so no segment has the kink
+//!    inside. The specular clamp `max(0, N̂·H)^s` is smooth enough for the
+//!    `h²/8` bound when `s ≥ 2` (its second derivative is continuous); for
+//!    `s < 2` its root is bracketed the same way.
+//! 2. **Pieces.** Between the kinks, a piece `[a, b]` gets the bound of
+//!    [`Placer::admissible`]: the longest `h` such that every segment of at
+//!    most `h` pixels inside the piece interpolates within `T`. If the piece
+//!    fits one segment it is one; if it needs three or more, it is halved
+//!    and each half bounded again (up to [`DEPTH`] times), so that segments
+//!    shrink only where the bound is tight; otherwise the piece is cut into
+//!    `⌈(b − a)/⌊h⌋⌉` segments of near-equal length (any length: the listed
+//!    placement has no shifts to keep).
+//! 3. **Degenerate normals.** Where `|N|` may come within `1e-6` of 0 inside
+//!    a piece, its direction is noise and the piece is lit at every pixel
+//!    (`L = 1`).
+
+use std::cell::Cell;
+
+use glam::DVec3;
+use segshade_raster::{Segments, Span, SpanShader, SpanTarget};
+use segshade_scene::Lighting;
+
+use crate::hybrid::fill_segments;
+use crate::pixels::{Pixels, Shade, shade_target};
+
+/// The default interpolation budget, in hundredths of an 8-bit level: half a
+/// level, leaving the other half for the endpoints' `f32` lighting and the
+/// fill's rounding, so that the 8-bit result is within 1 level of `exact`
+/// (docs/method.md §3.7).
+pub const DEFAULT_BUDGET: u32 = 50;
+
+/// How many times a piece is halved at most.
+pub const DEPTH: u32 = 8;
+
+/// Below this `|N|` the interpolated normal's direction is noise (as in
+/// [`crate::bounds`]); such pieces are lit at every pixel.
+const DEGENERATE: f64 = 1e-6;
+
+/// Relative slack on every bound, for the `f64` rounding of its own
+/// evaluation (a few dozen operations, each within `2^-53`).
+const SLACK: f64 = 1.0 + 1e-9;
+
+/// The per-lighting constants of the placement: material terms, the
+/// exponent's maxima, the budget.
+#[derive(Clone, Copy, Debug)]
+pub struct Placer {
+    /// Unit light and halfway vectors, as [`Lighting::shade_f64`] uses them.
+    l: DVec3,
+    h: DVec3,
+    /// `ka·C` and `kd·C` per channel.
+    ambient: [f64; 3],
+    diffuse: [f64; 3],
+    /// `ks` and the exponent `s`.
+    ks: f64,
+    s: f64,
+    /// `max_{x∈[0,1]} x^{s−2}(1 − x²)` and `max x^{s−1}·√(1 − x²)`.
+    peak2: f64,
+    peak1: f64,
+    /// The budget `T` in intensity units (1 = 255 levels).
+    t: f64,
+}
+
+impl Placer {
+    /// The placement for `lighting` with a budget of `hundredths / 100`
+    /// 8-bit levels.
+    pub fn new(lighting: &Lighting, hundredths: u32) -> Placer {
+        let m = lighting.material();
+        let l = lighting.l().as_dvec3().normalize();
+        let h = (l + DVec3::Z).normalize();
+        let s = m.shininess as f64;
+        let c = m.color.as_dvec3();
+        // x^{s−2}(1 − x²) peaks at x² = (s − 2)/s; x^{s−1}√(1 − x²) at
+        // x² = (s − 1)/s. Below s = 2 (s = 1) the first (second) is unbounded
+        // or 1 at x = 0.
+        let peak2 = if s > 2.0 {
+            let x2 = (s - 2.0) / s;
+            x2.powf((s - 2.0) / 2.0) * (2.0 / s)
+        } else if s == 2.0 {
+            1.0
+        } else {
+            f64::INFINITY
+        };
+        let peak1 = if s > 1.0 {
+            let x2 = (s - 1.0) / s;
+            x2.powf((s - 1.0) / 2.0) * (1.0 / s).sqrt()
+        } else if s == 1.0 {
+            1.0
+        } else {
+            f64::INFINITY
+        };
+        Placer {
+            l,
+            h,
+            ambient: (c * m.ka as f64).to_array(),
+            diffuse: (c * m.kd as f64).to_array(),
+            ks: m.ks as f64,
+            s,
+            peak2: peak2 * SLACK,
+            peak1: peak1 * SLACK,
+            t: hundredths as f64 / 100.0 / 255.0,
+        }
+    }
+
+    /// The budget `T` in intensity units.
+    pub fn budget(&self) -> f64 {
+        self.t
+    }
+
+    /// The adaptive placement of the first `w` pixels of `span`, its
+    /// endpoints written into `buf` (cleared first).
+    pub fn place<'a>(&self, span: &Span, w: usize, buf: &'a mut Vec<u32>) -> Segments<'a> {
+        buf.clear();
+        if w == 0 {
+            return Segments::new(0, 1);
+        }
+        buf.push(0);
+        if w > 1 {
+            let shape = Shape::new(self, span);
+            let last = (w - 1) as f64;
+            // The kinks' brackets, in order: at most two roots.
+            let mut cuts = [f64::NAN; 2];
+            cuts[0] = shape.dl.root();
+            if self.s < 2.0 {
+                cuts[1] = shape.dh.root();
+            }
+            if cuts[1] < cuts[0] {
+                cuts.swap(0, 1);
+            }
+            let mut a = 0usize;
+            for c in cuts {
+                // NaN (no root) fails the test.
+                if c > 0.0 && c < last {
+                    let (lo, hi) = (c.floor() as usize, c.ceil() as usize);
+                    for p in [lo, hi] {
+                        if p > a {
+                            self.piece(&shape, a, p, buf);
+                            a = p;
+                        }
+                    }
+                }
+            }
+            self.piece(&shape, a, w - 1, buf);
+        }
+        // The endpoints increase from 0 by construction; the check cannot
+        // fail, and the uniform L = 1 is the safe answer if it did.
+        let n = buf.len();
+        match Segments::listed(&buf[..n]) {
+            Some(s) if s.width() == w => s,
+            _ => Segments::new(w, 1),
+        }
+    }
+
+    /// Places the segments of piece `[a, b]` (`a < b`, endpoint `a` already
+    /// in `buf`), pushing its endpoints after `a`.
+    fn piece(&self, shape: &Shape, a: usize, b: usize, buf: &mut Vec<u32>) {
+        if b - a > 1 {
+            let h = self.admissible(shape, a as f64, b as f64);
+            self.split(shape, a, b, h, 0, buf);
+        } else {
+            buf.push(b as u32);
+        }
+    }
+
+    /// [`Placer::piece`] with the piece's admissible length `h` known: one
+    /// segment if it fits, the two halves' placements if they need no more
+    /// segments than the whole (their bounds may shrink further), else `⌈(b − a)/⌊h⌋⌉` near-equal ones.
+    fn split(&self, shape: &Shape, a: usize, b: usize, h: f64, depth: u32, buf: &mut Vec<u32>) {
+        let len = b - a;
+        let n = segments_needed(len, h);
+        if n >= 3 && depth < DEPTH {
+            let mid = a + len / 2;
+            let h1 = self.admissible(shape, a as f64, mid as f64);
+            let h2 = self.admissible(shape, mid as f64, b as f64);
+            if segments_needed(mid - a, h1) + segments_needed(b - mid, h2) <= n {
+                self.split(shape, a, mid, h1, depth + 1, buf);
+                self.split(shape, mid, b, h2, depth + 1, buf);
+                return;
+            }
+        }
+        // n segments of q or q + 1 pixels (the first r longer): at most ⌊h⌋.
+        let (q, r) = (len / n, len % n);
+        let mut p = a;
+        for k in 0..n {
+            p += q + usize::from(k < r);
+            buf.push(p as u32);
+        }
+    }
+
+    /// The longest segment length `h` (pixels) such that linear
+    /// interpolation of the lit intensity over any segment of at most `h`
+    /// pixels inside `[a, b]` errs by at most the budget `T`, per channel:
+    /// `h²/8·M ≤ T` with `M ≥ max|I''|` where `I` is smooth on `[a, b]`,
+    /// `K·h/2 ≤ T` with `K ≥ max|I'|` in any case (docs/method.md §3.7).
+    /// 0 where `|N|` may come within `1e-6` of 0; NaN on NaN input.
+    pub fn admissible(&self, shape: &Shape, a: f64, b: f64) -> f64 {
+        let (r_min, r_max) = shape.radii(a, b);
+        // NaN fails the comparison too.
+        if r_min.partial_cmp(&DEGENERATE) != Some(std::cmp::Ordering::Greater) {
+            return 0.0;
+        }
+        let (dl_lo, dl_hi) = shape.dl.range(a, b, r_min, r_max);
+        let (x_lo, x_hi) = shape.dh.range(a, b, r_min, r_max);
+        let s = self.s;
+        // The clamps' kinks: u·L or (for s < 2) u·H crossing 0 inside.
+        let kink = (dl_lo < 0.0 && dl_hi > 0.0) || (s < 2.0 && x_lo < 0.0 && x_hi > 0.0);
+        let diffuse_on = dl_hi > 0.0;
+        let spec_on = x_hi > 0.0;
+        let (xl, xh) = (x_lo.max(0.0), x_hi.max(0.0));
+        // x^{s−2} over [xl, xh]: its largest value (the end it grows toward).
+        let p2 = if !spec_on {
+            0.0
+        } else if s >= 2.0 {
+            xh.powf(s - 2.0) * SLACK
+        } else {
+            xl.powf(s - 2.0) * SLACK
+        };
+        let p1 = if s >= 1.0 {
+            p2 * xh
+        } else {
+            xl.powf(s - 1.0) * SLACK
+        };
+        let spec_hi = self.ks * p1 * xh;
+        let spec_lo = self.ks * xl.powf(s) / SLACK;
+        // The clamp at 1, per channel: a channel whose unclamped range
+        // straddles 1 may have a kink; one entirely above is constant.
+        let mut d = 0.0f64;
+        let mut live = false;
+        // How far a straddling channel may rise above 1.
+        let mut over = 0.0f64;
+        for c in 0..3 {
+            let (a_c, d_c) = (self.ambient[c], self.diffuse[c]);
+            let lo = a_c + d_c * dl_lo.max(0.0) + spec_lo;
+            let hi = a_c + d_c * dl_hi.max(0.0) + spec_hi;
+            if lo >= 1.0 {
+                continue;
+            }
+            live = true;
+            over = over.max(hi - 1.0);
+            d = d.max(d_c);
+        }
+        if !live {
+            return f64::INFINITY;
+        }
+        if !diffuse_on {
+            d = 0.0;
+        }
+        let u1 = shape.dn / r_min;
+        let u2 = 3.0 * u1 * u1;
+        let (g2, g1, gk) = if spec_on {
+            let (one_lo, root_lo) = (1.0 - xl * xl, (1.0 - xl * xl).sqrt());
+            (
+                (p2 * one_lo).min(self.peak2),
+                p1,
+                (p1 * root_lo).min(self.peak1),
+            )
+        } else {
+            (0.0, 0.0, 0.0)
+        };
+        let k = (d + self.ks * s * gk) * u1 * SLACK;
+        let m = (d * u2 + self.ks * (s * (s - 1.0).abs() * g2 * u1 * u1 + s * g1 * u2)) * SLACK;
+        let h_kink = 2.0 * self.t / k;
+        if kink {
+            return h_kink;
+        }
+        // The clamp at 1 errs by at most the overshoot of the clamped
+        // endpoint beyond the smooth bound (docs/method.md §3.7).
+        let room = self.t - over.max(0.0) * SLACK;
+        if room > 0.0 {
+            h_kink.max((8.0 * room / m).sqrt())
+        } else {
+            h_kink
+        }
+    }
+}
+
+/// Segments of at most `⌊h⌋` pixels (at least 1) that a piece of `len ≥ 1`
+/// pixels needs; `!(h ≥ 1)` (NaN too) means 1-pixel segments.
+#[inline]
+fn segments_needed(len: usize, h: f64) -> usize {
+    let h = if h >= 1.0 {
+        h.min(len as f64) as usize
+    } else {
+        1
+    };
+    len.div_ceil(h)
+}
+
+/// A linear function `p + q·t` of the span's pixel: `N(t)·V` for a fixed `V`.
+#[derive(Clone, Copy, Debug)]
+struct Line {
+    p: f64,
+    q: f64,
+}
+
+impl Line {
+    /// Where it crosses 0 (NaN if it does not).
+    fn root(&self) -> f64 {
+        let t = -self.p / self.q;
+        if t.is_finite() { t } else { f64::NAN }
+    }
+
+    /// Bounds on `N(t)·V/|N(t)|` over `[a, b]`, given `|N| ∈ [r_min, r_max]`
+    /// there: the numerator is linear, so its range is its ends'.
+    fn range(&self, a: f64, b: f64, r_min: f64, r_max: f64) -> (f64, f64) {
+        let (na, nb) = (self.p + self.q * a, self.p + self.q * b);
+        let (lo, hi) = (na.min(nb), na.max(nb));
+        let hi = if hi > 0.0 { hi / r_min } else { hi / r_max };
+        let lo = if lo >= 0.0 { lo / r_max } else { lo / r_min };
+        (lo.max(-1.0) / SLACK, hi.min(1.0) * SLACK)
+    }
+}
+
+/// A span's normal as the placement sees it: `|N(t)|² = nn + 2·nd·t + dd·t²`
+/// and the two dot products, in `f64` from the span's `f32` values.
+#[derive(Clone, Copy, Debug)]
+pub struct Shape {
+    nn: f64,
+    nd: f64,
+    dd: f64,
+    /// `|dn|`.
+    dn: f64,
+    /// `N(t)·L` and `N(t)·H`.
+    dl: Line,
+    dh: Line,
+}
+
+impl Shape {
+    /// The shape of `span`'s normal under `placer`'s light.
+    pub fn new(placer: &Placer, span: &Span) -> Shape {
+        let (n, dn) = (span.n.as_dvec3(), span.dn.as_dvec3());
+        let dd = dn.length_squared();
+        Shape {
+            nn: n.length_squared(),
+            nd: n.dot(dn),
+            dd,
+            dn: dd.sqrt(),
+            dl: Line {
+                p: n.dot(placer.l),
+                q: dn.dot(placer.l),
+            },
+            dh: Line {
+                p: n.dot(placer.h),
+                q: dn.dot(placer.h),
+            },
+        }
+    }
+
+    /// Smallest and largest `|N(t)|` on `[a, b]`: the quadratic `|N|²` is
+    /// largest at an end, smallest at `t* = −nd/dd` clamped to `[a, b]`.
+    fn radii(&self, a: f64, b: f64) -> (f64, f64) {
+        let r2 = |t: f64| (self.nn + (2.0 * self.nd + self.dd * t) * t).max(0.0);
+        let t_star = if self.dd > 0.0 {
+            (-self.nd / self.dd).clamp(a, b)
+        } else {
+            a
+        };
+        let (ra, rb) = (r2(a), r2(b));
+        let lo = ra.min(rb).min(r2(t_star));
+        ((lo / SLACK).sqrt(), (ra.max(rb) * SLACK).sqrt())
+    }
+}
+
+/// The adaptive method with a budget of `T` levels, scalar.
+#[derive(Clone, Copy, Debug)]
+pub struct Adaptive {
+    lighting: Lighting,
+    placer: Placer,
+    hundredths: u32,
+}
+
+impl Adaptive {
+    /// The adaptive method for `lighting` with an interpolation budget of
+    /// `hundredths / 100` 8-bit levels ([`DEFAULT_BUDGET`]: half a level).
+    pub fn new(lighting: Lighting, hundredths: u32) -> Adaptive {
+        Adaptive {
+            lighting,
+            placer: Placer::new(&lighting, hundredths),
+            hundredths,
+        }
+    }
+
+    /// Light and material.
+    pub fn lighting(&self) -> &Lighting {
+        &self.lighting
+    }
+
+    /// The budget in hundredths of a level.
+    pub fn budget(&self) -> u32 {
+        self.hundredths
+    }
+
+    /// The placement's constants.
+    pub fn placer(&self) -> &Placer {
+        &self.placer
+    }
+
+    /// Shades `span` into `px` with `buf` for the endpoints.
+    fn shade_with<P: Pixels>(&self, span: &Span, px: &mut P, buf: &mut Vec<u32>) {
+        let segs = self.placer.place(span, span.len(), buf);
+        fill_segments(&self.lighting, span, &segs, px);
+    }
+}
+
+impl Shade for Adaptive {
+    fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
+        self.shade_with(span, px, &mut Vec::new());
+    }
+}
+
+/// [`Adaptive`] with a borrowed endpoint buffer, as one [`Shade`].
+struct Buffered<'a> {
+    method: &'a Adaptive,
+    buf: Cell<Vec<u32>>,
+}
+
+impl Shade for Buffered<'_> {
+    fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
+        let mut buf = self.buf.take();
+        self.method.shade_with(span, px, &mut buf);
+        self.buf.set(buf);
+    }
+}
+
+impl SpanShader for Adaptive {
+    /// The endpoint buffer, reused from span to span.
+    type Scratch = Vec<u32>;
+    fn shade_span(&self, span: &Span, target: SpanTarget<'_>, scratch: &mut Vec<u32>) {
+        let b = Buffered {
+            method: self,
+            buf: Cell::new(std::mem::take(scratch)),
+        };
+        shade_target(&b, span, target);
+        *scratch = b.buf.take();
+    }
+}

@@ -1,0 +1,200 @@
+//! `adaptive(T)` against its definition: the placement tiles the span, shares
+//! its endpoints and brackets the diffuse kink; and on random spans — high
+//! shininess, grazing light, kinks, near-zero normals — every pixel is
+//! within the budget `T` of exact plus the derived `f32` rounding of the
+//! endpoints and the fill (`bounds::fill_rounding`; docs/method.md §3.7).
+
+use glam::{DVec3, Vec3};
+use proptest::prelude::*;
+use segshade_raster::Span;
+use segshade_reference::adaptive::{DEFAULT_BUDGET, Placer};
+use segshade_reference::pixels::intensities;
+use segshade_reference::{Adaptive, Exact, bounds};
+use segshade_scene::{Lighting, Material};
+use segshade_testkit::span;
+
+fn lighting(dir: Vec3, shininess: f32) -> Lighting {
+    Lighting::new(dir, Material::with_shininess(shininess)).expect("a valid lighting")
+}
+
+fn max_diff(a: DVec3, b: DVec3) -> f64 {
+    (a - b).abs().max_element()
+}
+
+/// Checks every pixel of `s` against exact, segment by segment of the
+/// placement; the first violation, if any.
+fn check(lit: &Lighting, t: u32, s: &Span) -> Result<(), String> {
+    let m = Adaptive::new(*lit, t);
+    let got = intensities(&m, s);
+    let want = intensities(&Exact::new(*lit), s);
+    let mut buf = Vec::new();
+    let segs = m.placer().place(s, s.len(), &mut buf);
+    let w = s.len();
+    for g in segs.iter() {
+        let bound = m.placer().budget() + bounds::fill_rounding(lit, s, g.a, g.b);
+        let end = if g.b == w - 1 { g.b + 1 } else { g.b };
+        for i in g.a..end {
+            let e = max_diff(got[i], want[i]);
+            if e > bound {
+                return Err(format!(
+                    "pixel {i} of segment {}..{}: {} > {} levels",
+                    g.a,
+                    g.b,
+                    e * 255.0,
+                    bound * 255.0
+                ));
+            }
+        }
+    }
+    if w == 1 {
+        let e = max_diff(got[0], want[0]);
+        if e > bounds::phong(lit, s, 0) {
+            return Err(format!("one pixel: {e}"));
+        }
+    }
+    Ok(())
+}
+
+fn arb_unit() -> impl Strategy<Value = Vec3> {
+    (-1.0f32..1.0, -1.0f32..1.0, -1.0f32..1.0)
+        .prop_filter("non-zero", |(x, y, z)| x * x + y * y + z * z > 1e-3)
+        .prop_map(|(x, y, z)| Vec3::new(x, y, z).normalize())
+}
+
+/// A span's end normals: two random unit normals; nearly opposite ones
+/// (the interpolated normal passes near zero); or one grazing the light.
+fn arb_ends() -> impl Strategy<Value = (Vec3, Vec3)> {
+    prop_oneof![
+        4 => (arb_unit(), arb_unit()),
+        1 => (arb_unit(), arb_unit(), 0.0f32..0.05).prop_map(|(a, d, e)| {
+            (a, (-a + d * e).normalize_or(Vec3::X))
+        }),
+        1 => (arb_unit(), -0.3f32..0.3).prop_map(|(a, e)| {
+            // Close to the terminator of a light along (1, 1, 1).
+            let l = Vec3::ONE.normalize();
+            let b = (a - l * (a.dot(l) + e)).normalize_or(Vec3::Z);
+            (a, b)
+        }),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(
+        std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(256)))]
+
+    /// The bound holds: every pixel within `T` + the derived rounding.
+    #[test]
+    fn adaptive_stays_within_its_budget_of_exact(
+        (a, b) in arb_ends(),
+        light in prop_oneof![3 => arb_unit(), 1 => Just(Vec3::ONE.normalize())],
+        shininess in prop_oneof![
+            2 => 1u32..64, 2 => 64u32..1024, 1 => 1024u32..8192,
+        ],
+        real in prop::bool::ANY,
+        w in 1usize..600,
+        scale in prop_oneof![3 => Just(1.0f32), 1 => 0.01f32..100.0],
+        t in prop::sample::select(vec![10u32, 25, DEFAULT_BUDGET, 100, 400, 1600]),
+    ) {
+        let s = shininess as f32 + if real { 0.5 } else { 0.0 };
+        let lit = lighting(light, s);
+        let mut sp = span(a, b, w, &lit);
+        // Normals of any common length (the bound is scale-free).
+        sp.n *= scale;
+        sp.dn *= scale;
+        prop_assert!(check(&lit, t, &sp).is_ok(), "{:?}: {}", sp, check(&lit, t, &sp).unwrap_err());
+    }
+
+    /// The placement: endpoints from 0 to w − 1, strictly increasing (so the
+    /// segments tile the span and share their ends), and the two pixels
+    /// around the diffuse kink are endpoints.
+    #[test]
+    fn the_placement_tiles_the_span_and_brackets_the_kink(
+        (a, b) in arb_ends(), light in arb_unit(), shininess in 1u32..2048, w in 0usize..800,
+    ) {
+        let lit = lighting(light, shininess as f32);
+        let sp = span(a, b, w, &lit);
+        let p = Placer::new(&lit, DEFAULT_BUDGET);
+        let mut buf = Vec::new();
+        let segs = p.place(&sp, w, &mut buf);
+        prop_assert_eq!(segs.width(), w);
+        let ends: Vec<usize> = (0..segs.endpoints()).map(|k| segs.endpoint(k)).collect();
+        if w > 0 {
+            prop_assert_eq!(ends[0], 0);
+            prop_assert_eq!(*ends.last().unwrap(), w - 1);
+        }
+        prop_assert!(ends.windows(2).all(|e| e[0] < e[1]));
+        for g in segs.iter() {
+            prop_assert!(g.b > g.a);
+        }
+        let (n, dn) = (sp.n.as_dvec3(), sp.dn.as_dvec3());
+        let l = lit.l().as_dvec3().normalize();
+        let root = -n.dot(l) / dn.dot(l);
+        if root.is_finite() && root > 0.0 && root < (w as f64 - 1.0) {
+            for q in [root.floor() as usize, root.ceil() as usize] {
+                prop_assert!(segs.is_endpoint(q), "kink at {} not bracketed: {:?}", root, ends);
+            }
+        }
+    }
+}
+
+#[test]
+fn segments_are_long_where_the_light_is_smooth_and_short_at_the_highlight() {
+    // The same span at shininess 8 and 1024: the narrow highlight needs
+    // more endpoints; a smooth, dim span needs few.
+    let light = Vec3::new(0.0, 0.0, 1.0);
+    let sp = |lit: &Lighting| {
+        span(
+            Vec3::new(-0.4, 0.0, 1.0).normalize(),
+            Vec3::new(0.4, 0.0, 1.0).normalize(),
+            400,
+            lit,
+        )
+    };
+    let count = |s: f32| {
+        let lit = lighting(light, s);
+        let mut buf = Vec::new();
+        Placer::new(&lit, DEFAULT_BUDGET)
+            .place(&sp(&lit), 400, &mut buf)
+            .endpoints()
+    };
+    let (dull, sharp) = (count(8.0), count(1024.0));
+    assert!(dull < 60, "{dull}");
+    assert!(sharp > dull, "{sharp} vs {dull}");
+    assert!(sharp < 400, "{sharp}");
+    // A larger budget never needs more endpoints here.
+    let lit = lighting(light, 1024.0);
+    let mut buf = Vec::new();
+    let coarse = Placer::new(&lit, 400)
+        .place(&sp(&lit), 400, &mut buf)
+        .endpoints();
+    assert!(coarse < sharp, "{coarse} vs {sharp}");
+}
+
+#[test]
+fn a_normal_through_zero_is_lit_at_every_pixel_around_it() {
+    // Opposite normals: N passes through 0 at the span's middle (beyond
+    // it, the normal faces away from light and viewer: one segment).
+    let lit = lighting(Vec3::ONE, 32.0);
+    let sp = span(Vec3::Z, -Vec3::Z, 101, &lit);
+    let mut buf = Vec::new();
+    let segs = Placer::new(&lit, DEFAULT_BUDGET).place(&sp, 101, &mut buf);
+    assert!((45..=50).all(|i| segs.is_endpoint(i)), "{buf:?}");
+}
+
+#[test]
+fn nan_and_infinite_spans_place_something_valid() {
+    let lit = lighting(Vec3::ONE, 32.0);
+    let p = Placer::new(&lit, DEFAULT_BUDGET);
+    let mut buf = Vec::new();
+    for v in [f32::NAN, f32::INFINITY, -1e30, 1e-40, 0.0] {
+        let sp = Span {
+            x1: 37,
+            n: Vec3::new(v, 0.5, 0.5),
+            dn: Vec3::new(0.01, v, 0.0),
+            ..Span::default()
+        };
+        let segs = p.place(&sp, 37, &mut buf);
+        assert_eq!(segs.width(), 37);
+        assert_eq!(segs.endpoint(segs.endpoints() - 1), 36);
+    }
+}
