@@ -123,8 +123,23 @@ impl Placer {
     /// endpoints written into `buf` (cleared first).
     pub fn place<'a>(&self, span: &Span, w: usize, buf: &'a mut Vec<u32>) -> Segments<'a> {
         buf.clear();
+        self.place_into(span, w, buf);
+        // The endpoints increase from 0 by construction; the check cannot
+        // fail, and the uniform L = 1 is the safe answer if it did.
+        match Segments::listed(buf) {
+            Some(s) if s.width() == w => s,
+            _ => Segments::new(w, 1),
+        }
+    }
+
+    /// Appends the endpoints of the adaptive placement of the first `w`
+    /// pixels of `span` to `buf` (0, then increasing to `w − 1`; none for
+    /// `w = 0`) and returns how many: for callers that keep the placements
+    /// of several spans in one buffer ([`Segments::listed`] reads each).
+    pub fn place_into(&self, span: &Span, w: usize, buf: &mut Vec<u32>) -> usize {
+        let start = buf.len();
         if w == 0 {
-            return Segments::new(0, 1);
+            return 0;
         }
         buf.push(0);
         if w > 1 {
@@ -152,15 +167,11 @@ impl Placer {
                     }
                 }
             }
-            self.piece(&shape, a, w - 1, buf);
+            if w - 1 > a {
+                self.piece(&shape, a, w - 1, buf);
+            }
         }
-        // The endpoints increase from 0 by construction; the check cannot
-        // fail, and the uniform L = 1 is the safe answer if it did.
-        let n = buf.len();
-        match Segments::listed(&buf[..n]) {
-            Some(s) if s.width() == w => s,
-            _ => Segments::new(w, 1),
-        }
+        buf.len() - start
     }
 
     /// Places the segments of piece `[a, b]` (`a < b`, endpoint `a` already

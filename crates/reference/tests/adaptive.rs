@@ -115,9 +115,14 @@ proptest! {
         let sp = span(a, b, w, &lit);
         let p = Placer::new(&lit, DEFAULT_BUDGET);
         let mut buf = Vec::new();
+        // The raw endpoints are a placement themselves (not the fallback).
+        let mut raw = Vec::new();
+        prop_assert_eq!(p.place_into(&sp, w, &mut raw), raw.len());
+        prop_assert_eq!(segshade_raster::Segments::listed(&raw).map(|s| s.width()), Some(w), "{:?}", raw);
         let segs = p.place(&sp, w, &mut buf);
         prop_assert_eq!(segs.width(), w);
         let ends: Vec<usize> = (0..segs.endpoints()).map(|k| segs.endpoint(k)).collect();
+        prop_assert_eq!(ends.iter().map(|&e| e as u32).collect::<Vec<_>>(), raw);
         if w > 0 {
             prop_assert_eq!(ends[0], 0);
             prop_assert_eq!(*ends.last().unwrap(), w - 1);

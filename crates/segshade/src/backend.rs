@@ -36,7 +36,7 @@ impl Backend {
     pub fn supports(self, method: Method) -> bool {
         match self {
             Backend::Scalar => true,
-            Backend::Simd(_) => !matches!(method, Method::Exact | Method::Adaptive(_)),
+            Backend::Simd(_) => method != Method::Exact,
         }
     }
 

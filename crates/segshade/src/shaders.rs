@@ -88,8 +88,8 @@ pub fn with_shader<V: ShaderVisitor>(
         (Backend::Simd(o), Method::Hybrid(l)) => {
             visitor.visit(&simd::Hybrid::with_options(lit, l as usize, o))
         }
-        (Backend::Simd(_), Method::Adaptive(_)) => {
-            return Err(RenderError::Unsupported(method, backend));
+        (Backend::Simd(o), Method::Adaptive(t)) => {
+            visitor.visit(&simd::Adaptive::with_options(lit, t, o))
         }
         (Backend::Simd(_), Method::Flat) => visitor.visit(&simd::Flat::new(lit)),
     })

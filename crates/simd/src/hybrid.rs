@@ -102,10 +102,16 @@ impl Hybrid {
 /// Per-band buffers of the endpoint phases (grown on demand, never shrunk).
 #[derive(Debug, Default)]
 pub struct HybridScratch {
-    normals: [Vec<f32>; 3],
-    levels: [Vec<f32>; 3],
-    records: Vec<[f32; 8]>,
-    offsets: Vec<(usize, usize)>,
+    pub(crate) normals: [Vec<f32>; 3],
+    pub(crate) levels: [Vec<f32>; 3],
+    pub(crate) records: Vec<[f32; 8]>,
+    pub(crate) offsets: Vec<(usize, usize)>,
+    /// A listed placement's endpoints (`u32`, as [`Segments::listed`]
+    /// reads them), their pixels as `f32` and the segments' reciprocal
+    /// lengths ([`Segments::write_soa`]), for the lanes to load.
+    pub(crate) ends: Vec<u32>,
+    pub(crate) pixels: Vec<f32>,
+    pub(crate) inv: Vec<f32>,
     /// Endpoints every array has room for (beyond it, [`PAD`] more).
     room: usize,
 }
@@ -113,7 +119,7 @@ pub struct HybridScratch {
 impl HybridScratch {
     /// Room for `n` endpoints and the padding in every array.
     #[inline(always)]
-    fn reserve(&mut self, n: usize) {
+    pub(crate) fn reserve(&mut self, n: usize) {
         // `>=`: an empty scratch (room 0) grows even for no endpoints.
         if n >= self.room {
             self.grow(n);
@@ -123,7 +129,8 @@ impl HybridScratch {
     #[cold]
     fn grow(&mut self, n: usize) {
         let n = n.max(2 * self.room).max(BUDGET);
-        for v in self.normals.iter_mut().chain(&mut self.levels) {
+        let soa = [&mut self.pixels, &mut self.inv];
+        for v in self.normals.iter_mut().chain(&mut self.levels).chain(soa) {
             v.resize(n + PAD, 0.0);
         }
         self.records.resize(n + PAD, [0.0; 8]);
@@ -142,8 +149,9 @@ fn endpoint_pixels<V: Lanes>(seg: &Segments, k0: usize) -> V {
 }
 
 /// The (unnormalised) normals of endpoints `k0 .. k0 + N`:
-/// [`Span::normal_at`] of their pixels, `n + dn·p` unfused, lane by lane.
-#[inline(always)]
+/// [`Span::normal_at`] of their pixels, `n + dn·p` unfused, lane by lane
+/// (what [`light_endpoints`] and [`collect_endpoints`] compute; tested).
+#[cfg(test)]
 fn endpoint_normals<V: Lanes>(span: &Span, seg: &Segments, k0: usize) -> [V; 3] {
     normals(span, endpoint_pixels::<V>(seg, k0))
 }
@@ -157,13 +165,33 @@ fn light_span<V: Lanes, R: RsqrtMode>(
     levels: &mut [Vec<f32>; 3],
     o: usize,
 ) {
-    let ne = seg.endpoints();
+    light_endpoints::<V, R>(
+        light,
+        span,
+        seg.endpoints(),
+        |k| endpoint_pixels(seg, k),
+        levels,
+        o,
+    );
+}
+
+/// Phase 1 per span for any placement: lights the `ne` endpoints whose
+/// pixels `pixels(k)` gives for lanes `k .. k + N` into `levels[..][o..]`.
+#[inline(always)]
+pub(crate) fn light_endpoints<V: Lanes, R: RsqrtMode>(
+    light: &Light,
+    span: &Span,
+    ne: usize,
+    pixels: impl Fn(usize) -> V,
+    levels: &mut [Vec<f32>; 3],
+    o: usize,
+) {
     let [lr, lg, lb] = levels;
     let m = ne + V::N;
     let mut out = [&mut lr[o..o + m], &mut lg[o..o + m], &mut lb[o..o + m]];
     let mut k = 0;
     while k < ne {
-        let [nx, ny, nz] = endpoint_normals::<V>(span, seg, k);
+        let [nx, ny, nz] = normals(span, pixels(k));
         let lv = light.levels::<V, R>(nx, ny, nz);
         for (dst, v) in out.iter_mut().zip(lv) {
             v.store(&mut dst[k..k + V::N]);
@@ -176,16 +204,34 @@ fn light_span<V: Lanes, R: RsqrtMode>(
 /// `normals[..][o..]` (whole vectors; the next span overwrites the spill).
 #[inline(always)]
 fn collect_normals<V: Lanes>(span: &Span, seg: &Segments, normals: &mut [Vec<f32>; 3], o: usize) {
-    let ne = seg.endpoints();
+    collect_endpoints::<V>(
+        span,
+        seg.endpoints(),
+        |k| endpoint_pixels(seg, k),
+        normals,
+        o,
+    );
+}
+
+/// [`collect_normals`] for any placement: the normals at the pixels that
+/// `pixels(k)` gives for lanes `k .. k + N`.
+#[inline(always)]
+pub(crate) fn collect_endpoints<V: Lanes>(
+    span: &Span,
+    ne: usize,
+    pixels: impl Fn(usize) -> V,
+    normals_out: &mut [Vec<f32>; 3],
+    o: usize,
+) {
     if ne == 0 {
         return;
     }
-    let [nx, ny, nz] = normals;
+    let [nx, ny, nz] = normals_out;
     let m = ne + V::N;
     let mut out = [&mut nx[o..o + m], &mut ny[o..o + m], &mut nz[o..o + m]];
     let mut k = 0;
     while k < ne {
-        let n = endpoint_normals::<V>(span, seg, k);
+        let n = normals(span, pixels(k));
         for (dst, v) in out.iter_mut().zip(n) {
             v.store(&mut dst[k..k + V::N]);
         }
@@ -195,7 +241,7 @@ fn collect_normals<V: Lanes>(span: &Span, seg: &Segments, normals: &mut [Vec<f32
 
 /// Phase 1 of the triangle strategy: lights `total` collected normals.
 #[inline(always)]
-fn light_all<V: Lanes, R: RsqrtMode>(
+pub(crate) fn light_all<V: Lanes, R: RsqrtMode>(
     light: &Light,
     normals: &[Vec<f32>; 3],
     levels: &mut [Vec<f32>; 3],
@@ -230,6 +276,20 @@ fn records(levels: &[Vec<f32>; 3], records: &mut [[f32; 8]], o: usize, seg: &Seg
     let inv_l = F8::splat(seg.inv_step());
     let inv_last = F8::splat(seg.inv_len(segs - 1));
     let last = F8::splat((segs - 1) as u32 as f32);
+    let inv = |k| pixel_index(k).eq(last).select(inv_last, inv_l);
+    records_with(levels, records, o, segs, inv);
+}
+
+/// [`records`] for any placement: `inv(k)` gives the reciprocal lengths of
+/// segments `k .. k + 8`.
+#[inline(always)]
+pub(crate) fn records_with(
+    levels: &[Vec<f32>; 3],
+    records: &mut [[f32; 8]],
+    o: usize,
+    segs: usize,
+    inv: impl Fn(usize) -> F8,
+) {
     let zero = F8::splat(0.0);
     // Cut once, so that the loop's indexing needs no checks.
     let n = segs + 9;
@@ -237,7 +297,7 @@ fn records(levels: &[Vec<f32>; 3], records: &mut [[f32; 8]], o: usize, seg: &Seg
     let records = &mut records[o..o + n];
     let mut k = 0;
     while k < segs {
-        let inv = pixel_index(k).eq(last).select(inv_last, inv_l);
+        let inv = inv(k);
         let a: [F8; 3] = std::array::from_fn(|c| F8::load(&lv[c][k..k + 8]));
         let b: [F8; 3] = std::array::from_fn(|c| F8::load(&lv[c][k + 1..k + 9]));
         let s: [F8; 3] = std::array::from_fn(|c| (b[c] - a[c]) * inv);
@@ -252,7 +312,7 @@ fn records(levels: &[Vec<f32>; 3], records: &mut [[f32; 8]], o: usize, seg: &Seg
 /// Phase 3: the depth-tested fill of one span from its endpoint levels
 /// (`L` a multiple of 8) or its segment records (any other `L`), each slice
 /// starting at the span's first endpoint and padded past its last.
-struct Fill<'a> {
+pub(crate) struct Fill<'a> {
     span: &'a Span,
     w: usize,
     seg: Segments<'a>,
@@ -260,7 +320,7 @@ struct Fill<'a> {
     ne: usize,
     /// Endpoint levels from the span's first endpoint on (at least `ne`).
     levels: [&'a [f32]; 3],
-    /// `1/L` and `1/len` of the last segment.
+    /// `1/L` and `1/len` of the last segment (uniform placements).
     inv: [f32; 2],
     /// Segment records (only for `L` not a multiple of 8).
     records: &'a [[f32; 8]],
@@ -366,6 +426,35 @@ impl Fill<'_> {
             self.emit(px, 8 * c, self.chunk_at(8 * c));
         }
     }
+
+    /// A listed placement: each lane's segment found by walking the
+    /// endpoints along the chunks (segments of any length); returns the
+    /// levels of the last chunk, for the caller's blend and tail.
+    #[inline(always)]
+    fn listed<S: Sink>(&self, px: &mut S, plain: usize) -> [F8; 3] {
+        let last_seg = self.seg.count().saturating_sub(1);
+        let (mut k, mut a, mut b) = (0, 0, self.seg.endpoint(1));
+        let mut c = 0;
+        loop {
+            let mut tt = [0f32; 8];
+            let rows = std::array::from_fn(|j| {
+                let i = 8 * c + j;
+                // Lanes past the span's last pixel stay in the last segment.
+                while i >= b && k < last_seg {
+                    (k, a) = (k + 1, b);
+                    b = self.seg.endpoint(k + 1);
+                }
+                tt[j] = (i - a) as u32 as f32;
+                F8::new(self.records[k])
+            });
+            let lv = Fill::spread(rows, f8(tt));
+            if c == plain {
+                return lv;
+            }
+            self.emit(px, 8 * c, lv);
+            c += 1;
+        }
+    }
 }
 
 impl Kernel for Fill<'_> {
@@ -380,6 +469,10 @@ impl Kernel for Fill<'_> {
         // takes the endpoint's own level, as in the reference.
         let plain = (w - 1) / 8;
         let i0 = 8 * plain;
+        if !self.seg.is_uniform() {
+            let lv = self.listed(px, plain);
+            return self.finish(px, w, i0, lv);
+        }
         if self.seg.step().is_multiple_of(8) {
             let lv = self.wide(px, plain);
             return self.finish(px, w, i0, lv);
@@ -410,6 +503,41 @@ impl Fill<'_> {
             rem => px.put_tail(i0, rem, z, c),
         }
     }
+}
+
+/// Phase 2 and the fill's view for a listed placement whose endpoints are
+/// `sc.ends[e..e + ne]` (lit into the level arrays from `o`, their
+/// reciprocal lengths in `sc.inv` from `o`).
+#[inline(always)]
+pub(crate) fn prepare_listed<'a>(
+    span: &'a Span,
+    sc: &'a mut HybridScratch,
+    e: usize,
+    ne: usize,
+    o: usize,
+) -> Option<Fill<'a>> {
+    let segs = ne.saturating_sub(1);
+    if segs > 0 {
+        let inv = &sc.inv[o..o + segs + 8];
+        records_with(&sc.levels, &mut sc.records, o, segs, |k| {
+            F8::load(&inv[k..k + 8])
+        });
+    }
+    let sc = &*sc;
+    let seg = Segments::listed(&sc.ends[e..e + ne])?;
+    if ne == 0 {
+        return None;
+    }
+    Some(Fill {
+        span,
+        w: seg.width(),
+        seg,
+        ne,
+        levels: std::array::from_fn(|c| &sc.levels[c][o..]),
+        inv: [0.0; 2],
+        records: &sc.records[o..],
+        last: std::array::from_fn(|c| sc.levels[c][o + ne - 1]),
+    })
 }
 
 impl Hybrid {
@@ -523,6 +651,8 @@ macro_rules! dispatch {
         }
     };
 }
+
+pub(crate) use dispatch;
 
 impl SpanShader for Hybrid {
     type Scratch = HybridScratch;

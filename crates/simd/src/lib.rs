@@ -48,6 +48,7 @@
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod adaptive;
 pub mod flat;
 pub mod gouraud;
 pub mod hybrid;
@@ -60,6 +61,7 @@ pub mod taylor;
 use std::fmt;
 use std::str::FromStr;
 
+pub use adaptive::Adaptive;
 pub use flat::Flat;
 pub use gouraud::Gouraud;
 pub use hybrid::{Hybrid, HybridScratch};

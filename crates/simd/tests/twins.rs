@@ -21,7 +21,8 @@ use segshade_reference::bounds;
 use segshade_reference::pixels::intensities;
 use segshade_scene::{Lighting, Material};
 use segshade_simd::{
-    Batch, Flat, Gouraud, Hybrid, Phong, Rsqrt, SimdOptions, Strategy as Batching, twin_tolerance,
+    Adaptive, Batch, Flat, Gouraud, Hybrid, Phong, Rsqrt, SimdOptions, Strategy as Batching,
+    twin_tolerance,
 };
 use segshade_testkit::{Row as Out, UNTOUCHED, check_row, segments, span, widths};
 
@@ -32,6 +33,8 @@ enum Kind {
     Gouraud,
     Phong(Rsqrt),
     Hybrid(usize, SimdOptions),
+    /// A budget in hundredths of a level.
+    Adaptive(u32, SimdOptions),
 }
 
 /// Every variant: the three rsqrts for Phong; all 18 combinations for hybrid.
@@ -47,6 +50,8 @@ fn kinds(l: usize) -> Vec<Kind> {
                     strategy,
                 };
                 k.push(Kind::Hybrid(l, o));
+                // Adaptive has no L: its budgets ride along the lengths.
+                k.push(Kind::Adaptive([10, 50, 400, 1600][l % 4], o));
             }
         }
     }
@@ -57,7 +62,7 @@ impl Kind {
     fn rsqrt(self) -> Option<Rsqrt> {
         match self {
             Kind::Phong(r) => Some(r),
-            Kind::Hybrid(_, o) => Some(o.rsqrt),
+            Kind::Hybrid(_, o) | Kind::Adaptive(_, o) => Some(o.rsqrt),
             _ => None,
         }
     }
@@ -184,6 +189,7 @@ fn run(kind: Kind, lit: Lighting, spans: &[Span], depth0: Depth0) -> Vec<Out> {
         Kind::Gouraud => paths(&Gouraud::new(lit), spans, depth0),
         Kind::Phong(r) => paths(&Phong::with_rsqrt(lit, r), spans, depth0),
         Kind::Hybrid(l, o) => paths(&Hybrid::with_options(lit, l, o), spans, depth0),
+        Kind::Adaptive(t, o) => paths(&Adaptive::with_options(lit, t, o), spans, depth0),
     }
 }
 
@@ -194,6 +200,7 @@ fn twin(kind: Kind, lit: Lighting, spans: &[Span]) -> Vec<Out> {
         Kind::Gouraud => direct(&scalar::Gouraud::new(lit), s, k, true, masked),
         Kind::Phong(_) => direct(&scalar::Phong::new(lit), s, k, true, masked),
         Kind::Hybrid(l, _) => direct(&scalar::Hybrid::new(lit, l), s, k, true, masked),
+        Kind::Adaptive(t, _) => direct(&scalar::Adaptive::new(lit, t), s, k, true, masked),
     };
     spans.iter().enumerate().map(|(k, s)| go(k, s)).collect()
 }
@@ -422,7 +429,7 @@ proptest! {
     ) {
         let lit = lighting(Vec3::new(1.0, 1.0, 1.0), shininess);
         let s = Span { y: 0, x0: 0, x1: w as u32, z, dz, n, dn, c, dc };
-        for kind in [Kind::Flat, Kind::Gouraud, Kind::Phong(o.rsqrt), Kind::Hybrid(l, o)] {
+        for kind in [Kind::Flat, Kind::Gouraud, Kind::Phong(o.rsqrt), Kind::Hybrid(l, o), Kind::Adaptive(50, o)] {
             let simd = run(kind, lit, std::slice::from_ref(&s), masked);
             let twin = twin(kind, lit, std::slice::from_ref(&s));
             prop_assert_eq!(bits(&simd[0].depth), bits(&twin[0].depth), "{:?}: visibility", kind);
@@ -442,6 +449,7 @@ proptest! {
         let lit = lighting(Vec3::ONE, 32.0);
         let spans: Vec<Span> = ws.iter().map(|&w| span(a, b, w, &lit)).collect();
         compare(Kind::Hybrid(l, o), lit, &spans)?;
+        compare(Kind::Adaptive(50 * l as u32, o), lit, &spans)?;
     }
 }
 

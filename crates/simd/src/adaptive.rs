@@ -1,0 +1,155 @@
+//! `adaptive(T)` on lanes: the reference's placement
+//! ([`segshade_reference::adaptive::Placer`], computed scalar per span — one
+//! home for the rule, so both backends light the same endpoints), read
+//! through [`Segments`] in SoA form (endpoint pixels and reciprocal lengths
+//! loaded in lanes), the hybrid's lighting batches, and its fill for a listed
+//! placement (per-segment records, each lane's segment found by walking the
+//! endpoints). With [`Strategy::Triangle`] the endpoints of a triangle's
+//! spans are collected and lit together, as in [`crate::hybrid`].
+
+use segshade_raster::{Band, Segments, Span, SpanShader, SpanTarget};
+use segshade_reference::adaptive::Placer;
+use segshade_scene::Lighting;
+
+use crate::hybrid::{
+    BUDGET, HybridScratch, collect_endpoints, dispatch, light_all, light_endpoints, prepare_listed,
+};
+use crate::lanes::{Estimate, F4, F8, F16, Lanes, Newton, RsqrtMode, Sqrt};
+use crate::light::Light;
+use crate::pixels::with_sink;
+use crate::{Batch, Rsqrt, SimdOptions, Strategy};
+
+/// The adaptive method with a budget of `T` levels, on lanes.
+#[derive(Clone, Copy, Debug)]
+pub struct Adaptive {
+    lighting: Lighting,
+    placer: Placer,
+    options: SimdOptions,
+    /// The lanes' view of `lighting`, derived from it.
+    light: Light,
+}
+
+impl Adaptive {
+    /// The adaptive method for `lighting` with a budget of `hundredths / 100`
+    /// levels and the given variant.
+    pub fn with_options(lighting: Lighting, hundredths: u32, options: SimdOptions) -> Adaptive {
+        Adaptive {
+            lighting,
+            placer: Placer::new(&lighting, hundredths),
+            options,
+            light: Light::new(&lighting),
+        }
+    }
+
+    /// Light and material.
+    pub fn lighting(&self) -> &Lighting {
+        &self.lighting
+    }
+
+    /// Batch width, batching strategy and reciprocal square root.
+    pub fn options(&self) -> SimdOptions {
+        self.options
+    }
+
+    /// Places span `s`'s first `w` pixels, appending its endpoints to
+    /// `sc.ends` from `e` and their SoA form to `sc.pixels`/`sc.inv` from
+    /// `o`; returns the number of endpoints.
+    #[inline(always)]
+    fn place(&self, s: &Span, w: usize, sc: &mut HybridScratch, e: usize, o: usize) -> usize {
+        sc.ends.truncate(e);
+        let ne = self.placer.place_into(s, w, &mut sc.ends);
+        sc.reserve(o + ne);
+        if let Some(seg) = Segments::listed(&sc.ends[e..e + ne]) {
+            seg.write_soa(&mut sc.pixels[o..], &mut sc.inv[o..]);
+        }
+        ne
+    }
+
+    /// The span strategy: place, light, records, fill, for one span.
+    fn span<V: Lanes, R: RsqrtMode>(
+        &self,
+        span: &Span,
+        target: SpanTarget<'_>,
+        sc: &mut HybridScratch,
+    ) {
+        let w = span.len().min(target.color.len()).min(target.depth.len());
+        if w == 0 {
+            return;
+        }
+        let ne = self.place(span, w, sc, 0, 0);
+        let px = &sc.pixels;
+        light_endpoints::<V, R>(
+            &self.light,
+            span,
+            ne,
+            |k| V::load(&px[k..k + V::N]),
+            &mut sc.levels,
+            0,
+        );
+        if let Some(fill) = prepare_listed(span, sc, 0, ne, 0) {
+            with_sink(target, &fill);
+        }
+    }
+
+    /// The triangle strategy: place and collect the endpoint normals of up
+    /// to [`BUDGET`] endpoints' worth of spans, light them all, then fill
+    /// each span.
+    fn triangle<V: Lanes, R: RsqrtMode>(
+        &self,
+        spans: &[Span],
+        band: &mut Band<'_>,
+        sc: &mut HybridScratch,
+    ) {
+        let mut rest = spans;
+        while !rest.is_empty() {
+            sc.offsets.clear();
+            let mut total = 0;
+            for s in rest {
+                // Placed first, so that a span past the budget is placed
+                // again, from 0, in the next group.
+                let ne = self.place(s, s.len(), sc, total, total);
+                if !sc.offsets.is_empty() && total + ne > BUDGET {
+                    break;
+                }
+                let px = &sc.pixels[total..];
+                collect_endpoints::<V>(
+                    s,
+                    ne,
+                    |k| V::load(&px[k..k + V::N]),
+                    &mut sc.normals,
+                    total,
+                );
+                sc.offsets.push((total, ne));
+                total += ne;
+            }
+            light_all::<V, R>(&self.light, &sc.normals, &mut sc.levels, total);
+            let taken = sc.offsets.len();
+            for (j, s) in rest[..taken].iter().enumerate() {
+                let (o, ne) = sc.offsets[j];
+                if let Some(fill) = prepare_listed(s, sc, o, ne, o) {
+                    with_sink(band.span_target(s), &fill);
+                }
+            }
+            rest = &rest[taken..];
+        }
+    }
+}
+
+impl SpanShader for Adaptive {
+    type Scratch = HybridScratch;
+
+    fn shade_span(&self, span: &Span, target: SpanTarget<'_>, scratch: &mut HybridScratch) {
+        dispatch!(self.span(span, target, scratch))
+    }
+
+    fn shade_spans(&self, spans: &[Span], band: &mut Band<'_>, scratch: &mut HybridScratch) {
+        match self.options.strategy {
+            Strategy::Span => {
+                for s in spans {
+                    self.shade_span(s, band.span_target(s), scratch);
+                }
+            }
+            Strategy::Triangle => dispatch!(self.triangle(spans, band, scratch)),
+        }
+    }
+}
