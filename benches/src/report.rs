@@ -1271,6 +1271,7 @@ pub fn chart_variants() -> Vec<Cfg> {
         Method::Taylor,
         Method::Gouraud,
         Method::Flat,
+        Method::Adaptive(segshade::DEFAULT_BUDGET),
     ]
     .into_iter()
     .chain(segments.map(Method::Hybrid))
@@ -1288,6 +1289,8 @@ pub fn chart_variants() -> Vec<Cfg> {
         "gouraud",
         "flat",
         "taylor",
+        "adaptive",
+        "adaptive:4",
         "hybrid:8@b4",
         "hybrid:8@b16",
         "hybrid:8@span",

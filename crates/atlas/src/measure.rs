@@ -2,15 +2,19 @@
 //! spans for the one-dimensional experiments.
 
 use glam::Vec3;
+use segshade::image::Rgba;
 use segshade::metrics::{Errors, compare};
-use segshade::seam::{Cull, ScreenVertex, Segments, Span, SpanShader, SpanTarget};
+use segshade::seam::{
+    BACKGROUND, Cull, Placer, ScreenVertex, Segments, Span, SpanShader, SpanTarget,
+};
 use segshade::shaders::{Draw, ShaderVisitor, with_shader};
 use segshade::{Backend, Frame, Lighting, Method, RenderOptions, Scene, SimdOptions};
 
 /// The methods every case shows: the ground truth, the two classics,
-/// Bishop & Weimer's Taylor-series fast Phong (the classic competitor) and
-/// the paper's four segment lengths.
-pub const METHODS: [Method; 8] = [
+/// Bishop & Weimer's Taylor-series fast Phong (the classic competitor),
+/// the paper's four segment lengths and the error-bounded segments of
+/// `adaptive` at its default budget.
+pub const METHODS: [Method; 9] = [
     Method::Exact,
     Method::Phong,
     Method::Gouraud,
@@ -19,6 +23,7 @@ pub const METHODS: [Method; 8] = [
     Method::Hybrid(4),
     Method::Hybrid(8),
     Method::Hybrid(16),
+    Method::Adaptive(segshade::DEFAULT_BUDGET),
 ];
 
 /// The hybrid segment lengths of the paper's Table 1.
@@ -295,4 +300,52 @@ pub fn segment_bounds(
         }
     }
     out
+}
+
+/// Records, at each visible pixel, the length of the segment of the
+/// adaptive placement that holds it (in place of a colour).
+struct Lengths(Placer);
+
+impl SpanShader for Lengths {
+    type Scratch = Vec<u32>;
+    fn shade_span(&self, s: &Span, t: SpanTarget<'_>, buf: &mut Vec<u32>) {
+        let w = s.len().min(t.color.len());
+        let segs = self.0.place(s, w, buf);
+        for i in 0..w {
+            let z = s.depth_at(i);
+            if z < t.depth[i] {
+                t.depth[i] = z;
+                // The span's last pixel belongs to the last segment.
+                let (k, _) = segs.locate(i.min(w.saturating_sub(2)));
+                let len = if w == 1 {
+                    1
+                } else {
+                    segs.segment(k).b - segs.segment(k).a
+                };
+                t.color[i] = len as u32;
+            }
+        }
+    }
+}
+
+/// The scale of [`segment_lengths`]' colour bar: 64 pixels.
+pub const LENGTH_SCALE: f64 = 64.0;
+
+/// A colour map of the adaptive placement's segment length at every
+/// visible pixel of `scene` (budget `hundredths / 100` levels), on the
+/// error maps' log ramp: deep violet at 1 pixel, pale yellow at
+/// [`LENGTH_SCALE`] and above; grey is background.
+pub fn segment_lengths(scene: &Scene, hundredths: u32) -> Rgba {
+    let shader = Lengths(Placer::new(&scene.lighting, hundredths));
+    let f = segshade::seam::render_with_shader(scene, &shader, &RenderOptions::default());
+    let mut img = Rgba::filled(f.width, f.height, [128, 128, 128, 255]);
+    for y in 0..f.height {
+        for x in 0..f.width {
+            let c = f.color[(y * f.width + x) as usize];
+            if c != BACKGROUND {
+                img.set(x, y, segshade::image::error_colour(c as f64, LENGTH_SCALE));
+            }
+        }
+    }
+    segshade::image::with_colour_bar(&img, LENGTH_SCALE)
 }

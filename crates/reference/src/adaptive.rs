@@ -69,6 +69,10 @@ pub struct Placer {
     /// `max_{x∈[0,1]} x^{s−2}(1 − x²)` and `max x^{s−1}·√(1 − x²)`.
     peak2: f64,
     peak1: f64,
+    /// For `s ≥ 2`: `⌊s − 2⌋` and `⌈s⌉`, so that on `[0, 1]`
+    /// `x^{s−2} ≤ x^{⌊s−2⌋}` and `x^s ≥ x^{⌈s⌉}` by squaring, without `powf`.
+    floor2: u32,
+    ceil0: u32,
     /// The budget `T` in intensity units (1 = 255 levels).
     t: f64,
 }
@@ -110,6 +114,16 @@ impl Placer {
             s,
             peak2: peak2 * SLACK,
             peak1: peak1 * SLACK,
+            floor2: if s >= 2.0 {
+                (s - 2.0).floor().min(1e5) as u32
+            } else {
+                0
+            },
+            ceil0: if s >= 2.0 {
+                s.ceil().min(1e5) as u32
+            } else {
+                0
+            },
             t: hundredths as f64 / 100.0 / 255.0,
         }
     }
@@ -234,7 +248,7 @@ impl Placer {
         let p2 = if !spec_on {
             0.0
         } else if s >= 2.0 {
-            xh.powf(s - 2.0) * SLACK
+            powi(xh, self.floor2) * SLACK
         } else {
             xl.powf(s - 2.0) * SLACK
         };
@@ -244,7 +258,13 @@ impl Placer {
             xl.powf(s - 1.0) * SLACK
         };
         let spec_hi = self.ks * p1 * xh;
-        let spec_lo = self.ks * xl.powf(s) / SLACK;
+        let spec_lo = if xl <= 0.0 {
+            0.0
+        } else if s >= 2.0 {
+            self.ks * powi(xl, self.ceil0) / SLACK
+        } else {
+            self.ks * xl.powf(s) / SLACK
+        };
         // The clamp at 1, per channel: a channel whose unclamped range
         // straddles 1 may have a kink; one entirely above is constant.
         let mut d = 0.0f64;
@@ -295,6 +315,21 @@ impl Placer {
             h_kink
         }
     }
+}
+
+/// `x^e` by squaring, in `f64` (`x ∈ [0, 1]`; its rounding, at most
+/// `2·log2 e` relative roundings of `2^-53`, is within [`SLACK`]).
+#[inline]
+fn powi(x: f64, mut e: u32) -> f64 {
+    let (mut base, mut acc) = (x, 1.0);
+    while e > 0 {
+        if e & 1 == 1 {
+            acc *= base;
+        }
+        base *= base;
+        e >>= 1;
+    }
+    acc
 }
 
 /// Segments of at most `⌊h⌋` pixels (at least 1) that a piece of `len ≥ 1`

@@ -210,6 +210,26 @@ pub fn generate(atlas: &mut Atlas) -> Result<(), String> {
     atlas.set("case1.errors", measure::error_table(&runs));
     let g = atlas_gallery(atlas, &runs)?;
     atlas.set("case1.gallery", g);
+    // Where adaptive's segments shrink: on this sphere and on the teapot.
+    let teapot =
+        Scene::new(&segshade::Figure::Teapot.mesh(1000), 256, 32.0).map_err(|e| e.to_string())?;
+    let mut maps = String::new();
+    for (name, s, alt) in [
+        (
+            "case1-adaptive-lengths.png",
+            &scene,
+            "adaptive's segment lengths, sphere, n_s = 1024",
+        ),
+        (
+            "case1-adaptive-lengths-teapot.png",
+            &teapot,
+            "adaptive's segment lengths, teapot, n_s = 32",
+        ),
+    ] {
+        let img = measure::segment_lengths(s, segshade::DEFAULT_BUDGET);
+        maps += &format!("{} ", atlas.png(name, &img, alt)?);
+    }
+    atlas.set("case1.adaptive_lengths", maps.trim_end());
 
     // Gouraud on coarse meshes.
     let mut c = String::from(
