@@ -45,6 +45,10 @@ pub const DEFAULT_BUDGET: u32 = 50;
 /// How many times a piece is halved at most.
 pub const DEPTH: u32 = 8;
 
+/// Pieces shorter than this are not halved: bounding two halves costs more
+/// than the endpoints it could save.
+pub const MIN_HALVED: usize = 16;
+
 /// Below this `|N|` the interpolated normal's direction is noise (as in
 /// [`crate::bounds`]); such pieces are lit at every pixel.
 const DEGENERATE: f64 = 1e-6;
@@ -205,7 +209,7 @@ impl Placer {
     fn split(&self, shape: &Shape, a: usize, b: usize, h: f64, depth: u32, buf: &mut Vec<u32>) {
         let len = b - a;
         let n = segments_needed(len, h);
-        if n >= 3 && depth < DEPTH {
+        if n >= 3 && len >= MIN_HALVED && depth < DEPTH {
             let mid = a + len / 2;
             let h1 = self.admissible(shape, a as f64, mid as f64);
             let h2 = self.admissible(shape, mid as f64, b as f64);
