@@ -499,7 +499,9 @@ fn table(jobs: &[Job], rows: &[Row], rounds: usize) -> String {
             row.truncate(row.len() - 2);
         }
     }
-    let widths: Vec<usize> = (0..header.len())
+    // The columns left after the truncation above.
+    let columns = cells.first().map_or(0, Vec::len);
+    let widths: Vec<usize> = (0..columns)
         .map(|c| {
             cells
                 .iter()
