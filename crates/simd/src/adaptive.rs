@@ -12,11 +12,13 @@ use segshade_reference::adaptive::Placer;
 use segshade_scene::Lighting;
 
 use crate::hybrid::{
-    BUDGET, HybridScratch, collect_endpoints, dispatch, light_all, light_endpoints, prepare_listed,
+    BUDGET, HybridScratch, batched_span_shader, collect_endpoints, light_all, light_endpoints,
+    prepare_listed,
 };
 use crate::lanes::{Estimate, F4, F8, F16, Lanes, Newton, RsqrtMode, Sqrt};
 use crate::light::Light;
 use crate::pixels::with_sink;
+// The names `dispatch!` (in `batched_span_shader!`) spells.
 use crate::{Batch, Rsqrt, SimdOptions, Strategy};
 
 /// The adaptive method with a budget of `T` levels, on lanes.
@@ -135,21 +137,4 @@ impl Adaptive {
     }
 }
 
-impl SpanShader for Adaptive {
-    type Scratch = HybridScratch;
-
-    fn shade_span(&self, span: &Span, target: SpanTarget<'_>, scratch: &mut HybridScratch) {
-        dispatch!(self.span(span, target, scratch))
-    }
-
-    fn shade_spans(&self, spans: &[Span], band: &mut Band<'_>, scratch: &mut HybridScratch) {
-        match self.options.strategy {
-            Strategy::Span => {
-                for s in spans {
-                    self.shade_span(s, band.span_target(s), scratch);
-                }
-            }
-            Strategy::Triangle => dispatch!(self.triangle(spans, band, scratch)),
-        }
-    }
-}
+batched_span_shader!(Adaptive);

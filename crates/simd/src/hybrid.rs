@@ -654,24 +654,47 @@ macro_rules! dispatch {
 
 pub(crate) use dispatch;
 
-impl SpanShader for Hybrid {
-    type Scratch = HybridScratch;
+/// Implements [`SpanShader`] for a type with `options`, a `span` method
+/// (the span strategy) and a `triangle` method (the triangle strategy),
+/// both generic over the lanes and the rsqrt: the hybrid and the adaptive
+/// method. Like `dispatch!`, it spells the names the caller imports.
+macro_rules! batched_span_shader {
+    ($t:ty) => {
+        impl SpanShader for $t {
+            type Scratch = $crate::hybrid::HybridScratch;
 
-    fn shade_span(&self, span: &Span, target: SpanTarget<'_>, scratch: &mut HybridScratch) {
-        dispatch!(self.span(span, target, scratch))
-    }
+            fn shade_span(
+                &self,
+                span: &segshade_raster::Span,
+                target: segshade_raster::SpanTarget<'_>,
+                scratch: &mut $crate::hybrid::HybridScratch,
+            ) {
+                $crate::hybrid::dispatch!(self.span(span, target, scratch))
+            }
 
-    fn shade_spans(&self, spans: &[Span], band: &mut Band<'_>, scratch: &mut HybridScratch) {
-        match self.options.strategy {
-            Strategy::Span => {
-                for s in spans {
-                    self.shade_span(s, band.span_target(s), scratch);
+            fn shade_spans(
+                &self,
+                spans: &[segshade_raster::Span],
+                band: &mut segshade_raster::Band<'_>,
+                scratch: &mut $crate::hybrid::HybridScratch,
+            ) {
+                match self.options.strategy {
+                    Strategy::Span => {
+                        for s in spans {
+                            self.shade_span(s, band.span_target(s), scratch);
+                        }
+                    }
+                    Strategy::Triangle => {
+                        $crate::hybrid::dispatch!(self.triangle(spans, band, scratch))
+                    }
                 }
             }
-            Strategy::Triangle => dispatch!(self.triangle(spans, band, scratch)),
         }
-    }
+    };
 }
+pub(crate) use batched_span_shader;
+
+batched_span_shader!(Hybrid);
 
 #[cfg(test)]
 mod tests {
