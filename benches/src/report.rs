@@ -1277,6 +1277,7 @@ pub fn chart_variants() -> Vec<Cfg> {
         Method::Taylor,
         Method::Gouraud,
         Method::Flat,
+        Method::Adaptive(segshade::DEFAULT_BUDGET),
     ]
     .into_iter()
     .chain(segments.map(Method::Hybrid))
@@ -1305,6 +1306,8 @@ pub fn chart_variants() -> Vec<Cfg> {
         "coarse:2",
         "coarse:4",
         "coarse:4@replicate",
+        "adaptive",
+        "adaptive:4",
         "hybrid:8@b4",
         "hybrid:8@b16",
         "hybrid:8@span",

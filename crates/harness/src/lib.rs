@@ -40,8 +40,9 @@ use input::Bytes;
 
 /// Every method, with the segment lengths at the boundaries: 1 (which must
 /// equal `phong`), 2, 3 (not a power of two), 4, 8 and 16 (the paper's) and
-/// 64 (longer than most spans); `hermite` at 8 and 32.
-pub const METHODS: [Method; 14] = [
+/// 64 (longer than most spans); `hermite` at 8 and 32; `adaptive` at its
+/// default budget and at 4 levels.
+pub const METHODS: [Method; 16] = [
     Method::Exact,
     Method::Phong,
     Method::Gouraud,
@@ -56,6 +57,8 @@ pub const METHODS: [Method; 14] = [
     Method::Hybrid(64),
     Method::Hermite(8),
     Method::Hermite(32),
+    Method::Adaptive(segshade::DEFAULT_BUDGET),
+    Method::Adaptive(400),
 ];
 
 /// One input in this many (by [`input_hash`]) gets the full cross-check.
@@ -618,7 +621,9 @@ pub fn backend_tolerance(
                 | Method::Hermite(_)
                 | Method::Coarse(_)
                 | Method::CoarseReplicate(_) => None,
-                Method::Phong | Method::Hybrid(_) => {
+                // Adaptive: both backends place alike (one placement code)
+                // and light and fill as the hybrid does.
+                Method::Phong | Method::Hybrid(_) | Method::Adaptive(_) => {
                     Some(segshade::twin_tolerance(variant.rsqrt, lighting))
                 }
             }

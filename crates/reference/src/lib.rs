@@ -13,6 +13,8 @@
 //!      lights their ends by Phong and fills between by Gouraud interpolation;
 //!      [`hermite`] fills between by cubic Hermite interpolation of the
 //!      endpoints' intensities and their analytic slopes.
+//!      [`adaptive`] places the segments per span, as long as a derived bound
+//!      on the interpolation error allows.
 //!
 //! The baselines are [`exact`] (the ground truth, `f64` throughout), [`phong`]
 //! (classic per-pixel Phong in `f32`), [`taylor`] (Bishop & Weimer's fast
@@ -30,6 +32,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod adaptive;
 pub mod bounds;
 pub mod coarse;
 pub mod exact;
@@ -41,6 +44,7 @@ pub mod phong;
 pub mod pixels;
 pub mod taylor;
 
+pub use adaptive::Adaptive;
 pub use coarse::Coarse;
 pub use exact::Exact;
 pub use flat::Flat;

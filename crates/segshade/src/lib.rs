@@ -40,7 +40,7 @@ pub mod shaders;
 pub mod timing;
 
 pub use backend::{Backend, Variant};
-pub use method::{MAX_SEGMENT, Method, ParseMethodError};
+pub use method::{DEFAULT_BUDGET, MAX_BUDGET, MAX_SEGMENT, Method, ParseMethodError};
 pub use render::{MAX_SIZE, RenderError, RenderSubject, SharedFrame, render, render_into};
 
 pub use segshade_raster::{Frame, RenderOptions, RenderStats};
@@ -66,4 +66,7 @@ pub mod seam {
         BACKGROUND, Band, Cull, ScreenVertex, Segment, Segments, Span, SpanShader, SpanTarget,
         draw, quantize, render as render_with_shader,
     };
+    /// The adaptive method's placement (per span, segments as long as its
+    /// error bound allows), for code that draws where its segments lie.
+    pub use segshade_reference::adaptive::Placer;
 }

@@ -82,6 +82,7 @@ pub fn with_shader<V: ShaderVisitor>(
         (Backend::Simd(o), Method::Hermite(l)) => {
             visitor.visit(&simd::Hermite::with_rsqrt(lit, l as usize, o.rsqrt))
         }
+        (Backend::Scalar, Method::Adaptive(t)) => visitor.visit(&reference::Adaptive::new(lit, t)),
         (Backend::Scalar, Method::Flat) => visitor.visit(&reference::Flat::new(lit)),
         (Backend::Scalar, Method::Taylor) => visitor.visit(&reference::Taylor::new(lit)),
         (Backend::Simd(_), Method::Taylor) => visitor.visit(&simd::Taylor::new(lit)),
@@ -92,6 +93,9 @@ pub fn with_shader<V: ShaderVisitor>(
         (Backend::Simd(_), Method::Gouraud) => visitor.visit(&simd::Gouraud::new(lit)),
         (Backend::Simd(o), Method::Hybrid(l)) => {
             visitor.visit(&simd::Hybrid::with_options(lit, l as usize, o))
+        }
+        (Backend::Simd(o), Method::Adaptive(t)) => {
+            visitor.visit(&simd::Adaptive::with_options(lit, t, o))
         }
         (Backend::Simd(_), Method::Flat) => visitor.visit(&simd::Flat::new(lit)),
         (Backend::Scalar, Method::Coarse(l)) => visitor.visit(&reference::Coarse::new(lit, l)),
@@ -181,6 +185,7 @@ mod tests {
                 Method::Hermite(8),
                 Method::Coarse(4),
                 Method::CoarseReplicate(4),
+                Method::Adaptive(50),
                 Method::Flat,
                 Method::Null,
             ] {
@@ -216,6 +221,7 @@ mod tests {
                 Method::Hermite(8),
                 Method::Coarse(4),
                 Method::CoarseReplicate(2),
+                Method::Adaptive(50),
                 Method::Flat,
             ] {
                 if !backend.supports(method) {

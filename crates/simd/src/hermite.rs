@@ -174,7 +174,7 @@ fn coefficients(sc: &mut HermiteScratch, o: usize, seg: &Segments) {
 /// The fill of one span from its coefficients.
 struct Fill<'a> {
     span: &'a Span,
-    seg: Segments,
+    seg: Segments<'a>,
     /// The span's coefficient arrays, from its first segment on.
     coef: [&'a [f32]; 12],
 }

@@ -61,6 +61,7 @@ macro_rules! by_rsqrt {
     };
 }
 
+pub mod adaptive;
 pub mod coarse;
 pub mod flat;
 pub mod gouraud;
@@ -75,6 +76,7 @@ pub mod taylor;
 use std::fmt;
 use std::str::FromStr;
 
+pub use adaptive::Adaptive;
 pub use coarse::{Coarse, CoarseScratch};
 pub use flat::Flat;
 pub use gouraud::Gouraud;

@@ -21,8 +21,8 @@ use segshade_reference::bounds;
 use segshade_reference::pixels::intensities;
 use segshade_scene::{Lighting, Material};
 use segshade_simd::{
-    Batch, Flat, Gouraud, Hermite, Hybrid, Phong, Rsqrt, SimdOptions, Strategy as Batching,
-    twin_tolerance,
+    Adaptive, Batch, Flat, Gouraud, Hermite, Hybrid, Phong, Rsqrt, SimdOptions,
+    Strategy as Batching, twin_tolerance,
 };
 use segshade_testkit::{Row as Out, UNTOUCHED, check_row, segments, span, widths};
 
@@ -36,6 +36,8 @@ enum Kind {
     /// Checked for its paths, its range and its visibility only: no twin
     /// tolerance is derived for it.
     Hermite(usize, Rsqrt),
+    /// A budget in hundredths of a level.
+    Adaptive(u32, SimdOptions),
 }
 
 /// Every variant: the three rsqrts for Phong; all 18 combinations for hybrid.
@@ -51,6 +53,8 @@ fn kinds(l: usize) -> Vec<Kind> {
                     strategy,
                 };
                 k.push(Kind::Hybrid(l, o));
+                // Adaptive has no L: its budgets ride along the lengths.
+                k.push(Kind::Adaptive([10, 50, 400, 1600][l % 4], o));
             }
         }
     }
@@ -61,7 +65,7 @@ impl Kind {
     fn rsqrt(self) -> Option<Rsqrt> {
         match self {
             Kind::Phong(r) => Some(r),
-            Kind::Hybrid(_, o) => Some(o.rsqrt),
+            Kind::Hybrid(_, o) | Kind::Adaptive(_, o) => Some(o.rsqrt),
             _ => None,
         }
     }
@@ -189,6 +193,7 @@ fn run(kind: Kind, lit: Lighting, spans: &[Span], depth0: Depth0) -> Vec<Out> {
         Kind::Phong(r) => paths(&Phong::with_rsqrt(lit, r), spans, depth0),
         Kind::Hybrid(l, o) => paths(&Hybrid::with_options(lit, l, o), spans, depth0),
         Kind::Hermite(l, r) => paths(&Hermite::with_rsqrt(lit, l, r), spans, depth0),
+        Kind::Adaptive(t, o) => paths(&Adaptive::with_options(lit, t, o), spans, depth0),
     }
 }
 
@@ -200,6 +205,7 @@ fn twin(kind: Kind, lit: Lighting, spans: &[Span]) -> Vec<Out> {
         Kind::Phong(_) => direct(&scalar::Phong::new(lit), s, k, true, masked),
         Kind::Hybrid(l, _) => direct(&scalar::Hybrid::new(lit, l), s, k, true, masked),
         Kind::Hermite(l, _) => direct(&scalar::Hermite::new(lit, l), s, k, true, masked),
+        Kind::Adaptive(t, _) => direct(&scalar::Adaptive::new(lit, t), s, k, true, masked),
     };
     spans.iter().enumerate().map(|(k, s)| go(k, s)).collect()
 }
@@ -428,7 +434,7 @@ proptest! {
     ) {
         let lit = lighting(Vec3::new(1.0, 1.0, 1.0), shininess);
         let s = Span { y: 0, x0: 0, x1: w as u32, z, dz, n, dn, c, dc, ..Span::default() };
-        for kind in [Kind::Flat, Kind::Gouraud, Kind::Phong(o.rsqrt), Kind::Hybrid(l, o), Kind::Hermite(l, o.rsqrt)] {
+        for kind in [Kind::Flat, Kind::Gouraud, Kind::Phong(o.rsqrt), Kind::Hybrid(l, o), Kind::Hermite(l, o.rsqrt), Kind::Adaptive(50, o)] {
             let simd = run(kind, lit, std::slice::from_ref(&s), masked);
             let twin = twin(kind, lit, std::slice::from_ref(&s));
             prop_assert_eq!(bits(&simd[0].depth), bits(&twin[0].depth), "{:?}: visibility", kind);
@@ -455,6 +461,7 @@ proptest! {
         for (a, b) in her.iter().zip(&twin(Kind::Hermite(l32, o.rsqrt), lit, &spans)) {
             prop_assert_eq!(bits(&a.depth), bits(&b.depth));
         }
+        compare(Kind::Adaptive(50 * l as u32, o), lit, &spans)?;
     }
 }
 
