@@ -28,33 +28,28 @@ fn compare_accepts_the_default_teapot_at_1024() {
     assert!(out.contains("\"method\": \"hybrid\""), "{out}");
 }
 
+/// The JSON rows of `compare` on the sphere (n = 200, 64², 6 rounds) for
+/// `--methods` and the arguments after it; the run must succeed.
+fn compare_rows(methods_and_more: &[&str]) -> Vec<serde_json::Value> {
+    let o = Command::new(env!("CARGO_BIN_EXE_segshade"))
+        .args([
+            "compare", "--figure", "sphere", "--n", "200", "--size", "64", "--repeat", "6",
+            "--json", "--methods",
+        ])
+        .args(methods_and_more)
+        .output()
+        .expect("run the segshade binary");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "stderr: {err}");
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
 /// The protocol's keys: every row has its times with an interval, the
 /// rounds and the load; every row after the first of its backend has the
 /// ratio against it with its interval; the errors sit beside.
 #[test]
 fn compare_json_rows_carry_the_protocols_figures() {
-    let o = Command::new(env!("CARGO_BIN_EXE_segshade"))
-        .args([
-            "compare",
-            "--figure",
-            "sphere",
-            "--n",
-            "200",
-            "--size",
-            "64",
-            "--repeat",
-            "6",
-            "--methods",
-            "phong,hybrid:8,null,floor",
-            "--backend",
-            "scalar,simd",
-            "--json",
-        ])
-        .output()
-        .expect("run the segshade binary");
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(0), "stderr: {err}");
-    let rows: Vec<serde_json::Value> = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = compare_rows(&["phong,hybrid:8,null,floor", "--backend", "scalar,simd"]);
     assert_eq!(rows.len(), 8);
     for (i, r) in rows.iter().enumerate() {
         for k in [
@@ -150,30 +145,7 @@ fn the_former_spelling_of_the_sqrt_variant_is_read_with_a_note() {
 /// over the same row at the first count, with its interval.
 #[test]
 fn compare_times_several_thread_counts_in_the_same_rounds() {
-    let o = Command::new(env!("CARGO_BIN_EXE_segshade"))
-        .args([
-            "compare",
-            "--figure",
-            "sphere",
-            "--n",
-            "200",
-            "--size",
-            "64",
-            "--repeat",
-            "6",
-            "--methods",
-            "flat,hybrid:8",
-            "--backend",
-            "simd",
-            "--threads",
-            "1,2",
-            "--json",
-        ])
-        .output()
-        .expect("run the segshade binary");
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(0), "stderr: {err}");
-    let rows: Vec<serde_json::Value> = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = compare_rows(&["flat,hybrid:8", "--backend", "simd", "--threads", "1,2"]);
     let got: Vec<(String, u64, bool, bool)> = rows
         .iter()
         .map(|r| {
