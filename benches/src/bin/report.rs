@@ -7,8 +7,8 @@
 //!
 //! does three stages in turn: callgrind's instruction counts
 //! (`table1-instructions.csv`; skipped with a note where valgrind is
-//! missing), the timed report, and a second protocol run of Table 1
-//! (`reproducibility.md`). `--instructions`, `--timed` and `--reproduce` run
+//! missing), the timed report, and a second protocol run of Table 1 in a
+//! process of its own (`reproducibility.md`). `--instructions`, `--timed` and `--reproduce` run
 //! one stage alone.
 
 use std::path::PathBuf;
@@ -112,9 +112,25 @@ fn main() -> ExitCode {
             eprintln!("report: the timed report");
             run(&cfg, &out)?;
         }
-        if stage("reproduce") {
-            eprintln!("report: Table 1 again, for reproducibility.md");
+        if only == Some("reproduce") {
             reproduce(&cfg, &out)?;
+        } else if only.is_none() {
+            // A second process, so the two runs share no warm state (caches,
+            // allocator, page mappings): what reproducibility.md measures is
+            // agreement between processes, as a reader rerunning it would see.
+            eprintln!("report: Table 1 again in a new process, for reproducibility.md");
+            let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+            let mut again = std::process::Command::new(exe);
+            again.arg("--reproduce").arg("--out").arg(&out);
+            if quick {
+                again.arg("--quick");
+            }
+            let status = again
+                .status()
+                .map_err(|e| format!("report --reproduce: {e}"))?;
+            if !status.success() {
+                return Err(format!("report --reproduce: {status}"));
+            }
         }
         Ok(())
     })();

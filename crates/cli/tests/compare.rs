@@ -33,8 +33,17 @@ fn compare_accepts_the_default_teapot_at_1024() {
 fn compare_rows(methods_and_more: &[&str]) -> Vec<serde_json::Value> {
     let o = Command::new(env!("CARGO_BIN_EXE_segshade"))
         .args([
-            "compare", "--figure", "sphere", "--n", "200", "--size", "64", "--repeat", "6",
-            "--json", "--methods",
+            "compare",
+            "--figure",
+            "sphere",
+            "--n",
+            "200",
+            "--size",
+            "64",
+            "--repeat",
+            "6",
+            "--json",
+            "--methods",
         ])
         .args(methods_and_more)
         .output()
