@@ -1132,6 +1132,7 @@ fn sweep_methods() -> Vec<Method> {
         Method::Hermite(32),
         Method::Coarse(4),
         Method::CoarseReplicate(4),
+        Method::Adaptive(segshade::DEFAULT_BUDGET),
     ]);
     v.push(Method::Flat);
     v
@@ -1140,7 +1141,7 @@ fn sweep_methods() -> Vec<Method> {
 /// `accuracy.csv`: the error of every method × backend × figure × n ×
 /// shininess against exact, from untimed renders (the times are the
 /// protocol's, in `table1.csv`, `timings.csv` and `speed_vs_error.csv`).
-fn write_accuracy(cfg: &Config, out: &Path) -> Result<(), String> {
+pub fn write_accuracy(cfg: &Config, out: &Path) -> Result<(), String> {
     let a = &cfg.accuracy;
     let path = out.join("accuracy.csv");
     let mut w = csv::Writer::from_path(&path).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -1226,7 +1227,9 @@ fn write_accuracy(cfg: &Config, out: &Path) -> Result<(), String> {
     w.flush().map_err(io(&path))
 }
 
-fn write_images(cfg: &Config, out: &Path) -> Result<(), String> {
+/// The teapot by every method of the accuracy sweep on each backend, and
+/// each one's error map against exact, into `out/images` (untimed).
+pub fn write_images(cfg: &Config, out: &Path) -> Result<(), String> {
     let n = cfg.chart_n();
     let scene =
         Scene::new(&Figure::Teapot.mesh(n), cfg.image_size, 32.0).map_err(|e| e.to_string())?;

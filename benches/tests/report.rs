@@ -97,9 +97,9 @@ fn a_quick_report_writes_every_file_well_formed() {
     // accuracy.csv: every method × backend × figure × n × shininess.
     let (head, rows) = records(&out.join("accuracy.csv"));
     let a = &cfg.accuracy;
-    // exact and 11 more on scalar (hermite:32, coarse:4 and coarse:4@replicate
-    // among them), the 11 on simd.
-    let methods_per_scene = 12 + 11;
+    // exact and 12 more on scalar (hermite:32, coarse:4, coarse:4@replicate
+    // and adaptive among them), the 12 on simd.
+    let methods_per_scene = 13 + 12;
     assert_eq!(Backend::ALL.len(), 2);
     assert_eq!(
         rows.len(),
@@ -130,9 +130,9 @@ fn a_quick_report_writes_every_file_well_formed() {
         .unwrap()
         .map(|e| e.unwrap().path())
         .collect();
-    // One render per method and backend of the sweep (23), an error map
-    // for each but exact (22).
-    assert_eq!(images.len(), 23 + 22, "{images:?}");
+    // One render per method and backend of the sweep (25), an error map
+    // for each but exact (24).
+    assert_eq!(images.len(), 25 + 24, "{images:?}");
     for p in &images {
         let d = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(p).unwrap()));
         let info = d.read_info().unwrap();

@@ -8,14 +8,15 @@
 //! does three stages in turn: callgrind's instruction counts
 //! (`table1-instructions.csv`; skipped with a note where valgrind is
 //! missing), the timed report, and a second protocol run of Table 1 in a
-//! process of its own (`reproducibility.md`). `--instructions`, `--timed` and `--reproduce` run
-//! one stage alone.
+//! process of its own (`reproducibility.md`). `--instructions`, `--timed`
+//! and `--reproduce` run one stage alone; `--accuracy` runs the timed
+//! report's untimed parts alone: the accuracy sweep and the images.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use segshade_benches::instructions;
-use segshade_benches::report::{Config, reproduce, run};
+use segshade_benches::report::{Config, reproduce, run, write_accuracy, write_images};
 
 fn main() -> ExitCode {
     let mut out = PathBuf::from("results");
@@ -51,6 +52,7 @@ fn main() -> ExitCode {
             "--instructions" => only = Some("instructions"),
             "--timed" => only = Some("timed"),
             "--reproduce" => only = Some("reproduce"),
+            "--accuracy" => only = Some("accuracy"),
             "--out" => match args.next() {
                 Some(d) => out = PathBuf::from(d),
                 None => return usage("--out needs a directory"),
@@ -60,7 +62,8 @@ fn main() -> ExitCode {
                     "report [--quick] [--out DIR]: regenerate DIR (default: results): instructions, timed report, reproducibility\n\
                      report --instructions [--quick] [--out DIR]: callgrind counts of Table 1's frames → DIR/table1-instructions.csv\n\
                      report --timed [--quick] [--out DIR]: the timed report alone (reads DIR/table1-instructions.csv if present)\n\
-                     report --reproduce [--quick] [--out DIR]: Table 1 again → DIR/reproducibility.md (after a timed report)"
+                     report --reproduce [--quick] [--out DIR]: Table 1 again → DIR/reproducibility.md (after a timed report)\n\
+                     report --accuracy [--quick] [--out DIR]: the accuracy sweep and the images alone (untimed) → DIR/accuracy.csv, DIR/images"
                 );
                 return ExitCode::SUCCESS;
             }
@@ -111,6 +114,14 @@ fn main() -> ExitCode {
         if stage("timed") {
             eprintln!("report: the timed report");
             run(&cfg, &out)?;
+        }
+        if only == Some("accuracy") {
+            // Untimed: the same accuracy sweep and images the timed report
+            // writes, for a change that moves errors and no time.
+            std::fs::create_dir_all(out.join("images"))
+                .map_err(|e| format!("{}: {e}", out.display()))?;
+            write_accuracy(&cfg, &out)?;
+            write_images(&cfg, &out)?;
         }
         if only == Some("reproduce") {
             reproduce(&cfg, &out)?;
