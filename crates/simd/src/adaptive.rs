@@ -12,7 +12,7 @@ use segshade_reference::adaptive::Placer;
 use segshade_scene::Lighting;
 
 use crate::hybrid::{
-    BUDGET, HybridScratch, batched_span_shader, collect_endpoints, light_all, light_endpoints,
+    HybridScratch, batched_span_shader, collect_endpoints, in_groups, light_endpoints,
     prepare_listed,
 };
 use crate::lanes::{Estimate, F4, F8, F16, Lanes, Newton, RsqrtMode, Sqrt};
@@ -94,7 +94,7 @@ impl Adaptive {
     }
 
     /// The triangle strategy: place and collect the endpoint normals of up
-    /// to [`BUDGET`] endpoints' worth of spans, light them all, then fill
+    /// to [`BUDGET`](crate::hybrid::BUDGET) endpoints' worth of spans, light them all, then fill
     /// each span.
     fn triangle<V: Lanes, R: RsqrtMode>(
         &self,
@@ -102,38 +102,24 @@ impl Adaptive {
         band: &mut Band<'_>,
         sc: &mut HybridScratch,
     ) {
-        let mut rest = spans;
-        while !rest.is_empty() {
-            sc.offsets.clear();
-            let mut total = 0;
-            for s in rest {
-                // Placed first, so that a span past the budget is placed
-                // again, from 0, in the next group.
-                let ne = self.place(s, s.len(), sc, total, total);
-                if !sc.offsets.is_empty() && total + ne > BUDGET {
-                    break;
-                }
-                let px = &sc.pixels[total..];
-                collect_endpoints::<V>(
-                    s,
-                    ne,
-                    |k| V::load(&px[k..k + V::N]),
-                    &mut sc.normals,
-                    total,
-                );
-                sc.offsets.push((total, ne));
-                total += ne;
-            }
-            light_all::<V, R>(&self.light, &sc.normals, &mut sc.levels, total);
-            let taken = sc.offsets.len();
-            for (j, s) in rest[..taken].iter().enumerate() {
-                let (o, ne) = sc.offsets[j];
-                if let Some(fill) = prepare_listed(s, sc, o, ne, o) {
+        in_groups::<V, R, _>(
+            &self.light,
+            spans,
+            band,
+            sc,
+            // Placed before the budget is checked, so that a span past it
+            // is placed again, from 0, in the next group.
+            |s, sc, at| (self.place(s, s.len(), sc, at, at), ()),
+            |s, sc, at, ne, ()| {
+                let px = &sc.pixels[at..];
+                collect_endpoints::<V>(s, ne, |k| V::load(&px[k..k + V::N]), &mut sc.normals, at);
+            },
+            |s, sc, at, ne, band| {
+                if let Some(fill) = prepare_listed(s, sc, at, ne, at) {
                     with_sink(band.span_target(s), &fill);
                 }
-            }
-            rest = &rest[taken..];
-        }
+            },
+        );
     }
 }
 

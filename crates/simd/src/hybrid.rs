@@ -598,34 +598,74 @@ impl Hybrid {
         band: &mut Band<'_>,
         sc: &mut HybridScratch,
     ) {
-        let mut rest = spans;
-        while !rest.is_empty() {
-            sc.offsets.clear();
-            let mut total = 0;
-            for s in rest {
-                let seg = Segments::new(s.len(), self.l);
-                let ne = seg.endpoints();
-                if !sc.offsets.is_empty() && total + ne > BUDGET {
-                    break;
-                }
-                sc.reserve(total + ne);
-                collect_normals::<V>(s, &seg, &mut sc.normals, total);
-                sc.offsets.push((total, ne));
-                total += ne;
-            }
-            light_all::<V, R>(&self.light, &sc.normals, &mut sc.levels, total);
-            let taken = sc.offsets.len();
-            for (j, s) in rest[..taken].iter().enumerate() {
-                let (o, _) = sc.offsets[j];
+        let l = self.l;
+        in_groups::<V, R, _>(
+            &self.light,
+            spans,
+            band,
+            sc,
+            |s, _, _| {
+                let seg = Segments::new(s.len(), l);
+                (seg.endpoints(), seg)
+            },
+            |s, sc, at, ne, seg| {
+                sc.reserve(at + ne);
+                collect_normals::<V>(s, &seg, &mut sc.normals, at);
+            },
+            #[inline(always)]
+            |s, sc, at, _, band| {
                 let w = s.len();
                 if w == 0 {
-                    continue;
+                    return;
                 }
-                let fill = self.prepare(s, Segments::new(w, self.l), sc, o);
+                let fill = self.prepare(s, Segments::new(w, l), sc, at);
                 with_sink(band.span_target(s), &fill);
+            },
+        );
+    }
+}
+
+/// The triangle strategy's grouping, shared by [`Hybrid`] and
+/// [`crate::Adaptive`]: spans are taken in order while their endpoints fit
+/// in [`BUDGET`] (a span with more is a group of its own); each one's
+/// endpoints are placed and their normals collected at the group's running
+/// offset; the group is lit in one pass; then each span is filled.
+///
+/// `place(s, sc, at)` places span `s`'s endpoints at offset `at` and
+/// returns their count and what `collect` needs of the placement (a span
+/// that does not fit is placed again, at 0, in the next group);
+/// `collect(s, sc, at, ne, placed)` collects their normals;
+/// `fill(s, sc, at, ne, band)` fills the span from the lit levels.
+#[inline(always)]
+pub(crate) fn in_groups<V: Lanes, R: RsqrtMode, P>(
+    light: &Light,
+    spans: &[Span],
+    band: &mut Band<'_>,
+    sc: &mut HybridScratch,
+    mut place: impl FnMut(&Span, &mut HybridScratch, usize) -> (usize, P),
+    mut collect: impl FnMut(&Span, &mut HybridScratch, usize, usize, P),
+    mut fill: impl FnMut(&Span, &mut HybridScratch, usize, usize, &mut Band<'_>),
+) {
+    let mut rest = spans;
+    while !rest.is_empty() {
+        sc.offsets.clear();
+        let mut total = 0;
+        for s in rest {
+            let (ne, placed) = place(s, sc, total);
+            if !sc.offsets.is_empty() && total + ne > BUDGET {
+                break;
             }
-            rest = &rest[taken..];
+            collect(s, sc, total, ne, placed);
+            sc.offsets.push((total, ne));
+            total += ne;
         }
+        light_all::<V, R>(light, &sc.normals, &mut sc.levels, total);
+        let taken = sc.offsets.len();
+        for (j, s) in rest[..taken].iter().enumerate() {
+            let (at, ne) = sc.offsets[j];
+            fill(s, sc, at, ne, band);
+        }
+        rest = &rest[taken..];
     }
 }
 
