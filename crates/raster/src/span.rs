@@ -125,6 +125,13 @@ pub struct SpanTarget<'a> {
 }
 
 impl SpanTarget<'_> {
+    /// How many of `span`'s pixels this target holds: `span.len()`, or fewer
+    /// where the target is shorter. A shader shades only those.
+    #[inline(always)]
+    pub fn width(&self, span: &Span) -> usize {
+        span.len().min(self.color.len()).min(self.depth.len())
+    }
+
     /// Stores the packed colour `color` at every pixel `i` of `span` that
     /// passes the depth test (`span.depth_at(i) <` the stored depth, which
     /// it replaces): a constant, depth-tested fill. The intensity capture is

@@ -74,7 +74,7 @@ impl Adaptive {
         target: SpanTarget<'_>,
         sc: &mut HybridScratch,
     ) {
-        let w = span.len().min(target.color.len()).min(target.depth.len());
+        let w = target.width(span);
         if w == 0 {
             return;
         }

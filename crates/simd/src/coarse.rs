@@ -232,9 +232,7 @@ impl Coarse {
     }
 
     fn span<R: RsqrtMode>(&self, span: &Span, target: SpanTarget<'_>, sc: &mut CoarseScratch) {
-        if span.len().min(target.color.len()).min(target.depth.len()) < span.len()
-            || span.is_empty()
-        {
+        if target.width(span) < span.len() || span.is_empty() {
             return;
         }
         let l = self.l as i64;

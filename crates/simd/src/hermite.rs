@@ -276,7 +276,7 @@ impl Hermite {
     }
 
     fn span<R: RsqrtMode>(&self, span: &Span, target: SpanTarget<'_>, sc: &mut HermiteScratch) {
-        let w = span.len().min(target.color.len()).min(target.depth.len());
+        let w = target.width(span);
         if w == 0 {
             return;
         }

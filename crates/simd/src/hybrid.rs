@@ -548,7 +548,7 @@ impl Hybrid {
         target: SpanTarget<'_>,
         sc: &mut HybridScratch,
     ) {
-        let w = span.len().min(target.color.len()).min(target.depth.len());
+        let w = target.width(span);
         if w == 0 {
             return;
         }
