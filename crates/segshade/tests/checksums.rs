@@ -11,7 +11,7 @@
 //! The SIMD Phong and hybrid frames with the `estimate` and `newton`
 //! reciprocal square roots start from the CPU's `vrsqrtps`, whose
 //! approximation (relative error < 1.5·2^-12) is the vendor's own: Intel
-//! and AMD return different bits, so those frames differ in a few pixels
+//! and AMD return different bits, so those frames differ in some pixels
 //! between CPUs while staying within their tolerances. Each pin file
 //! therefore names the CPU it was recorded on in a header line: the
 //! vendor, and the fingerprint of its `recip_sqrt` (an FNV-1a hash of its

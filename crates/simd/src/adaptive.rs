@@ -94,8 +94,8 @@ impl Adaptive {
     }
 
     /// The triangle strategy: place and collect the endpoint normals of up
-    /// to [`BUDGET`](crate::hybrid::BUDGET) endpoints' worth of spans, light them all, then fill
-    /// each span.
+    /// to [`BUDGET`](crate::hybrid::BUDGET) endpoints' worth of spans,
+    /// light them all, then fill each span ([`in_groups`]).
     fn triangle<V: Lanes, R: RsqrtMode>(
         &self,
         spans: &[Span],
