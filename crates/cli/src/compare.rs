@@ -68,6 +68,12 @@ struct Row {
     triangles: usize,
     size: u32,
     shininess: f32,
+    /// The light and the viewer, when not the default directional light
+    /// and infinite viewer; absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    light: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    viewer: Option<String>,
     method: String,
     segment: Option<u32>,
     backend: String,
@@ -336,6 +342,14 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
                 triangles: scene.mesh.triangles.len(),
                 size: scene.width,
                 shininess: scene.lighting.material().shininess,
+                light: scene
+                    .lighting
+                    .is_local()
+                    .then(|| scene.lighting.light().to_string()),
+                viewer: scene
+                    .lighting
+                    .is_local()
+                    .then(|| scene.lighting.viewer().to_string()),
                 method: v.method.family().to_string(),
                 segment: v.method.segment(),
                 backend: b.to_string(),
@@ -390,7 +404,7 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
     }
     let s = truth.stats;
     println!(
-        "{figure}: {} triangles ({} drawn, {} culled, {}), {}×{} px, shininess {}, {} covered pixels, {} thread(s)",
+        "{figure}: {} triangles ({} drawn, {} culled, {}), {}×{} px, shininess {}{}, {} covered pixels, {} thread(s)",
         s.triangles,
         s.drawn,
         s.culled,
@@ -398,6 +412,14 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
         scene.width,
         scene.height,
         scene.lighting.material().shininess,
+        match scene.lighting.is_local() {
+            true => format!(
+                ", light {}, viewer {}",
+                scene.lighting.light(),
+                scene.lighting.viewer()
+            ),
+            false => String::new(),
+        },
         s.pixels,
         a.threads
             .iter()

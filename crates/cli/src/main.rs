@@ -13,7 +13,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
-use segshade::{Backend, Cull, Figure, MAX_SIZE, Scene, Variant};
+use segshade::{Backend, Cull, Figure, Light, MAX_SIZE, Scene, Variant, Viewer};
 
 #[derive(Parser)]
 #[command(
@@ -59,6 +59,16 @@ pub struct SceneArgs {
     /// Phong exponent n_s (finite, 0 < S ≤ 65536).
     #[arg(long, default_value_t = 32.0, value_parser = parse_shininess)]
     shininess: f32,
+    /// The light: directional (toward (1, 1, 1), the default),
+    /// directional:x,y,z, point (a point light at (2, 2, 2)) or point:x,y,z
+    /// (world coordinates: the figure fills the unit ball, the camera is at
+    /// (0, 0, 3)). A point light computes L per pixel.
+    #[arg(long, default_value = "directional", value_parser = parse_light)]
+    light: Light,
+    /// The viewer: infinite (along +z, the default) or local (at the
+    /// camera's eye, V and H per pixel).
+    #[arg(long, default_value = "infinite", value_parser = parse_viewer)]
+    viewer: Viewer,
     /// Which faces to drop: back (faces wound clockwise on screen) or none.
     #[arg(long, default_value = "back", value_parser = parse_cull)]
     cull: Cull,
@@ -90,8 +100,9 @@ impl SceneArgs {
                 Some(self.n),
             ),
         };
-        let mut scene =
-            Scene::new(&mesh, self.size, self.shininess).map_err(|e| format!("{name}: {e}"))?;
+        let mut scene = Scene::new(&mesh, self.size, self.shininess)
+            .and_then(|s| s.lit_by(self.light, self.viewer))
+            .map_err(|e| format!("{name}: {e}"))?;
         scene.cull = self.cull;
         // The figures are wound counter-clockwise (pinned by the scene
         // crate's tests); a file may be wound either way.
@@ -134,6 +145,14 @@ fn parse_figure(s: &str) -> Result<Figure, String> {
 fn parse_backend(s: &str) -> Result<Backend, String> {
     s.parse()
         .map_err(|e: segshade::ParseMethodError| e.to_string())
+}
+
+fn parse_light(s: &str) -> Result<Light, String> {
+    s.parse().map_err(|e: segshade::InputError| e.to_string())
+}
+
+fn parse_viewer(s: &str) -> Result<Viewer, String> {
+    s.parse().map_err(|e: segshade::InputError| e.to_string())
 }
 
 fn parse_cull(s: &str) -> Result<Cull, String> {

@@ -61,13 +61,14 @@ pub trait SpanShader: Sync {
         false
     }
 
-    /// The intensity (RGB) of a vertex of normal `n` (world space, any
-    /// length), for a shader that [needs vertex
+    /// The intensity (RGB) of vertex `v` (its normal `v.n` in world space,
+    /// any length; its screen position and depth for a lighting that needs
+    /// the world position), for a shader that [needs vertex
     /// intensities](SpanShader::needs_vertex_intensity): Gouraud's lighting
     /// at the vertices. Called by the pipeline only for such shaders; the
     /// default is zero.
-    fn light_vertex(&self, n: Vec3) -> Vec3 {
-        let _ = n;
+    fn light_vertex(&self, v: &ScreenVertex) -> Vec3 {
+        let _ = v;
         Vec3::ZERO
     }
 

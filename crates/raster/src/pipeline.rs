@@ -357,11 +357,11 @@ fn draw_inner<S: SpanShader>(
                 t.verts
                     .par_iter()
                     .with_min_len(PARALLEL_VERTICES / 4)
-                    .map(|v| shader.light_vertex(v.n))
+                    .map(|v| shader.light_vertex(v))
                     .collect_into_vec(l)
             });
         } else {
-            l.extend(t.verts.iter().map(|v| shader.light_vertex(v.n)));
+            l.extend(t.verts.iter().map(|v| shader.light_vertex(v)));
         }
         &work.lit[..]
     });

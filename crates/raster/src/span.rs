@@ -106,6 +106,18 @@ impl Span {
         (self.n_anchor + self.dn * dx) + self.dndy * dy
     }
 
+    /// The screen point of pixel `i`: its centre `(x0 + i + 0.5, y + 0.5)`
+    /// and its depth [`Span::depth_at`] — where a local lighting takes the
+    /// pixel's world position (`segshade_scene::Lighting::position`).
+    #[inline(always)]
+    pub fn screen_at(&self, i: usize) -> Vec3 {
+        Vec3::new(
+            (self.x0 as usize + i) as f32 + 0.5,
+            self.y as f32 + 0.5,
+            self.depth_at(i),
+        )
+    }
+
     /// Gouraud intensity of pixel `i`: `c + dc·i`, unfused like the others.
     #[inline(always)]
     pub fn intensity_at(&self, i: usize) -> Vec3 {

@@ -1,6 +1,8 @@
 //! `exact`: the ground truth of every error figure. The interpolated normal
 //! `n + dn·i`, its normalisation and the lighting are all evaluated in `f64`,
-//! with `powf` for the specular term, from the same span as every method.
+//! with `powf` for the specular term, from the same span as every method; a
+//! local lighting's position is unprojected in `f64` from the pixel's centre
+//! and its depth `z + dz·i` taken in `f64`.
 
 use glam::DVec3;
 use segshade_raster::Span;
@@ -32,7 +34,12 @@ impl Shade for Exact {
         for i in 0..span.len() {
             if px.test(i, span.depth_at(i)) {
                 let normal: DVec3 = n + dn * i as f64;
-                px.put_f64(i, self.lighting.shade_f64(normal));
+                let s = DVec3::new(
+                    (span.x0 as usize + i) as f64 + 0.5,
+                    span.y as f64 + 0.5,
+                    span.z as f64 + span.dz as f64 * i as f64,
+                );
+                px.put_f64(i, self.lighting.shade_f64_at(normal, s));
             }
         }
     }

@@ -6,7 +6,7 @@
 //! vertex intensities into each span's `c` and `dc`.
 
 use glam::Vec3;
-use segshade_raster::Span;
+use segshade_raster::{ScreenVertex, Span};
 use segshade_scene::Lighting;
 
 use crate::pixels::{Pixels, Shade, span_shader};
@@ -28,9 +28,10 @@ impl Gouraud {
         &self.lighting
     }
 
-    /// The intensity of a vertex of normal `n` (step 3).
-    pub fn light_vertex(&self, n: Vec3) -> Vec3 {
-        self.lighting.shade_vertex(n)
+    /// The intensity of vertex `v` (step 3): its normal lit at its screen
+    /// point ([`Lighting::shade_vertex_at`]).
+    pub fn light_vertex(&self, v: &ScreenVertex) -> Vec3 {
+        self.lighting.shade_vertex_at(v.n, Vec3::new(v.x, v.y, v.z))
     }
 }
 

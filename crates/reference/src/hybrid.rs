@@ -77,7 +77,8 @@ pub(crate) fn fill_segments<P: Pixels>(
         return;
     }
     let last = w - 1;
-    let light = |i: usize| lighting.shade(normalize_or_zero(span.normal_at(i)));
+    let light =
+        |i: usize| lighting.shade_at(normalize_or_zero(span.normal_at(i)), span.screen_at(i));
     // Step 4: walk the segments [a, b] where `Segments` places them.
     // Intensities are kept in 8-bit levels (× 255) so that the fill
     // rounds without a clamp: between clamped endpoints it cannot leave

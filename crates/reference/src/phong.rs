@@ -1,5 +1,6 @@
 //! `phong`: classic Phong shading in `f32` — the paper's baseline. Per pixel:
-//! interpolate the normal, normalise it (`1 / sqrt`), light it.
+//! interpolate the normal, normalise it (`1 / sqrt`), light it — at the
+//! pixel's world position when the lighting is local.
 
 use segshade_raster::Span;
 use segshade_scene::{Lighting, normalize_or_zero};
@@ -28,7 +29,8 @@ impl Shade for Phong {
     fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
         for i in 0..span.len() {
             if px.test(i, span.depth_at(i)) {
-                px.put(i, self.lighting.shade(normalize_or_zero(span.normal_at(i))));
+                let n = normalize_or_zero(span.normal_at(i));
+                px.put(i, self.lighting.shade_at(n, span.screen_at(i)));
             }
         }
     }

@@ -178,8 +178,8 @@ macro_rules! span_shader {
             fn needs_vertex_intensity(&self) -> bool {
                 true
             }
-            fn light_vertex(&self, n: glam::Vec3) -> glam::Vec3 {
-                <$t>::light_vertex(self, n)
+            fn light_vertex(&self, v: &segshade_raster::ScreenVertex) -> glam::Vec3 {
+                <$t>::light_vertex(self, v)
             }
             fn shade_span(&self, span: &Span, target: segshade_raster::SpanTarget<'_>, _: &mut ()) {
                 $crate::pixels::shade_target(self, span, target);

@@ -23,8 +23,9 @@ mod winding;
 pub use camera::Camera;
 pub use figures::{Figure, ParseFigureError};
 pub use lighting::{
-    InputError, Lighting, MAX_SHININESS, MIN_NORMAL_LEN2, Material, normal_rescale_exponent,
-    normalize_any, normalize_or_zero, normalize_or_zero_f64, rescale_normal,
+    DEFAULT_POINT_LIGHT, InputError, Light, Lighting, MAX_SHININESS, MIN_NORMAL_LEN2, Material,
+    Viewer, normal_rescale_exponent, normalize_any, normalize_or_zero, normalize_or_zero_f64,
+    rescale_normal,
 };
 pub use mesh::{Mesh, MeshError, face_normal};
 pub use winding::Winding;
@@ -111,6 +112,14 @@ impl Scene {
             height: size,
             cull: Cull::Back,
         })
+    }
+
+    /// This scene lit by `light` and seen by `viewer` (docs/design.md §2),
+    /// with its material unchanged; refuses a light [`Lighting::with_sources`]
+    /// refuses.
+    pub fn lit_by(mut self, light: Light, viewer: Viewer) -> Result<Scene, SceneError> {
+        self.lighting = Lighting::with_sources(light, viewer, *self.lighting.material())?;
+        Ok(self)
     }
 
     /// [`Scene::new`] with a given camera, light direction and material,

@@ -1,5 +1,10 @@
-//! The lighting model (docs/design.md §2): one directional light, a viewer at infinity
-//! along +z, so the halfway vector `H = normalize(L + V)` is constant.
+//! The lighting model (docs/design.md §2): by default one directional light
+//! and a viewer at infinity along +z, so `L` and the halfway vector
+//! `H = normalize(L + V)` are constant. The lighting-cost axis adds a point
+//! light ([`Light::Point`]: `L = normalize(P_light − p)` per pixel) and a
+//! local viewer ([`Viewer::Local`]: `V = normalize(eye − p)` per pixel), where
+//! `p` is the pixel's world position, unprojected from its screen position
+//! and depth ([`Lighting::position`]); with either, `H` is per pixel too.
 //!
 //! `I = ka·C + kd·C·max(0, N·L) + ks·max(0, N·H)^n_s`, clamped to `[0, 1]` per
 //! channel, with base colour `C` for ambient and diffuse and a white specular.
@@ -9,7 +14,9 @@
 //! the vertices by Gouraud) and [`Lighting::shade_f64`] (the ground truth of
 //! every error figure).
 
-use glam::{DVec3, Vec3};
+use glam::{DMat4, DVec3, DVec4, Mat4, Vec3};
+
+use crate::Camera;
 
 /// Below this squared length a normal is treated as the zero vector and the
 /// pixel receives ambient light only. This is the rule for every backend: an
@@ -190,6 +197,108 @@ impl Material {
     }
 }
 
+/// Where the light is (docs/design.md §2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Light {
+    /// A light at infinity, in the given direction from every surface point
+    /// (normalised by [`Lighting::with_sources`]): `L` is constant.
+    Directional(Vec3),
+    /// A point light at the given world position: `L = normalize(P − p)` at
+    /// each pixel's world position `p`.
+    Point(Vec3),
+}
+
+/// The point light of `--light point` when no position is given: `(2, 2, 2)`,
+/// on the default directional light's line, 3.46 units from the centre of the
+/// unit-ball mesh, so that `L` turns by up to ~35° across it.
+pub const DEFAULT_POINT_LIGHT: Vec3 = Vec3::new(2.0, 2.0, 2.0);
+
+impl Light {
+    /// The default light, toward `(1, 1, 1)`.
+    pub const DEFAULT: Light = Light::Directional(Vec3::ONE);
+}
+
+impl std::fmt::Display for Light {
+    /// `directional` for the default light, `directional:x,y,z` or
+    /// `point:x,y,z` otherwise (what [`str::parse`] reads back).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Light::Directional(d) if *d == Vec3::ONE || *d == Vec3::ONE.normalize() => {
+                f.write_str("directional")
+            }
+            Light::Directional(d) => write!(f, "directional:{},{},{}", d.x, d.y, d.z),
+            Light::Point(p) => write!(f, "point:{},{},{}", p.x, p.y, p.z),
+        }
+    }
+}
+
+impl std::str::FromStr for Light {
+    type Err = InputError;
+    /// `directional` (toward `(1, 1, 1)`), `directional:x,y,z`, `point`
+    /// (at [`DEFAULT_POINT_LIGHT`]) or `point:x,y,z` (world coordinates;
+    /// the figures lie in the unit ball, the camera at `(0, 0, 3)`).
+    fn from_str(s: &str) -> Result<Light, InputError> {
+        let (kind, at) = match s.split_once(':') {
+            Some((k, a)) => (k, Some(a)),
+            None => (s, None),
+        };
+        let vector = |a: &str| -> Result<Vec3, InputError> {
+            let c: Vec<&str> = a.split(',').collect();
+            let parsed: Option<Vec<f32>> = c.iter().map(|v| v.trim().parse().ok()).collect();
+            match parsed.as_deref() {
+                Some(&[x, y, z]) if x.is_finite() && y.is_finite() && z.is_finite() => {
+                    Ok(Vec3::new(x, y, z))
+                }
+                _ => Err(InputError(format!(
+                    "'{a}' is not three finite numbers x,y,z"
+                ))),
+            }
+        };
+        match (kind, at) {
+            ("directional", None) => Ok(Light::DEFAULT),
+            ("directional", Some(a)) => Ok(Light::Directional(vector(a)?)),
+            ("point", None) => Ok(Light::Point(DEFAULT_POINT_LIGHT)),
+            ("point", Some(a)) => Ok(Light::Point(vector(a)?)),
+            _ => Err(InputError(format!(
+                "unknown light '{s}' (expected directional, directional:x,y,z, point or point:x,y,z)"
+            ))),
+        }
+    }
+}
+
+/// Where the viewer is (docs/design.md §2).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Viewer {
+    /// At infinity along +z: `V = (0, 0, 1)` everywhere (the default).
+    #[default]
+    Infinite,
+    /// At the camera's eye ([`Lighting::seen_by`]): `V = normalize(eye − p)` per pixel.
+    Local,
+}
+
+impl std::fmt::Display for Viewer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Viewer::Infinite => "infinite",
+            Viewer::Local => "local",
+        })
+    }
+}
+
+impl std::str::FromStr for Viewer {
+    type Err = InputError;
+    /// `infinite` or `local`.
+    fn from_str(s: &str) -> Result<Viewer, InputError> {
+        match s {
+            "infinite" => Ok(Viewer::Infinite),
+            "local" => Ok(Viewer::Local),
+            _ => Err(InputError(format!(
+                "unknown viewer '{s}' (expected infinite or local)"
+            ))),
+        }
+    }
+}
+
 /// A light and a material, with the constants every shader needs precomputed.
 ///
 /// The fields are private because all but the light direction and the
@@ -204,6 +313,13 @@ pub struct Lighting {
     diffuse: Vec3,
     int_shininess: Option<u32>,
     spec_cutoff: f32,
+    /// The point light's position, when the light is a point.
+    point: Option<Vec3>,
+    viewer: Viewer,
+    /// The eye of the camera last given to [`Lighting::seen_by`].
+    eye: Vec3,
+    /// Screen `(x, y, depth, 1)` to homogeneous world position.
+    unproject: Mat4,
 }
 
 impl Default for Lighting {
@@ -248,7 +364,167 @@ impl Lighting {
             diffuse: material.color * material.kd,
             int_shininess,
             spec_cutoff,
+            point: None,
+            viewer: Viewer::Infinite,
+            eye: Vec3::Z,
+            unproject: Mat4::IDENTITY,
         }
+    }
+
+    /// The lighting of `light` seen by `viewer`, for `material`. A point
+    /// light's `l()` and `h()` are those of a directional light toward its
+    /// position from the origin (what methods that assume a constant `L`
+    /// would use; the facade refuses them such a lighting). Refuses a
+    /// direction that is not finite or zero, a position that is not finite,
+    /// and a material that fails [`Material::validate`].
+    ///
+    /// A local viewer and the per-pixel positions need the camera and the
+    /// image: [`Lighting::seen_by`] sets them (rendering a scene does it
+    /// with the scene's). Until then the viewer is at `(0, 0, 1)` and a
+    /// pixel's position is its screen position `(x, y, depth)`.
+    pub fn with_sources(
+        light: Light,
+        viewer: Viewer,
+        material: Material,
+    ) -> Result<Lighting, InputError> {
+        let mut lit = match light {
+            Light::Directional(d) => Lighting::new(d, material)?,
+            Light::Point(p) => {
+                if !p.is_finite() {
+                    return Err(InputError(format!(
+                        "point light position {p} is not finite"
+                    )));
+                }
+                let toward = if normalize_any(p) == Vec3::ZERO {
+                    Vec3::Z
+                } else {
+                    p
+                };
+                let mut lit = Lighting::new(toward, material)?;
+                lit.point = Some(p);
+                lit
+            }
+        };
+        lit.viewer = viewer;
+        Ok(lit)
+    }
+
+    /// This lighting for frames of `width × height` pixels through `camera`:
+    /// the local viewer's eye is the camera's, and a pixel's world position
+    /// is its screen position unprojected through the camera (see
+    /// [`Lighting::position`]). The matrix is inverted in `f64`.
+    pub fn seen_by(mut self, camera: &Camera, width: u32, height: u32) -> Lighting {
+        let (w, h) = (width.max(1) as f64, height.max(1) as f64);
+        let vp = camera.view_projection(w as f32 / h as f32).as_dmat4();
+        // Screen (x right, y down, depth in [0, 1]) to NDC, the inverse of
+        // the pipeline's viewport mapping.
+        let to_ndc = DMat4::from_cols(
+            DVec4::new(2.0 / w, 0.0, 0.0, 0.0),
+            DVec4::new(0.0, -2.0 / h, 0.0, 0.0),
+            DVec4::new(0.0, 0.0, 2.0, 0.0),
+            DVec4::new(-1.0, 1.0, -1.0, 1.0),
+        );
+        let m = vp.inverse() * to_ndc;
+        if m.is_finite() {
+            self.unproject = m.as_mat4();
+        }
+        self.eye = camera.eye;
+        self
+    }
+
+    /// Whether `L` or `V` (hence `H`) changes from pixel to pixel: a point
+    /// light or a local viewer.
+    #[inline]
+    pub fn is_local(&self) -> bool {
+        self.point.is_some() || self.viewer == Viewer::Local
+    }
+
+    /// The light as given to [`Lighting::with_sources`] (a directional one normalised).
+    pub fn light(&self) -> Light {
+        match self.point {
+            Some(p) => Light::Point(p),
+            None => Light::Directional(self.l),
+        }
+    }
+
+    /// The viewer.
+    #[inline]
+    pub fn viewer(&self) -> Viewer {
+        self.viewer
+    }
+
+    /// The point light's position, if the light is a point.
+    #[inline]
+    pub fn point(&self) -> Option<Vec3> {
+        self.point
+    }
+
+    /// The local viewer's eye (the camera's, once [`Lighting::seen_by`]).
+    #[inline]
+    pub fn eye(&self) -> Vec3 {
+        self.eye
+    }
+
+    /// The matrix from screen `(x, y, depth, 1)` to the homogeneous world
+    /// position (identity until [`Lighting::seen_by`]).
+    #[inline]
+    pub fn unproject(&self) -> Mat4 {
+        self.unproject
+    }
+
+    /// The world position at screen point `s = (x, y, depth)`:
+    /// `q = unproject·(s, 1)`, `p = q.xyz·(1 / q.w)` (a perspective camera's
+    /// homogeneous position is affine in screen `x`, `y` and depth, so this is
+    /// the exact point of the triangle's plane up to rounding). A pixel's
+    /// screen point is `segshade_raster::Span::screen_at` (its centre and
+    /// depth). Not finite where `q.w = 0` (no pixel of a drawn triangle);
+    /// the shading rules map such positions to the zero direction.
+    #[inline]
+    pub fn position(&self, s: Vec3) -> Vec3 {
+        let q = self.unproject * s.extend(1.0);
+        q.truncate() * (1.0 / q.w)
+    }
+
+    /// [`Lighting::position`] in `f64` (the ground truth's), with the same matrix.
+    #[inline]
+    pub fn position_f64(&self, s: DVec3) -> DVec3 {
+        let q = self.unproject.as_dmat4() * s.extend(1.0);
+        q.truncate() / q.w
+    }
+
+    /// The unit `L` and `H` at world position `p`: the constant ones unless
+    /// the light is a point (`L = normalize(P − p)`) or the viewer local
+    /// (`V = normalize(eye − p)`); `H = normalize(L + V)` then. Each
+    /// normalisation is [`normalize_or_zero`] (`1 / sqrt`), so a light at
+    /// the point itself, or a position that is not finite, gives a zero
+    /// direction and no NaN.
+    #[inline]
+    pub fn directions(&self, p: Vec3) -> (Vec3, Vec3) {
+        if !self.is_local() {
+            return (self.l, self.h);
+        }
+        let l = match self.point {
+            Some(lp) => normalize_or_zero(lp - p),
+            None => self.l,
+        };
+        let v = match self.viewer {
+            Viewer::Local => normalize_or_zero(self.eye - p),
+            Viewer::Infinite => Vec3::Z,
+        };
+        (l, normalize_or_zero(l + v))
+    }
+
+    /// [`Lighting::directions`] in `f64`, for the ground truth.
+    pub fn directions_f64(&self, p: DVec3) -> (DVec3, DVec3) {
+        let l = match self.point {
+            Some(lp) => normalize_or_zero_f64(lp.as_dvec3() - p),
+            None => self.l.as_dvec3().normalize(),
+        };
+        let v = match self.viewer {
+            Viewer::Local => normalize_or_zero_f64(self.eye.as_dvec3() - p),
+            Viewer::Infinite => DVec3::Z,
+        };
+        (l, normalize_or_zero_f64(l + v))
     }
 
     /// [`Lighting::new`] on inputs already checked.
@@ -335,8 +611,27 @@ impl Lighting {
     /// the RGB intensity clamped to `[0, 1]`.
     #[inline]
     pub fn shade(&self, n: Vec3) -> Vec3 {
-        let diff = n.dot(self.l).max(0.0);
-        let spec = self.material.ks * self.specular_power(n.dot(self.h));
+        self.shade_with(n, self.l, self.h)
+    }
+
+    /// [`Lighting::shade`] of a unit (or zero) normal `n` at screen point
+    /// `s = (x, y, depth)`: with [`Lighting::directions`] at its world
+    /// position [`Lighting::position`] when the lighting
+    /// [is local](Lighting::is_local), exactly [`Lighting::shade`] otherwise.
+    #[inline]
+    pub fn shade_at(&self, n: Vec3, s: Vec3) -> Vec3 {
+        if !self.is_local() {
+            return self.shade(n);
+        }
+        let (l, h) = self.directions(self.position(s));
+        self.shade_with(n, l, h)
+    }
+
+    /// The lighting formula for unit (or zero) `n`, `l` and `h`.
+    #[inline]
+    fn shade_with(&self, n: Vec3, l: Vec3, h: Vec3) -> Vec3 {
+        let diff = n.dot(l).max(0.0);
+        let spec = self.material.ks * self.specular_power(n.dot(h));
         (self.ambient + self.diffuse * diff + Vec3::splat(spec)).clamp(Vec3::ZERO, Vec3::ONE)
     }
 
@@ -347,14 +642,35 @@ impl Lighting {
         self.shade(normalize_any(n))
     }
 
+    /// [`Lighting::shade_vertex`] at screen point `s` (the vertex's `x`,
+    /// `y` and depth), through [`Lighting::shade_at`].
+    pub fn shade_vertex_at(&self, n: Vec3, s: Vec3) -> Vec3 {
+        self.shade_at(normalize_any(n), s)
+    }
+
     /// Ground-truth `f64` lighting of an arbitrary normal: normalised here in
     /// `f64` ([`normalize_or_zero_f64`]), `powf` for the specular term, clamped
     /// to `[0, 1]`.
     pub fn shade_f64(&self, n: DVec3) -> DVec3 {
-        let n = normalize_or_zero_f64(n);
-        let m = &self.material;
         let l = self.l.as_dvec3().normalize();
         let h = (l + DVec3::Z).normalize();
+        self.shade_f64_with(n, l, h)
+    }
+
+    /// [`Lighting::shade_f64`] at screen point `s = (x, y, depth)`: with
+    /// [`Lighting::directions_f64`] at [`Lighting::position_f64`] when the
+    /// lighting is local, exactly [`Lighting::shade_f64`] otherwise.
+    pub fn shade_f64_at(&self, n: DVec3, s: DVec3) -> DVec3 {
+        if !self.is_local() {
+            return self.shade_f64(n);
+        }
+        let (l, h) = self.directions_f64(self.position_f64(s));
+        self.shade_f64_with(n, l, h)
+    }
+
+    fn shade_f64_with(&self, n: DVec3, l: DVec3, h: DVec3) -> DVec3 {
+        let n = normalize_or_zero_f64(n);
+        let m = &self.material;
         let c = m.color.as_dvec3();
         let diff = n.dot(l).max(0.0);
         let nh = n.dot(h).max(0.0);

@@ -45,8 +45,8 @@ pub use render::{MAX_SIZE, RenderError, RenderSubject, SharedFrame, render, rend
 
 pub use segshade_raster::{Frame, RenderOptions, RenderStats};
 pub use segshade_scene::{
-    Camera, Cull, Figure, InputError, Lighting, MAX_SHININESS, Material, Mesh, MeshError,
-    ParseFigureError, Scene, SceneError, Winding, obj,
+    Camera, Cull, DEFAULT_POINT_LIGHT, Figure, InputError, Light, Lighting, MAX_SHININESS,
+    Material, Mesh, MeshError, ParseFigureError, Scene, SceneError, Viewer, Winding, obj,
 };
 
 pub use segshade_simd::{

@@ -12,6 +12,9 @@ use std::fmt;
 pub enum RenderError {
     /// The backend does not implement the method.
     Unsupported(Method, Backend),
+    /// The method assumes a directional light and an infinite viewer
+    /// ([`Method::needs_constant_light`]) and the lighting is local.
+    Lighting(Method),
     /// The image size is zero or too large.
     Size(u32, u32),
     /// The frame's buffers could not be allocated.
@@ -29,6 +32,12 @@ impl fmt::Display for RenderError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             RenderError::Unsupported(m, b) => write!(f, "the {b} backend has no method {m}"),
+            RenderError::Lighting(m) => write!(
+                f,
+                "method {m} assumes a directional light and an infinite viewer (its \
+                 derivation holds for a constant L and H); a point light or a local \
+                 viewer is shaded by exact, phong, gouraud, hybrid:L, flat, null and floor"
+            ),
             RenderError::Size(w, h) => {
                 write!(
                     f,
@@ -119,7 +128,13 @@ pub fn render_into(
         options,
         frame,
     };
-    with_shader(method, backend, &scene.lighting, visitor)?
+    // A local lighting takes the pixels' world positions through the
+    // scene's camera (the default lighting needs neither).
+    let lighting = match scene.lighting.is_local() {
+        true => scene.lighting.seen_by(&scene.camera, w, h),
+        false => scene.lighting,
+    };
+    with_shader(method, backend, &lighting, visitor)?
 }
 
 /// The floor's frame into `frame`, allocated fallibly.
@@ -194,6 +209,9 @@ impl<'a> RenderSubject<'a> {
         let backend = variant.on(backend);
         if !backend.supports(variant.method) {
             return Err(RenderError::Unsupported(variant.method, backend));
+        }
+        if scene.lighting.is_local() && variant.method.needs_constant_light() {
+            return Err(RenderError::Lighting(variant.method));
         }
         Ok(RenderSubject {
             scene,

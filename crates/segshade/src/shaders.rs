@@ -57,7 +57,9 @@ impl ShaderVisitor for Draw<'_> {
 
 /// Builds the shader of `method` on `backend` (the SIMD backend in the
 /// variant it carries) for `lighting` and hands it to `visitor`;
-/// [`RenderError::Unsupported`] when the backend lacks the method.
+/// [`RenderError::Unsupported`] when the backend lacks the method,
+/// [`RenderError::Lighting`] when the lighting is local and the method
+/// assumes a constant `L` and `H`.
 pub fn with_shader<V: ShaderVisitor>(
     method: Method,
     backend: Backend,
@@ -65,6 +67,9 @@ pub fn with_shader<V: ShaderVisitor>(
     visitor: V,
 ) -> Result<V::Output, RenderError> {
     let lit = *lighting;
+    if lit.is_local() && method.needs_constant_light() {
+        return Err(RenderError::Lighting(method));
+    }
     Ok(match (backend, method) {
         // Shades nothing, so both backends share it.
         (_, Method::Null) => visitor.visit(&Null),

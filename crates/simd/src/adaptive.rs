@@ -39,7 +39,7 @@ impl Adaptive {
             lighting,
             placer: Placer::new(&lighting, hundredths),
             options,
-            light: Light::new(&lighting),
+            light: Light::directional(&lighting),
         }
     }
 
@@ -112,7 +112,14 @@ impl Adaptive {
             |s, sc, at| (self.place(s, s.len(), sc, at, at), ()),
             |s, sc, at, ne, ()| {
                 let px = &sc.pixels[at..];
-                collect_endpoints::<V>(s, ne, |k| V::load(&px[k..k + V::N]), &mut sc.normals, at);
+                collect_endpoints::<V>(
+                    s,
+                    ne,
+                    |k| V::load(&px[k..k + V::N]),
+                    &mut sc.normals,
+                    None,
+                    at,
+                );
             },
             |s, sc, at, ne, band| {
                 if let Some(fill) = prepare_listed(s, sc, at, ne, at) {

@@ -44,7 +44,7 @@ impl Coarse {
             l: l.max(1),
             replicate,
             rsqrt,
-            light: Light::new(&lighting),
+            light: Light::directional(&lighting),
         }
     }
 

@@ -51,8 +51,9 @@ impl SpanShader for Gouraud {
     fn needs_vertex_intensity(&self) -> bool {
         true
     }
-    fn light_vertex(&self, n: glam::Vec3) -> glam::Vec3 {
-        self.lighting.shade_vertex(n)
+    fn light_vertex(&self, v: &segshade_raster::ScreenVertex) -> glam::Vec3 {
+        self.lighting
+            .shade_vertex_at(v.n, glam::Vec3::new(v.x, v.y, v.z))
     }
     // Inlined into the loop over a triangle's spans (as `Flat`'s).
     #[inline(always)]

@@ -56,7 +56,7 @@ impl Hermite {
             lighting,
             l: segment.max(1),
             rsqrt,
-            light: Light::new(&lighting),
+            light: Light::directional(&lighting),
         }
     }
 

@@ -43,7 +43,7 @@ use crate::lanes::{
     Estimate, F4, F8, F16, Lanes, Newton, RsqrtMode, Sqrt, f8, lerp, pixel_index, transpose8,
 };
 use crate::light::Light;
-use crate::pixels::{Color, Kernel, Sink, depth, normals, with_sink};
+use crate::pixels::{Color, Kernel, Sink, depth, normals, screens, with_sink};
 use crate::{Batch, Rsqrt, SimdOptions, Strategy};
 
 /// The hybrid method with segments of `segment` pixels, on lanes.
@@ -103,6 +103,8 @@ impl Hybrid {
 #[derive(Debug, Default)]
 pub struct HybridScratch {
     pub(crate) normals: [Vec<f32>; 3],
+    /// The endpoints' screen points (`x`, `y`, depth), for a local lighting.
+    pub(crate) screens: [Vec<f32>; 3],
     pub(crate) levels: [Vec<f32>; 3],
     pub(crate) records: Vec<[f32; 8]>,
     pub(crate) offsets: Vec<(usize, usize)>,
@@ -130,7 +132,8 @@ impl HybridScratch {
     fn grow(&mut self, n: usize) {
         let n = n.max(2 * self.room).max(BUDGET);
         let soa = [&mut self.pixels, &mut self.inv];
-        for v in self.normals.iter_mut().chain(&mut self.levels).chain(soa) {
+        let arrays = self.normals.iter_mut().chain(&mut self.screens);
+        for v in arrays.chain(&mut self.levels).chain(soa) {
             v.resize(n + PAD, 0.0);
         }
         self.records.resize(n + PAD, [0.0; 8]);
@@ -190,9 +193,15 @@ pub(crate) fn light_endpoints<V: Lanes, R: RsqrtMode>(
     let m = ne + V::N;
     let mut out = [&mut lr[o..o + m], &mut lg[o..o + m], &mut lb[o..o + m]];
     let mut k = 0;
+    let local = light.is_local();
     while k < ne {
-        let [nx, ny, nz] = normals(span, pixels(k));
-        let lv = light.levels::<V, R>(nx, ny, nz);
+        let p = pixels(k);
+        let n = normals(span, p);
+        let lv = if local {
+            light.levels_at::<V, R>(n, screens(span, p))
+        } else {
+            light.levels::<V, R>(n[0], n[1], n[2])
+        };
         for (dst, v) in out.iter_mut().zip(lv) {
             v.store(&mut dst[k..k + V::N]);
         }
@@ -203,39 +212,66 @@ pub(crate) fn light_endpoints<V: Lanes, R: RsqrtMode>(
 /// Phase 1 of the triangle strategy: the span's endpoint normals into
 /// `normals[..][o..]` (whole vectors; the next span overwrites the spill).
 #[inline(always)]
-fn collect_normals<V: Lanes>(span: &Span, seg: &Segments, normals: &mut [Vec<f32>; 3], o: usize) {
+fn collect_normals<V: Lanes>(
+    span: &Span,
+    seg: &Segments,
+    sc: &mut HybridScratch,
+    local: bool,
+    o: usize,
+) {
+    let screens = local.then_some(&mut sc.screens);
     collect_endpoints::<V>(
         span,
         seg.endpoints(),
         |k| endpoint_pixels(seg, k),
-        normals,
+        &mut sc.normals,
+        screens,
         o,
     );
 }
 
 /// [`collect_normals`] for any placement: the normals at the pixels that
-/// `pixels(k)` gives for lanes `k .. k + N`.
+/// `pixels(k)` gives for lanes `k .. k + N`, and their screen points into
+/// `screens_out` when given (a local lighting's).
 #[inline(always)]
 pub(crate) fn collect_endpoints<V: Lanes>(
     span: &Span,
     ne: usize,
     pixels: impl Fn(usize) -> V,
     normals_out: &mut [Vec<f32>; 3],
+    screens_out: Option<&mut [Vec<f32>; 3]>,
     o: usize,
 ) {
     if ne == 0 {
         return;
     }
-    let [nx, ny, nz] = normals_out;
     let m = ne + V::N;
+    let [nx, ny, nz] = normals_out;
     let mut out = [&mut nx[o..o + m], &mut ny[o..o + m], &mut nz[o..o + m]];
     let mut k = 0;
-    while k < ne {
-        let n = normals(span, pixels(k));
-        for (dst, v) in out.iter_mut().zip(n) {
-            v.store(&mut dst[k..k + V::N]);
+    match screens_out {
+        None => {
+            while k < ne {
+                let n = normals(span, pixels(k));
+                for (dst, v) in out.iter_mut().zip(n) {
+                    v.store(&mut dst[k..k + V::N]);
+                }
+                k += V::N;
+            }
         }
-        k += V::N;
+        Some([sx, sy, sz]) => {
+            let mut sout = [&mut sx[o..o + m], &mut sy[o..o + m], &mut sz[o..o + m]];
+            while k < ne {
+                let p = pixels(k);
+                for (dst, v) in out.iter_mut().zip(normals(span, p)) {
+                    v.store(&mut dst[k..k + V::N]);
+                }
+                for (dst, v) in sout.iter_mut().zip(screens(span, p)) {
+                    v.store(&mut dst[k..k + V::N]);
+                }
+                k += V::N;
+            }
+        }
     }
 }
 
@@ -244,6 +280,7 @@ pub(crate) fn collect_endpoints<V: Lanes>(
 pub(crate) fn light_all<V: Lanes, R: RsqrtMode>(
     light: &Light,
     normals: &[Vec<f32>; 3],
+    screens: &[Vec<f32>; 3],
     levels: &mut [Vec<f32>; 3],
     total: usize,
 ) {
@@ -252,6 +289,19 @@ pub(crate) fn light_all<V: Lanes, R: RsqrtMode>(
     let [lr, lg, lb] = levels;
     let mut out = [&mut lr[..m], &mut lg[..m], &mut lb[..m]];
     let mut k = 0;
+    if light.is_local() {
+        let sp: [&[f32]; 3] = std::array::from_fn(|c| &screens[c][..m]);
+        while k < total {
+            let n: [V; 3] = std::array::from_fn(|c| V::load(&src[c][k..k + V::N]));
+            let s: [V; 3] = std::array::from_fn(|c| V::load(&sp[c][k..k + V::N]));
+            let lv = light.levels_at::<V, R>(n, s);
+            for (dst, v) in out.iter_mut().zip(lv) {
+                v.store(&mut dst[k..k + V::N]);
+            }
+            k += V::N;
+        }
+        return;
+    }
     while k < total {
         let n: [V; 3] = std::array::from_fn(|c| V::load(&src[c][k..k + V::N]));
         let lv = light.levels::<V, R>(n[0], n[1], n[2]);
@@ -599,6 +649,7 @@ impl Hybrid {
         sc: &mut HybridScratch,
     ) {
         let l = self.l;
+        let local = self.light.is_local();
         in_groups::<V, R, _>(
             &self.light,
             spans,
@@ -610,7 +661,7 @@ impl Hybrid {
             },
             |s, sc, at, ne, seg| {
                 sc.reserve(at + ne);
-                collect_normals::<V>(s, &seg, &mut sc.normals, at);
+                collect_normals::<V>(s, &seg, sc, local, at);
             },
             #[inline(always)]
             |s, sc, at, _, band| {
@@ -659,7 +710,7 @@ pub(crate) fn in_groups<V: Lanes, R: RsqrtMode, P>(
             sc.offsets.push((total, ne));
             total += ne;
         }
-        light_all::<V, R>(light, &sc.normals, &mut sc.levels, total);
+        light_all::<V, R>(light, &sc.normals, &sc.screens, &mut sc.levels, total);
         let taken = sc.offsets.len();
         for (j, s) in rest[..taken].iter().enumerate() {
             let (at, ne) = sc.offsets[j];

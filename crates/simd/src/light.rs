@@ -10,7 +10,7 @@
 //! of denormals. The result is `255·clamp(ka·C + kd·C·max(0, N̂·L) + ks·(N̂·H)^n)`,
 //! with the constants pre-multiplied by 255.
 
-use segshade_scene::Lighting;
+use segshade_scene::{Lighting, Viewer};
 
 use crate::lanes::{Lanes, RsqrtMode, clamp0, inv_length, pow_real, powi};
 
@@ -26,6 +26,19 @@ pub(crate) struct Light {
     shininess: f32,
     cutoff: f32,
     power: Power,
+    /// A point light or a local viewer: `L`, `V` and `H` per lane.
+    local: Option<Local>,
+}
+
+/// What a local lighting needs per lane.
+#[derive(Clone, Copy, Debug)]
+struct Local {
+    /// The point light's position (`None`: `L` is constant).
+    point: Option<[f32; 3]>,
+    /// The local viewer's eye (`None`: `V = +z`).
+    eye: Option<[f32; 3]>,
+    /// Screen `(x, y, depth, 1)` to homogeneous world position, by columns.
+    unproject: [[f32; 4]; 4],
 }
 
 /// How the specular power is taken.
@@ -57,7 +70,77 @@ impl Light {
                 None if m.shininess >= 1.0 && m.shininess.is_finite() => Power::Real(m.shininess),
                 None => Power::Wide(m.shininess),
             },
+            local: lighting.is_local().then(|| Local {
+                point: lighting.point().map(|p| p.to_array()),
+                eye: (lighting.viewer() == Viewer::Local).then(|| lighting.eye().to_array()),
+                unproject: lighting.unproject().to_cols_array_2d(),
+            }),
         }
+    }
+
+    /// [`Light::new`] with `lighting`'s constant `L` and `H` even where
+    /// the lighting is local: for the methods whose derivation assumes
+    /// them (adaptive, hermite, taylor, coarse; the facade refuses them a
+    /// local lighting, docs/method.md §5).
+    pub(crate) fn directional(lighting: &Lighting) -> Light {
+        Light {
+            local: None,
+            ..Light::new(lighting)
+        }
+    }
+
+    /// Whether `L` or `H` is per pixel ([`Lighting::is_local`]): the
+    /// shaders then light with [`Light::levels_at`].
+    #[inline(always)]
+    pub(crate) fn is_local(&self) -> bool {
+        self.local.is_some()
+    }
+
+    /// The RGB levels of the (unnormalised) normals `n` at the screen
+    /// points `sp = (x, y, depth)`: [`Lighting::shade_at`] on lanes. With a
+    /// directional light and an infinite viewer, exactly [`Light::levels`].
+    /// Otherwise each lane's world position is `q.xyz·(1/q.w)`,
+    /// `q = unproject·(sp, 1)` (FMAs), and `L = P − p`, `V = eye − p` and
+    /// `H = L̂ + V̂` are normalised with the rsqrt of `R` under the
+    /// `MIN_NORMAL_LEN2` rule (a lane failing it gets the zero direction, as
+    /// the scalar `normalize_or_zero` gives it).
+    #[inline(always)]
+    pub(crate) fn levels_at<V: Lanes, R: RsqrtMode>(&self, n: [V; 3], sp: [V; 3]) -> [V; 3] {
+        let Some(local) = &self.local else {
+            return self.levels::<V, R>(n[0], n[1], n[2]);
+        };
+        let s = V::splat;
+        let m = &local.unproject;
+        let [sx, sy, sz] = sp;
+        let q = |r: usize| {
+            sx.fma(
+                s(m[0][r]),
+                sy.fma(s(m[1][r]), sz.fma(s(m[2][r]), s(m[3][r]))),
+            )
+        };
+        let inv_w = s(1.0) / q(3);
+        let p = [q(0) * inv_w, q(1) * inv_w, q(2) * inv_w];
+        let unit = |v: [V; 3]| -> [V; 3] {
+            let len2 = v[0].fma(v[0], v[1].fma(v[1], v[2] * v[2]));
+            let (r, valid) = inv_length::<V, R>(len2);
+            v.map(|c| valid & (c * r))
+        };
+        let l = match local.point {
+            Some(lp) => unit(std::array::from_fn(|c| s(lp[c]) - p[c])),
+            None => self.l.map(s),
+        };
+        let v = match local.eye {
+            Some(e) => unit(std::array::from_fn(|c| s(e[c]) - p[c])),
+            None => [s(0.0), s(0.0), s(1.0)],
+        };
+        let h = unit(std::array::from_fn(|c| l[c] + v[c]));
+        let [nx, ny, nz] = n;
+        let len2 = nx.fma(nx, ny.fma(ny, nz * nz));
+        let (r, valid) = inv_length::<V, R>(len2);
+        let dot = |u: [V; 3]| nx.fma(u[0], ny.fma(u[1], nz * u[2]));
+        let nl = valid & (dot(l) * r);
+        let nh = valid & (dot(h) * r);
+        self.levels_of_dots(nl, nh)
     }
 
     /// The RGB levels of the (unnormalised) normals `(nx, ny, nz)`, each in

@@ -1,6 +1,7 @@
 //! `phong`: classic per-pixel Phong, 8 pixels per vector. Each pixel's normal
 //! `n + dn·i` (`Span::normal_at`, unfused, in lanes) is normalised with the chosen
-//! reciprocal square root ([`Rsqrt`]) and lit.
+//! reciprocal square root ([`Rsqrt`]) and lit — at its world position when
+//! the lighting is local ([`Light::levels_at`]).
 
 use segshade_raster::{Span, SpanShader, SpanTarget};
 use segshade_scene::Lighting;
@@ -9,7 +10,7 @@ use crate::Rsqrt;
 use crate::lanes::{Estimate, F8, Newton, RsqrtMode, Sqrt, pixel_index};
 use crate::light::Light;
 use crate::pixels::{Chunks, Color, Kernel, Sink, for_chunks, with_sink};
-use crate::pixels::{depth, normals};
+use crate::pixels::{depth, normals, screens};
 
 /// Per-pixel Phong in `f32` lanes.
 #[derive(Clone, Copy, Debug)]
@@ -46,26 +47,44 @@ impl Phong {
     }
 }
 
-struct Run<'a, R>(&'a Light, &'a Span, std::marker::PhantomData<R>);
+/// One span's pixels; `LOCAL`: lit at their world positions ([`Light::levels_at`]).
+struct Run<'a, R, const LOCAL: bool>(&'a Light, &'a Span, std::marker::PhantomData<R>);
 
-impl<R: RsqrtMode> Chunks for Run<'_, R> {
+impl<R: RsqrtMode, const LOCAL: bool> Chunks for Run<'_, R, LOCAL> {
     #[inline(always)]
     fn chunk(&mut self, i0: usize) -> (F8, Color) {
         let (light, span) = (self.0, self.1);
-        let [nx, ny, nz] = normals(span, pixel_index(i0));
-        let levels = light.levels::<F8, R>(nx, ny, nz);
+        let p = pixel_index(i0);
+        let n = normals(span, p);
+        let levels = if LOCAL {
+            light.levels_at::<F8, R>(n, screens(span, p))
+        } else {
+            light.levels::<F8, R>(n[0], n[1], n[2])
+        };
         (depth(span, i0), Color::Levels(levels))
     }
 }
 
-impl<R: RsqrtMode> Kernel for Run<'_, R> {
+impl<R: RsqrtMode, const LOCAL: bool> Kernel for Run<'_, R, LOCAL> {
     #[inline(always)]
     fn run<S: Sink>(&self, px: &mut S) {
         for_chunks(
             px,
             self.1.len(),
-            &mut Run::<R>(self.0, self.1, std::marker::PhantomData),
+            &mut Run::<R, LOCAL>(self.0, self.1, std::marker::PhantomData),
         );
+    }
+}
+
+impl Phong {
+    #[inline(always)]
+    fn shade<R: RsqrtMode>(&self, span: &Span, target: SpanTarget<'_>) {
+        use std::marker::PhantomData as P;
+        if self.light.is_local() {
+            with_sink(target, &Run::<R, true>(&self.light, span, P));
+        } else {
+            with_sink(target, &Run::<R, false>(&self.light, span, P));
+        }
     }
 }
 
@@ -74,19 +93,16 @@ impl SpanShader for Phong {
     // Inlined into the loop over a triangle's spans (as `Flat`'s).
     #[inline(always)]
     fn shade_span(&self, span: &Span, target: SpanTarget<'_>, _: &mut ()) {
-        use std::marker::PhantomData as P;
         match self.rsqrt {
-            Rsqrt::Estimate => with_sink(target, &Run::<Estimate>(&self.light, span, P)),
-            Rsqrt::Newton => with_sink(target, &Run::<Newton>(&self.light, span, P)),
-            Rsqrt::Sqrt => with_sink(target, &Run::<Sqrt>(&self.light, span, P)),
+            Rsqrt::Estimate => self.shade::<Estimate>(span, target),
+            Rsqrt::Newton => self.shade::<Newton>(span, target),
+            Rsqrt::Sqrt => self.shade::<Sqrt>(span, target),
             #[cfg(all(
                 target_arch = "x86_64",
                 target_feature = "avx512f",
                 target_feature = "avx512vl"
             ))]
-            Rsqrt::Rsqrt14 => {
-                with_sink(target, &Run::<crate::lanes::Rsqrt14>(&self.light, span, P))
-            }
+            Rsqrt::Rsqrt14 => self.shade::<crate::lanes::Rsqrt14>(span, target),
         }
     }
 }

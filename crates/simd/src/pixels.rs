@@ -269,6 +269,18 @@ pub(crate) fn normals<V: Lanes>(span: &Span, p: V) -> [V; 3] {
     std::array::from_fn(|c| V::splat(n[c]) + V::splat(dn[c]) * p)
 }
 
+/// The screen points of the pixels `p` of `span`: [`Span::screen_at`] lane
+/// by lane (`(x0 + p) + 0.5`, `y + 0.5`, `z + dz·p` unfused).
+#[inline(always)]
+pub(crate) fn screens<V: Lanes>(span: &Span, p: V) -> [V; 3] {
+    let s = V::splat;
+    [
+        (s(span.x0 as f32) + p) + s(0.5),
+        s(span.y as f32 + 0.5),
+        s(span.z) + s(span.dz) * p,
+    ]
+}
+
 /// The Gouraud intensities of pixels `i0 .. i0 + 8` of `span`:
 /// [`Span::intensity_at`] lane by lane, `c + dc·i` unfused.
 #[inline(always)]

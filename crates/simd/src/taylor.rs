@@ -28,7 +28,7 @@ impl Taylor {
     pub fn new(lighting: Lighting) -> Taylor {
         Taylor {
             reference: segshade_reference::Taylor::new(lighting),
-            light: Light::new(&lighting),
+            light: Light::directional(&lighting),
         }
     }
 
