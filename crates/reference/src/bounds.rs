@@ -127,6 +127,118 @@ pub fn phong(lit: &Lighting, span: &Span, i: usize) -> f64 {
     phong_rounding(lit, &iv, x_max)
 }
 
+/// Bound on `|phong − exact|` at pixel `i` of `span` under a local
+/// lighting (a point light or a local viewer, `docs/method.md` §3.7):
+/// [`local`] for the one `f32` side.
+pub fn phong_local(lit: &Lighting, span: &Span, i: usize) -> f64 {
+    local(lit, span, i, 0.0, 1.0)
+}
+
+/// Bound, per channel, on how far an `f32` lighting of pixel `i` of `span`
+/// under a local lighting may be from the exact one (`sides = 1`), or two
+/// `f32` lightings from each other (`sides = 2`: a SIMD twin against the
+/// scalar one), when each normalisation has a relative error of at most
+/// `eps` beyond its `f32` rounding (`docs/method.md` §3.7).
+///
+/// With `u = 2^-24`: each normalisation errs by `e = eps + 8u` in length;
+/// `N`'s own rounding turns it by `e_N = 4u·scale/r` (as in the
+/// directional bound); the world position `p` errs by `δp`
+/// ([`position_error`], per side), which turns `L = P − p` by
+/// `δ_L = 2(δp + 2u(|P| + |p|))/|P − p|` and `V = eye − p` likewise. Then
+/// `|δ(N̂·L̂)| ≤ 2e + e_N + δ_L + 4u`, and `H = normalize(L̂ + V̂)`, whose
+/// direction a change `δ` of `L̂` or `V̂` moves by at most `δ/cos(θ/2)`
+/// (`θ` the angle between them, `|L̂ + V̂| = 2cos(θ/2)`), gives
+/// `|δ(N̂·Ĥ)| ≤ 2e + e_N + 4u + (2e + δ_L + δ_V)/cos(θ/2)`. A channel then moves by at most
+/// `kd·C_max·δ(N̂·L̂) + ks·((1 + δ(N̂·Ĥ))^s − 1)` (the power's slope is
+/// largest at 1) plus the power's rounding and the specular cut-off.
+/// Where `p` is not finite, `N` or `L̂ + V̂` (nearly) vanishes, the bound is 1.
+pub fn local(lit: &Lighting, span: &Span, i: usize, eps: f64, sides: f64) -> f64 {
+    let iv = interval(lit, span, i as f64, i as f64);
+    if iv.r_min.is_nan() || iv.r_min <= 1e-6 {
+        return 1.0;
+    }
+    let m = lit.material();
+    let (d, s, ks) = (
+        (m.kd * m.color.max_element()) as f64,
+        m.shininess as f64,
+        m.ks as f64,
+    );
+    let e = eps + 8.0 * U;
+    let en = 4.0 * U * iv.scale / iv.r_min;
+    let t = i as f64;
+    let sp = DVec3::new(
+        (span.x0 as usize + i) as f64 + 0.5,
+        span.y as f64 + 0.5,
+        span.z as f64 + span.dz as f64 * t,
+    );
+    // depth_at: one product and one sum, each rounded.
+    let dz = 2.0 * U * (span.z.abs() as f64 + (span.dz as f64 * t).abs());
+    let p = lit.position_f64(sp);
+    let dp = sides * position_error(lit, sp, dz);
+    if !p.is_finite() || !dp.is_finite() {
+        return 1.0;
+    }
+    let turn = |target: DVec3| {
+        let r = (target - p).length();
+        2.0 * (dp + 2.0 * U * sides * (target.length() + p.length())) / r
+    };
+    let dl = lit.point().map_or(0.0, |lp| turn(lp.as_dvec3()));
+    let (l, v) = {
+        let (l, _) = lit.directions_f64(p);
+        let v = match lit.viewer() {
+            segshade_scene::Viewer::Local => (lit.eye().as_dvec3() - p).normalize_or_zero(),
+            segshade_scene::Viewer::Infinite => DVec3::Z,
+        };
+        (l, v)
+    };
+    let dv = match lit.viewer() {
+        segshade_scene::Viewer::Local => turn(lit.eye().as_dvec3()),
+        segshade_scene::Viewer::Infinite => 0.0,
+    };
+    let cos_half = (l + v).length() / 2.0;
+    if !(cos_half > 1e-6 && dl.is_finite() && dv.is_finite()) || l == DVec3::ZERO {
+        return 1.0;
+    }
+    let el = sides * (2.0 * e + en + 4.0 * U) + dl;
+    let eh = sides * (2.0 * e + en + 4.0 * U) + (sides * 2.0 * e + dl + dv) / cos_half;
+    let power = match lit.int_shininess() {
+        Some(_) => (s + 12.0) * U,
+        None => 4.0 * U,
+    };
+    let b =
+        d * el + ks * ((1.0 + eh).powf(s) - 1.0 + sides * power) + sides * (8.0 * U + ks * 1e-7);
+    if b.is_nan() { 1.0 } else { b.min(1.0) }
+}
+
+/// Bound on `|p_f32 − p|`, the `f32` world position of screen point `sp`
+/// ([`Lighting::position`]) against the exact one, when its depth is
+/// already off by up to `dz`: each row `q_r = Σ_j m_rj·s_j` of the
+/// unprojection errs by `5u·Σ_j|m_rj·s_j| + |m_r2|·dz` (four products and
+/// three sums, fused or not), and `p_r = q_r·(1/q_w)` by
+/// `(δq_r + |p_r|·δq_w)/(|q_w| − δq_w) + 3u|p_r|`; the bound is the sum
+/// over the three components. Infinite where `|q_w| ≤ δq_w`.
+pub fn position_error(lit: &Lighting, sp: DVec3, dz: f64) -> f64 {
+    let m = lit.unproject().as_dmat4();
+    let s4 = sp.extend(1.0).to_array();
+    let cols = [m.x_axis, m.y_axis, m.z_axis, m.w_axis].map(|c| c.to_array());
+    let row = |r: usize| {
+        let q: f64 = (0..4).map(|j| cols[j][r] * s4[j]).sum();
+        let mag: f64 = (0..4).map(|j| (cols[j][r] * s4[j]).abs()).sum();
+        (q, 5.0 * U * mag + cols[2][r].abs() * dz)
+    };
+    let (qw, ew) = row(3);
+    if qw.abs() <= ew {
+        return f64::INFINITY;
+    }
+    (0..3)
+        .map(|r| {
+            let (q, e) = row(r);
+            let p = q / qw;
+            (e + p.abs() * ew) / (qw.abs() - ew) + 3.0 * U * p.abs()
+        })
+        .sum()
+}
+
 /// What the interpolating methods' bounds share on the segment `[a, b]`.
 struct Segment {
     /// Segment length `h` in pixels.

@@ -212,6 +212,28 @@ pub fn twin_tolerance(rsqrt: Rsqrt, lighting: &segshade_scene::Lighting) -> f64 
         + 1e-3
 }
 
+/// [`twin_tolerance`] at pixel `i` of `span` under a local lighting (a
+/// point light or a local viewer), in 8-bit levels: the bound
+/// `segshade_reference::bounds::local` for two `f32` sides, one of them
+/// normalising with `rsqrt`, plus the vector power's error for a
+/// non-integer shininess and `1e-3` level for the fill (`docs/method.md`
+/// §3.7). A hybrid pixel between two endpoints is within the larger of
+/// their tolerances (plus the `1e-3`): the fill is a convex combination.
+pub fn twin_tolerance_local(
+    rsqrt: Rsqrt,
+    lighting: &segshade_scene::Lighting,
+    span: &segshade_raster::Span,
+    i: usize,
+) -> f64 {
+    let s = lighting.material().shininess as f64;
+    let power = match lighting.int_shininess() {
+        Some(_) => 0.0,
+        None => POW_ABS_ERR.0 + POW_ABS_ERR.1 * s,
+    };
+    let b = segshade_reference::bounds::local(lighting, span, i, rsqrt.relative_error(), 2.0);
+    255.0 * (b + lighting.material().ks as f64 * power) + 1e-3
+}
+
 /// How many segment endpoints are lit at once (lane `j` = endpoint `j`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Batch {

@@ -19,12 +19,14 @@ use segshade_raster::{Band, Span, SpanShader, quantize_rgb_f64};
 use segshade_reference as scalar;
 use segshade_reference::bounds;
 use segshade_reference::pixels::intensities;
-use segshade_scene::{Lighting, Material};
+use segshade_scene::{Light, Lighting, Material, Viewer};
 use segshade_simd::{
     Adaptive, Batch, Flat, Gouraud, Hermite, Hybrid, Phong, Rsqrt, SimdOptions,
-    Strategy as Batching, twin_tolerance,
+    Strategy as Batching, twin_tolerance, twin_tolerance_local,
 };
-use segshade_testkit::{Row as Out, UNTOUCHED, check_row, segments, span, widths};
+use segshade_testkit::{
+    Row as Out, UNTOUCHED, check_row, local_lighting, placed_span, segments, span, widths,
+};
 
 /// A SIMD method and variant under test.
 #[derive(Clone, Copy, Debug)]
@@ -111,30 +113,41 @@ fn direct<S: SpanShader>(s: &S, span: &Span, k: usize, capture: bool, depth0: De
     row
 }
 
-/// Shades all `spans` (span `k` on row `k`, at `x0 = G`) through
-/// `shade_spans` on one band, with guards around every span.
+/// Shades all `spans` through `shade_spans` on one band, with guards
+/// around every span: where they are when they lie on consecutive rows
+/// from the first one's, each at `x0 ≥ G` (a local lighting's positions
+/// depend on it), otherwise span `k` on row `k` at `x0 = G`.
 fn banded<S: SpanShader>(s: &S, spans: &[Span], depth0: Depth0) -> Vec<Out> {
-    let width = spans.iter().map(|s| s.len()).max().unwrap_or(0) + 2 * G;
-    let rows = spans.len().max(1);
-    let mut color = vec![UNTOUCHED; width * rows];
-    let mut depth = vec![GUARD_DEPTH; width * rows];
+    let y0 = spans.first().map_or(0, |s| s.y);
+    let keep = spans
+        .iter()
+        .enumerate()
+        .all(|(k, s)| s.y == y0 + k as u32 && s.x0 as usize >= G);
     let placed: Vec<Span> = spans
         .iter()
         .enumerate()
-        .map(|(k, s)| Span {
-            y: k as u32,
-            x0: G as u32,
-            x1: (G + s.len()) as u32,
-            ..*s
+        .map(|(k, s)| match keep {
+            true => *s,
+            false => Span {
+                y: k as u32,
+                x0: G as u32,
+                x1: (G + s.len()) as u32,
+                ..*s
+            },
         })
         .collect();
+    let y0 = if keep { y0 } else { 0 };
+    let width = placed.iter().map(|s| s.x1 as usize).max().unwrap_or(0) + G;
+    let rows = spans.len().max(1);
+    let mut color = vec![UNTOUCHED; width * rows];
+    let mut depth = vec![GUARD_DEPTH; width * rows];
     for (k, s) in placed.iter().enumerate() {
         for i in 0..s.len() {
-            depth[k * width + G + i] = depth0(k, i);
+            depth[k * width + s.x0 as usize + i] = depth0(k, i);
         }
     }
     {
-        let mut band = Band::new(width, 0, &mut color, &mut depth);
+        let mut band = Band::new(width, y0, &mut color, &mut depth);
         s.shade_spans(&placed, &mut band, &mut S::Scratch::default());
     }
     placed
@@ -142,8 +155,8 @@ fn banded<S: SpanShader>(s: &S, spans: &[Span], depth0: Depth0) -> Vec<Out> {
         .enumerate()
         .map(|(k, s)| {
             let row = k * width;
-            let w = s.len();
-            for i in (0..G).chain(G + w..width) {
+            let (w, x0) = (s.len(), s.x0 as usize);
+            for i in (0..x0).chain(x0 + w..width) {
                 assert_eq!(
                     color[row + i],
                     UNTOUCHED,
@@ -152,8 +165,8 @@ fn banded<S: SpanShader>(s: &S, spans: &[Span], depth0: Depth0) -> Vec<Out> {
                 assert_eq!(depth[row + i].to_bits(), GUARD_DEPTH.to_bits());
             }
             Out {
-                color: color[row + G..row + G + w].to_vec(),
-                depth: depth[row + G..row + G + w].to_vec(),
+                color: color[row + x0..row + x0 + w].to_vec(),
+                depth: depth[row + x0..row + x0 + w].to_vec(),
                 intensity: None,
             }
         })
@@ -462,6 +475,99 @@ proptest! {
             prop_assert_eq!(bits(&a.depth), bits(&b.depth));
         }
         compare(Kind::Adaptive(50 * l as u32, o), lit, &spans)?;
+    }
+}
+
+/// SIMD against scalar under a local lighting: identical depths, colours
+/// within `⌊tol⌋ + 1` levels and intensities within `tol`, pixel by pixel,
+/// where `tol` is [`twin_tolerance_local`] at the pixel for phong and the
+/// larger of its segment's two endpoints' for the hybrid (its fill is a
+/// convex combination of theirs).
+fn compare_local(kind: Kind, lit: Lighting, spans: &[Span]) -> Result<(), TestCaseError> {
+    let (r, l) = match kind {
+        Kind::Phong(r) => (r, 1),
+        Kind::Hybrid(l, o) => (o.rsqrt, l),
+        _ => unreachable!("only phong and hybrid shade a local lighting"),
+    };
+    for (k, (a, b)) in run(kind, lit, spans, masked)
+        .iter()
+        .zip(twin(kind, lit, spans))
+        .enumerate()
+    {
+        let s = &spans[k];
+        prop_assert_eq!(
+            bits(&a.depth),
+            bits(&b.depth),
+            "{:?} span {}: depths",
+            kind,
+            k
+        );
+        let at = |i: usize| twin_tolerance_local(r, &lit, s, i);
+        for (p, q) in segments(a.color.len(), l) {
+            let tol = at(p).max(at(q)) + 1e-3;
+            for i in p..=q {
+                let (x, y) = (channels(a.color[i]), channels(b.color[i]));
+                let d = (0..4).map(|c| (x[c] - y[c]).abs()).max().unwrap_or(0);
+                prop_assert!(
+                    d as f64 <= tol.floor() + 1.0,
+                    "{:?} span {} pixel {}: {:?} vs {:?} (tolerance {})",
+                    kind,
+                    k,
+                    i,
+                    x,
+                    y,
+                    tol
+                );
+                let (fa, fb) = (
+                    a.intensity.as_ref().unwrap()[i],
+                    b.intensity.as_ref().unwrap()[i],
+                );
+                let df = ((fa - fb).abs().max_element() * 255.0) as f64;
+                prop_assert!(
+                    df <= tol,
+                    "{:?} span {} pixel {}: intensity {} vs {} (tolerance {})",
+                    kind,
+                    k,
+                    i,
+                    fa,
+                    fb,
+                    tol
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(
+        std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(256)))]
+
+    /// Local lightings (a point light in a shell around the unit ball, a
+    /// local viewer, or both): SIMD phong and every hybrid variant against
+    /// the scalar twin, on spans of one band placed in a frame of the
+    /// default camera, through all three paths (`run` checks they agree).
+    #[test]
+    fn local_lightings_match_the_scalar_twin(
+        a in arb_unit(), b in arb_unit(), dir in arb_unit(), r in 1.3f32..5.0,
+        point in any::<bool>(), local in any::<bool>(),
+        shininess in prop_oneof![(1u32..=512).prop_map(|s| s as f32), 1.0f32..512.0],
+        ws in prop::collection::vec(0usize..256, 1..6), x0 in (G as u32)..200, y in 0u32..250,
+        d0 in 2.2f32..3.8, d1 in 2.2f32..3.8,
+        l in prop::sample::select(vec![1usize, 2, 3, 4, 8, 16, 32]),
+        o in arb_variant(),
+    ) {
+        let light = if point { Light::Point(dir * r) } else { Light::Directional(dir) };
+        let viewer = if local || !point { Viewer::Local } else { Viewer::Infinite };
+        let lit = local_lighting(light, viewer, shininess);
+        // Consecutive rows, so that the band path keeps them where they are.
+        let spans: Vec<Span> = ws
+            .iter()
+            .enumerate()
+            .map(|(k, &w)| placed_span(a, b, w, x0, y + k as u32, (d0, d1), &lit))
+            .collect();
+        compare_local(Kind::Phong(o.rsqrt), lit, &spans)?;
+        compare_local(Kind::Hybrid(l, o), lit, &spans)?;
     }
 }
 

@@ -6,7 +6,9 @@
 //! crate above them can take it as a dev-dependency without a cycle.
 //!
 //! - [`widths`]: the span widths around every boundary, one list.
-//! - [`span`]: a span between two normals, with depth and Gouraud ramps.
+//! - [`span`]: a span between two normals, with depth and Gouraud ramps;
+//!   [`placed_span`] puts one in a frame of the default camera for the
+//!   [`local_lighting`] tests (a point light or a local viewer).
 //! - [`shade`] and [`shade_row`]: a span shaded into a row of its own pixels
 //!   that starts [`UNTOUCHED`], with a chosen depth per pixel;
 //!   [`check_row`]: the depth rule every method must keep on that row;
@@ -22,7 +24,7 @@
 
 use glam::Vec3;
 use segshade_raster::{Segments, Span, SpanShader, SpanTarget, quantize};
-use segshade_scene::{Lighting, normalize_or_zero};
+use segshade_scene::{Camera, Light, Lighting, Material, Viewer, normalize_or_zero};
 
 /// Span widths around every boundary for segments of `l` pixels: 0 and 1
 /// (empty and single-pixel spans), `L − 1`, `L`, `L + 1`, `2L` and `2L + 1`
@@ -73,6 +75,55 @@ pub fn span(a: Vec3, b: Vec3, w: usize, lit: &Lighting) -> Span {
         c: ca,
         dc: (cb - ca) / steps,
         ..Span::default()
+    }
+}
+
+/// The image side of [`local_lighting`]'s frames.
+pub const LOCAL_SIDE: u32 = 256;
+
+/// `light` seen by `viewer` through the default camera on frames of
+/// [`LOCAL_SIDE`]² pixels (`Lighting::seen_by`), with shininess `shininess`:
+/// the lighting of the local-lighting tests.
+pub fn local_lighting(light: Light, viewer: Viewer, shininess: f32) -> Lighting {
+    Lighting::with_sources(light, viewer, Material::with_shininess(shininess))
+        .expect("a valid lighting")
+        .seen_by(&Camera::default(), LOCAL_SIDE, LOCAL_SIDE)
+}
+
+/// The window depth (`[0, 1]`) of a point at view distance `d` in front of
+/// `camera` (OpenGL's perspective depth, as the pipeline maps it).
+pub fn window_depth(camera: &Camera, d: f32) -> f32 {
+    let (n, f) = (camera.near as f64, camera.far as f64);
+    let ndc = (f + n) / (f - n) - 2.0 * f * n / ((f - n) * d as f64);
+    (ndc * 0.5 + 0.5) as f32
+}
+
+/// [`span`] placed in a [`LOCAL_SIDE`]² frame of the default camera: `w`
+/// pixels from `(x0, y)` (clipped to the frame), its depth running from
+/// view distance `d0` at the first pixel to `d1` at the last (linear in
+/// window depth, as on a plane) — so that a local lighting's positions lie
+/// in front of the camera.
+pub fn placed_span(
+    a: Vec3,
+    b: Vec3,
+    w: usize,
+    x0: u32,
+    y: u32,
+    d: (f32, f32),
+    lit: &Lighting,
+) -> Span {
+    let x0 = x0.min(LOCAL_SIDE - 1);
+    let w = w.min((LOCAL_SIDE - x0) as usize);
+    let cam = Camera::default();
+    let (z0, z1) = (window_depth(&cam, d.0), window_depth(&cam, d.1));
+    let steps = (w.max(2) - 1) as f32;
+    Span {
+        y: y.min(LOCAL_SIDE - 1),
+        x0,
+        x1: x0 + w as u32,
+        z: z0,
+        dz: (z1 - z0) / steps,
+        ..span(a, b, w, lit)
     }
 }
 
