@@ -10,7 +10,10 @@
 use segshade::metrics::flip::PixelsPerDegree;
 use segshade::metrics::{compare_with_flip, span_widths};
 use segshade::timing::{Measurement, Protocol, Ratio, Subject, Timing};
-use segshade::{Backend, Figure, Method, RenderStats, RenderSubject, Scene, SharedFrame, Variant};
+use segshade::{
+    Backend, DEFAULT_POINT_LIGHT, Figure, Light, Method, RenderStats, RenderSubject, Scene,
+    SharedFrame, Variant, Viewer,
+};
 
 use crate::table1::SEGMENTS;
 use crate::verify::Verifier;
@@ -57,6 +60,72 @@ impl std::str::FromStr for Reading {
     }
 }
 
+/// A lighting cost of the lighting-cost table (`lighting.md`): what one
+/// lit pixel costs, from the cheapest possible lighting up.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Cost {
+    /// The default: a directional light, an infinite viewer, shininess 32
+    /// (squaring) — `L` and `H` constant.
+    Default,
+    /// The same at shininess 31.7: a real exponent (`2^(s·log2 b)`).
+    RealExponent,
+    /// A point light at `(2, 2, 2)` and a local viewer at the camera's eye,
+    /// shininess 32: `L`, `V` and `H` per pixel (three more normalisations
+    /// and an unprojection).
+    PointLocal,
+}
+
+impl Cost {
+    /// From the cheapest up.
+    pub const ALL: [Cost; 3] = [Cost::Default, Cost::RealExponent, Cost::PointLocal];
+
+    /// `default`, `real-exponent` or `point+local`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Cost::Default => "default",
+            Cost::RealExponent => "real-exponent",
+            Cost::PointLocal => "point+local",
+        }
+    }
+
+    /// The shininess of this cost, for a plan whose shininess is `plan`
+    /// (31.7 for the real exponent).
+    pub fn shininess(self, plan: f32) -> f32 {
+        match self {
+            Cost::RealExponent => 31.7,
+            _ => plan,
+        }
+    }
+
+    /// The light and the viewer.
+    pub fn sources(self) -> (Light, Viewer) {
+        match self {
+            Cost::PointLocal => (Light::Point(DEFAULT_POINT_LIGHT), Viewer::Local),
+            _ => (Light::DEFAULT, Viewer::Infinite),
+        }
+    }
+}
+
+/// The configurations of a lighting-cost row: `floor`, `null`, and flat,
+/// Gouraud, Phong and hybrid:8 on both backends.
+pub fn cost_configs() -> Vec<Config> {
+    let mut v: Vec<Config> = vec![
+        (Method::Floor.into(), Backend::Scalar),
+        (Method::Null.into(), Backend::Scalar),
+    ];
+    for b in Backend::ALL {
+        for m in [
+            Method::Flat,
+            Method::Gouraud,
+            Method::Phong,
+            Method::Hybrid(8),
+        ] {
+            v.push((m.into(), b));
+        }
+    }
+    v
+}
+
 /// One timed configuration: a method (with its SIMD variant) on a backend.
 pub type Config = (Variant, Backend);
 
@@ -90,6 +159,8 @@ pub struct Group {
     pub size: u32,
     /// Triangles of the mesh.
     pub triangles: usize,
+    /// The lighting cost ([`Cost::Default`] for Table 1's scenes).
+    pub cost: Cost,
     /// The configurations, in the order of [`Measurement::timings`].
     pub configs: Vec<Config>,
     /// What the protocol measured.
@@ -195,15 +266,26 @@ pub struct Spec {
     pub n: usize,
     /// Image side of the triangle reading.
     pub size: u32,
-    /// Shininess.
+    /// Shininess (of the default cost: [`Cost::shininess`] gives the scene's).
     pub shininess: f32,
+    /// The lighting cost.
+    pub cost: Cost,
     /// The configurations.
     pub configs: Vec<Config>,
 }
 
 impl Spec {
     fn name(&self) -> String {
-        format!("{}/{}/{}", self.figure, self.reading.name(), self.n)
+        match self.cost {
+            Cost::Default => format!("{}/{}/{}", self.figure, self.reading.name(), self.n),
+            c => format!(
+                "{}/{}/{}/{}",
+                self.figure,
+                self.reading.name(),
+                self.n,
+                c.name()
+            ),
+        }
     }
 }
 
@@ -230,7 +312,10 @@ struct Prepared {
 fn prepare(spec: &Spec) -> Result<Prepared, String> {
     let (tris, side) = spec.reading.scene_of(spec.n, spec.size);
     let mesh = spec.figure.mesh(tris);
-    let scene = Scene::new(&mesh, side, spec.shininess).map_err(|e| e.to_string())?;
+    let (light, viewer) = spec.cost.sources();
+    let scene = Scene::new(&mesh, side, spec.cost.shininess(spec.shininess))
+        .and_then(|s| s.lit_by(light, viewer))
+        .map_err(|e| e.to_string())?;
     let name = spec.name();
     let mut verifier = Verifier::new(&scene);
     let mut expected = Vec::with_capacity(spec.configs.len());
@@ -366,6 +451,7 @@ pub fn measure_all(
             n: p.spec.n,
             size: p.side,
             triangles: p.triangles,
+            cost: p.spec.cost,
             configs: p.spec.configs,
             m,
             stats: p.stats,

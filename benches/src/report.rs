@@ -25,7 +25,7 @@ use segshade::{Backend, Figure, Method, RenderOptions, Scene, SimdOptions, Varia
 use crate::chart::{self, Point};
 use crate::env;
 use crate::model;
-use crate::protocol::{self, Config as Cfg, Group, Reading};
+use crate::protocol::{self, Config as Cfg, Cost, Group, Reading};
 use crate::table1::{self, Plan, SEGMENTS, bench_id};
 
 /// The accuracy sweep: every method × backend × figure × n × shininess.
@@ -131,9 +131,10 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> String + '_ {
 pub fn run(cfg: &Config, out: &Path) -> Result<(), String> {
     std::fs::create_dir_all(out.join("images")).map_err(io(out))?;
     let instr = read_instructions(&out.join("table1-instructions.csv"))?;
-    let groups = measure_groups(cfg, true)?;
+    let (groups, costs) = split(measure_groups(cfg, true)?);
     check_instructions(&instr, &groups)?;
     write_timings(&groups, &out.join("timings.csv"))?;
+    write_timings(&costs, &out.join("lighting-timings.csv"))?;
     let crit = if cfg.criterion {
         run_criterion(cfg)?
     } else {
@@ -143,6 +144,7 @@ pub fn run(cfg: &Config, out: &Path) -> Result<(), String> {
     write_accuracy(cfg, out)?;
     write_images(cfg, out)?;
     write_chart(cfg, &groups, out)?;
+    write_lighting(cfg, &groups, &costs, out)?;
     let path = out.join("env.txt");
     std::fs::write(&path, env::describe(1, &settings(cfg, &groups))).map_err(io(&path))?;
     Ok(())
@@ -224,6 +226,26 @@ pub fn measure_groups(cfg: &Config, chart: bool) -> Result<Vec<Group>, String> {
                     n,
                     size: p.size,
                     shininess: p.shininess,
+                    cost: Cost::Default,
+                    configs,
+                });
+            }
+        }
+    }
+    // The lighting-cost scenes (their default row is Table 1's chart
+    // scene): interleaved with the table's, under the same protocol.
+    if chart {
+        for &figure in &p.figures {
+            for cost in [Cost::RealExponent, Cost::PointLocal] {
+                let mut configs = protocol::cost_configs();
+                configs.retain(|(_, b)| p.backends.contains(b));
+                specs.push(protocol::Spec {
+                    reading: Reading::Triangles,
+                    figure,
+                    n: cfg.chart_n(),
+                    size: p.size,
+                    shininess: p.shininess,
+                    cost,
                     configs,
                 });
             }
@@ -252,6 +274,127 @@ pub fn measure_groups(cfg: &Config, chart: bool) -> Result<Vec<Group>, String> {
         ));
     }
     Ok(groups)
+}
+
+/// Table 1's groups and the lighting-cost ones, apart.
+fn split(groups: Vec<Group>) -> (Vec<Group>, Vec<Group>) {
+    groups.into_iter().partition(|g| g.cost == Cost::Default)
+}
+
+/// The ratios of the lighting-cost table: `T(phong on a) / T(hybrid:8 on b)`.
+const COST_PAIRS: [(Backend, Backend); 3] = [
+    (Backend::Scalar, Backend::Scalar),
+    (Backend::SIMD, Backend::SIMD),
+    (Backend::Scalar, Backend::SIMD),
+];
+
+/// The scene of `figure` at lighting cost `cost`: Table 1's chart scene
+/// for the default, the cost's own scene otherwise.
+fn cost_group<'a>(
+    cfg: &Config,
+    groups: &'a [Group],
+    costs: &'a [Group],
+    figure: Figure,
+    cost: Cost,
+) -> Option<&'a Group> {
+    let n = cfg.chart_n();
+    groups.iter().chain(costs).find(|g| {
+        g.cost == cost && g.figure == figure && g.reading == Reading::Triangles && g.n == n
+    })
+}
+
+/// `lighting.md` and `lighting.csv`: Table 1's L = 8 column at three
+/// lighting costs, per figure, with the frame times and the errors beside.
+fn write_lighting(
+    cfg: &Config,
+    groups: &[Group],
+    costs: &[Group],
+    out: &Path,
+) -> Result<(), String> {
+    let path = out.join("lighting.csv");
+    let mut w = csv::Writer::from_path(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    w.write_record([
+        "figure",
+        "n",
+        "size",
+        "cost",
+        "phong_backend",
+        "hybrid_backend",
+        "ratio",
+        "ratio_lo",
+        "ratio_hi",
+    ])
+    .map_err(|e| e.to_string())?;
+    let mut md = format!(
+        "# Table 1 at three lighting costs
+
+         `T(phong) / T(hybrid:8)` at {n} triangles, {s}², one thread, for three costs of a lit pixel:          **default** (directional light, infinite viewer, shininess {sh}: `L` and `H` constant, the power by squaring),          **real-exponent** (the same at shininess 31.7: a vector `2^(s·log2 b)`), and **point+local** (a point light at          (2, 2, 2) and a local viewer at the camera's eye, shininess {sh}: `L`, `V` and `H` per pixel). Each ratio is          formed within rounds (median and 95 % interval); the default row is Table 1's scene, the others were timed          in the same run, interleaved with it (`lighting-timings.csv`). Frame times in ms [95 % interval];          errors are the 8-bit max against exact of the same lighting.
+
+         | figure | lighting | scalar phong / hybrid:8 | SIMD phong / hybrid:8 | scalar phong / SIMD hybrid:8 | SIMD flat | SIMD gouraud | SIMD phong | SIMD hybrid:8 | scalar phong | scalar hybrid:8 | max err phong / hybrid:8 (SIMD) |
+         |---|---|---|---|---|---|---|---|---|---|---|---|
+",
+        n = cfg.chart_n(),
+        s = cfg.table1.size,
+        sh = cfg.table1.shininess,
+    );
+    for &figure in &cfg.table1.figures {
+        for cost in Cost::ALL {
+            let Some(g) = cost_group(cfg, groups, costs, figure, cost) else {
+                continue;
+            };
+            let mut cells = Vec::new();
+            for (bp, bh) in COST_PAIRS {
+                let r = g.ratio(&(Method::Phong.into(), bp), &(Method::Hybrid(8).into(), bh));
+                cells.push(fmt_ratio(r));
+                if let Some(r) = r {
+                    w.write_record([
+                        figure.name().to_string(),
+                        g.n.to_string(),
+                        g.size.to_string(),
+                        cost.name().to_string(),
+                        bp.to_string(),
+                        bh.to_string(),
+                        format!("{:.4}", r.median),
+                        format!("{:.4}", r.lo),
+                        format!("{:.4}", r.hi),
+                    ])
+                    .map_err(|e| e.to_string())?;
+                }
+            }
+            let time = |m: Method, b: Backend| {
+                g.timing(m, b).map_or("–".to_string(), |t| {
+                    format!("{:.3} [{:.3}, {:.3}]", t.median_ms, t.ci_lo_ms, t.ci_hi_ms)
+                })
+            };
+            let err = |m: Method| {
+                g.configs
+                    .iter()
+                    .position(|c| *c == (m.into(), Backend::SIMD))
+                    .and_then(|i| g.errors[i])
+                    .map_or("–".to_string(), |e| e.1.to_string())
+            };
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} / {} |",
+                figure.name(),
+                cost.name(),
+                cells[0],
+                cells[1],
+                cells[2],
+                time(Method::Flat, Backend::SIMD),
+                time(Method::Gouraud, Backend::SIMD),
+                time(Method::Phong, Backend::SIMD),
+                time(Method::Hybrid(8), Backend::SIMD),
+                time(Method::Phong, Backend::Scalar),
+                time(Method::Hybrid(8), Backend::Scalar),
+                err(Method::Phong),
+                err(Method::Hybrid(8)),
+            );
+        }
+    }
+    w.flush().map_err(io(&path))?;
+    let p = out.join("lighting.md");
+    std::fs::write(&p, md).map_err(io(&p))
 }
 
 /// `timings.csv`: every configuration of every scene, as the protocol timed it.
@@ -1046,9 +1189,11 @@ pub fn reproduce(cfg: &Config, out: &Path) -> Result<(), String> {
             (num(cx)?, num(clo)?, num(chi)?),
         );
     }
-    // The same design as the first run: the chart's variants in their scenes too.
-    let groups = measure_groups(cfg, true)?;
-    write_timings(&groups, &out.join("reproducibility-timings.csv"))?;
+    // The same design as the first run: the chart's variants in their
+    // scenes too, and the lighting-cost scenes.
+    let all = measure_groups(cfg, true)?;
+    write_timings(&all, &out.join("reproducibility-timings.csv"))?;
+    let (groups, costs) = split(all);
     let mut md = String::from(
         "# Two runs of Table 1\n\nThe protocol's Table 1 (both readings, both backends) measured twice on the same \
          committed code: the first run is `table1.csv`, the second `reproducibility-timings.csv` (its frame times). \
@@ -1108,8 +1253,82 @@ pub fn reproduce(cfg: &Config, out: &Path) -> Result<(), String> {
         worst.0 * 100.0,
         worst.1
     );
+    md.push_str(&reproduce_lighting(cfg, &groups, &costs, out)?);
     let p = out.join("reproducibility.md");
     std::fs::write(&p, md).map_err(io(&p))
+}
+
+/// A lighting-cost ratio: figure, cost, Phong's backend, the hybrid's.
+type CostKey = (String, String, String, String);
+
+/// The lighting-cost table's ratios of this run against `lighting.csv`'s:
+/// a section of `reproducibility.md`.
+fn reproduce_lighting(
+    cfg: &Config,
+    groups: &[Group],
+    costs: &[Group],
+    out: &Path,
+) -> Result<String, String> {
+    let path = out.join("lighting.csv");
+    let mut r = csv::Reader::from_path(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut first: HashMap<CostKey, (f64, f64, f64)> = HashMap::new();
+    for rec in r.records() {
+        let rec = rec.map_err(|e| format!("{}: {e}", path.display()))?;
+        let g = |i: usize| rec.get(i).unwrap_or("").to_string();
+        let num = |i: usize| {
+            g(i).parse::<f64>()
+                .map_err(|_| format!("{}: bad number '{}'", path.display(), g(i)))
+        };
+        first.insert((g(0), g(3), g(4), g(5)), (num(6)?, num(7)?, num(8)?));
+    }
+    let (mut rows, mut overlap, mut total) = (String::new(), 0usize, 0usize);
+    for &figure in &cfg.table1.figures {
+        for cost in Cost::ALL {
+            let Some(g) = cost_group(cfg, groups, costs, figure, cost) else {
+                continue;
+            };
+            for (bp, bh) in COST_PAIRS {
+                let Some(two) =
+                    g.ratio(&(Method::Phong.into(), bp), &(Method::Hybrid(8).into(), bh))
+                else {
+                    continue;
+                };
+                let key = (
+                    figure.name().to_string(),
+                    cost.name().to_string(),
+                    bp.to_string(),
+                    bh.to_string(),
+                );
+                let Some(&(m1, lo1, hi1)) = first.get(&key) else {
+                    continue;
+                };
+                let ok = lo1 <= two.hi && two.lo <= hi1;
+                total += 1;
+                overlap += usize::from(ok);
+                let _ = writeln!(
+                    rows,
+                    "| {} | {} | phong {bp} / hybrid:8 {bh} | {m1:.3} [{lo1:.3}, {hi1:.3}] | {:.3} [{:.3}, {:.3}] | {:+.1} % | {} |",
+                    key.0,
+                    key.1,
+                    two.median,
+                    two.lo,
+                    two.hi,
+                    (two.median / m1 - 1.0) * 100.0,
+                    if ok { "yes" } else { "**no**" }
+                );
+            }
+        }
+    }
+    Ok(format!(
+        "
+## The lighting-cost table (`lighting.md`)
+
+**{overlap} of {total} ratios have overlapping intervals.**
+
+         | figure | lighting | ratio | run 1 | run 2 | run 2 / run 1 | overlap |
+|---|---|---|---|---|---|---|
+{rows}"
+    ))
 }
 fn title(f: Figure) -> &'static str {
     match f {

@@ -94,6 +94,29 @@ fn a_quick_report_writes_every_file_well_formed() {
         assert!(t("median_ms") <= t("ci_hi_ms"), "{r:?}");
     }
 
+    // lighting.csv: the L = 8 ratios (three pairs) per figure at the three
+    // lighting costs, each inside its interval; lighting.md beside it.
+    let (head, rows) = records(&out.join("lighting.csv"));
+    assert_eq!(rows.len(), p.figures.len() * 3 * 3, "{rows:?}");
+    for r in &rows {
+        let x = |c: &str| r[col(&head, c)].parse::<f64>().unwrap();
+        assert!(
+            x("ratio") > 0.0 && x("ratio_lo") <= x("ratio") && x("ratio") <= x("ratio_hi"),
+            "{r:?}"
+        );
+        assert!(
+            ["default", "real-exponent", "point+local"].contains(&r[col(&head, "cost")].as_str())
+        );
+    }
+    let md = std::fs::read_to_string(out.join("lighting.md")).unwrap();
+    assert!(md.contains("| sphere | point+local |"), "{md}");
+    let (_, rows) = records(&out.join("lighting-timings.csv"));
+    assert_eq!(
+        rows.len(),
+        p.figures.len() * 2 * 10,
+        "two costs × ten configurations per figure"
+    );
+
     // accuracy.csv: every method × backend × figure × n × shininess.
     let (head, rows) = records(&out.join("accuracy.csv"));
     let a = &cfg.accuracy;

@@ -389,6 +389,93 @@ fn bad_shininess_is_rejected() {
     }
 }
 
+#[test]
+fn bad_lights_and_viewers_are_rejected() {
+    let dir = TempDir::new("light");
+    let out = dir.path("out.png");
+    for (flag, v, want) in [
+        ("--light", "spot", "unknown light 'spot'"),
+        (
+            "--light",
+            "point:1,2",
+            "'1,2' is not three finite numbers x,y,z",
+        ),
+        ("--light", "point:1,nan,2", "is not three finite numbers"),
+        ("--light", "directional:0,0,0", "light direction"),
+        ("--light", "point:", "'' is not three finite numbers"),
+        ("--viewer", "near", "unknown viewer 'near'"),
+    ] {
+        let o = segshade(&["render", flag, v, "--out", out.to_str().unwrap()]);
+        assert_failed(
+            &o,
+            if want == "light direction" { 1 } else { 2 },
+            want,
+            &dir,
+            &[],
+        );
+    }
+}
+
+/// The methods whose derivation assumes a constant `L` and `H` refuse a
+/// point light or a local viewer with a message saying so, rather than
+/// shade it as if it were directional; the others render it.
+#[test]
+fn methods_that_assume_a_constant_light_refuse_a_local_one() {
+    let dir = TempDir::new("local");
+    let out = dir.path("out.png");
+    for method in [
+        "adaptive",
+        "hermite:8",
+        "taylor",
+        "coarse:4",
+        "coarse:4@replicate",
+    ] {
+        for backend in ["scalar", "simd"] {
+            let o = segshade(&[
+                "render",
+                "--size",
+                "32",
+                "--n",
+                "50",
+                "--light",
+                "point",
+                "--method",
+                method,
+                "--backend",
+                backend,
+                "--out",
+                out.to_str().unwrap(),
+            ]);
+            assert_failed(
+                &o,
+                1,
+                "assumes a directional light and an infinite viewer",
+                &dir,
+                &[],
+            );
+        }
+    }
+    for method in ["exact", "phong", "gouraud", "hybrid:8", "flat"] {
+        let o = segshade(&[
+            "render",
+            "--size",
+            "32",
+            "--n",
+            "50",
+            "--light",
+            "point:1,1,2",
+            "--viewer",
+            "local",
+            "--method",
+            method,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{method}: {}", stderr(&o));
+        std::fs::remove_file(&out).unwrap();
+    }
+}
+
 /// Rendering succeeds but the PNG cannot be written: the error names the
 /// file, and neither the PNG nor its temporary file remains.
 #[test]

@@ -30,19 +30,27 @@ impl Exact {
 
 impl Shade for Exact {
     fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
-        let (n, dn) = (span.n.as_dvec3(), span.dn.as_dvec3());
         for i in 0..span.len() {
             if px.test(i, span.depth_at(i)) {
-                let normal: DVec3 = n + dn * i as f64;
-                let s = DVec3::new(
-                    (span.x0 as usize + i) as f64 + 0.5,
-                    span.y as f64 + 0.5,
-                    span.z as f64 + span.dz as f64 * i as f64,
-                );
-                px.put_f64(i, self.lighting.shade_f64_at(normal, s));
+                px.put_f64(i, exact_at(&self.lighting, span, i));
             }
         }
     }
+}
+
+/// The exact intensity of pixel `i` of `span`: the normal `n + dn·i` in
+/// `f64`, lit by [`Lighting::shade_f64_at`] at the pixel's centre and depth
+/// `z + dz·i` (in `f64`). What [`Exact`] writes, for bound checks that need
+/// it at pixels another span hides.
+pub fn exact_at(lighting: &Lighting, span: &Span, i: usize) -> DVec3 {
+    let t = i as f64;
+    let normal = span.n.as_dvec3() + span.dn.as_dvec3() * t;
+    let s = DVec3::new(
+        (span.x0 as usize + i) as f64 + 0.5,
+        span.y as f64 + 0.5,
+        span.z as f64 + span.dz as f64 * t,
+    );
+    lighting.shade_f64_at(normal, s)
 }
 
 span_shader!(Exact, vertex_intensity = false);

@@ -290,6 +290,10 @@ pub fn check_bounds(
         Hybrid(usize),
         Adaptive(Placer),
     }
+    let local = scene.lighting.is_local();
+    if local && method.needs_constant_light() {
+        return Err(crate::RenderError::Lighting(method).to_string());
+    }
     let rule = match method {
         crate::Method::Phong => Rule::Phong,
         crate::Method::Hybrid(l) => Rule::Hybrid(l.max(1) as usize),
@@ -306,6 +310,7 @@ pub fn check_bounds(
     }
     struct Checker<'a> {
         lit: crate::Lighting,
+        local: bool,
         rule: Rule,
         width: usize,
         depth: &'a [f32],
@@ -352,6 +357,34 @@ pub fn check_bounds(
                         (p..end).for_each(|i| visit(i, b));
                     }
                 };
+            if self.local {
+                // docs/method.md §3.7: phong within `bounds::phong_local`; a
+                // hybrid pixel between two endpoints no farther from exact
+                // than the farther endpoint's exact value, plus that
+                // endpoint's bound and the fill's rounding.
+                let pb = |i: usize| bounds::phong_local(&self.lit, s, i);
+                let ex = |i: usize| segshade_reference::exact::exact_at(&self.lit, s, i);
+                match &self.rule {
+                    Rule::Hybrid(l) if w > 1 => {
+                        for seg in segshade_raster::Segments::new(w, *l).iter() {
+                            let (p, q) = (seg.a, seg.b);
+                            let (ep, eq, bp) = (ex(p), ex(q), pb(p).max(pb(q)));
+                            let end = if q == w - 1 { q + 1 } else { q };
+                            for i in p..end {
+                                let ei = ex(i);
+                                let spread = (ep - ei).abs().max((eq - ei).abs()).max_element();
+                                visit(i, spread + bp + 1e-3 / 255.0);
+                            }
+                        }
+                    }
+                    _ => (0..w).for_each(|i| visit(i, pb(i))),
+                }
+                let mut out = self.out.lock().unwrap_or_else(|e| e.into_inner());
+                out.pixels += acc.pixels;
+                out.violations += acc.violations;
+                out.worst_excess = out.worst_excess.max(acc.worst_excess);
+                return;
+            }
             match &self.rule {
                 Rule::Phong => (0..w).for_each(|i| visit(i, bounds::phong(&self.lit, s, i))),
                 // A one-pixel span is its own endpoint: Phong's value.
@@ -375,7 +408,13 @@ pub fn check_bounds(
         }
     }
     let checker = Checker {
-        lit: scene.lighting,
+        lit: match local {
+            true => scene
+                .lighting
+                .seen_by(&scene.camera, scene.width, scene.height),
+            false => scene.lighting,
+        },
+        local,
         rule,
         width: scene.width as usize,
         depth: &frame.depth,
@@ -401,6 +440,30 @@ mod bound_tests {
             intensity: true,
         };
         render(scene, m, Backend::Scalar, &o).unwrap()
+    }
+
+    #[test]
+    fn local_lightings_hold_their_bounds_and_refuse_methods_without_one() {
+        use crate::{Light, Viewer};
+        let base = Scene::new(&Figure::Teapot.mesh(300), 96, 32.0).unwrap();
+        for (light, viewer) in [
+            (Light::Point(crate::DEFAULT_POINT_LIGHT), Viewer::Infinite),
+            (Light::Directional(glam::Vec3::ONE), Viewer::Local),
+            (Light::Point(glam::Vec3::new(0.2, 1.2, 1.0)), Viewer::Local),
+        ] {
+            let scene = base.clone().lit_by(light, viewer).unwrap();
+            let exact = captured(&scene, Method::Exact);
+            for m in [Method::Phong, Method::Hybrid(4), Method::Hybrid(16)] {
+                let c = check_bounds(&scene, m, &captured(&scene, m), &exact).unwrap();
+                assert!(c.pixels > 1000, "{m}: {c:?}");
+                assert_eq!(c.violations, 0, "{m} under {light}, {viewer}: {c:?}");
+            }
+            // The directional lighting's frame breaks the local bound.
+            let wrong = captured(&base, Method::Hybrid(4));
+            let c = check_bounds(&scene, Method::Hybrid(4), &wrong, &exact).unwrap();
+            assert!(c.violations > 100, "{c:?}");
+            assert!(check_bounds(&scene, Method::Adaptive(50), &wrong, &exact).is_err());
+        }
     }
 
     #[test]
