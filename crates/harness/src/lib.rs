@@ -30,8 +30,8 @@ use glam::{Mat3, Vec3};
 use segshade::seam::{Cull, ScreenVertex, Span, SpanShader};
 use segshade::shaders::{Draw, ShaderVisitor, with_shader};
 use segshade::{
-    Backend, Batch, Lighting, Material, Mesh, Method, RenderOptions, Rsqrt, Scene, SimdOptions,
-    Strategy,
+    Backend, Batch, DEFAULT_POINT_LIGHT, Light, Lighting, Material, Mesh, Method, RenderOptions,
+    Rsqrt, Scene, SimdOptions, Strategy, Viewer,
 };
 use segshade_testkit::Row;
 
@@ -353,7 +353,9 @@ pub fn triangles(data: &[u8]) {
 /// camera, then a turn about the view axis, a scale and a shift inside the
 /// view) → every method on the backend the input picks (both backends for
 /// the full cross-check), on an image of 1 to 24 pixels a side, with back
-/// faces culled or not.
+/// faces culled or not, and under a local lighting (a point light — at
+/// the eye, inside the mesh, far away or anywhere — a local viewer, or
+/// both) when the input's last byte asks for one.
 pub fn scene(data: &[u8]) {
     let h = input_hash(data);
     let full = h.is_multiple_of(FULL_CHECK_EVERY);
@@ -408,8 +410,38 @@ pub fn scene(data: &[u8]) {
         scene.camera.eye += d;
         scene.camera.target += d;
     }
-    let pairs: Vec<(Method, Backend)> = scene_pairs(full, backend);
-    render_scene(&scene, &pairs, full, r.u8() as usize, &simd);
+    let pick = r.u8() as usize;
+    // A local lighting (a point light, a local viewer or both) from one more
+    // byte; an input that ends before it keeps the default.
+    let light = r.u8();
+    if light & 3 != 0 {
+        let at = match (light >> 2) % 6 {
+            0 => DEFAULT_POINT_LIGHT,
+            1 => Vec3::new(0.0, 0.0, 1.2),
+            2 => scene.camera.eye,
+            3 => Vec3::new(0.3, -0.2, 0.1),
+            4 => Vec3::new(1e30, 0.0, 0.0),
+            _ => r.vec3(),
+        };
+        let source = match light & 1 {
+            1 => Light::Point(at),
+            _ => Light::DEFAULT,
+        };
+        let viewer = match light & 2 {
+            2 => Viewer::Local,
+            _ => Viewer::Infinite,
+        };
+        // A position that is not finite is refused: keep the default.
+        if let Ok(lit) = scene.clone().lit_by(source, viewer) {
+            scene = lit;
+        }
+    }
+    let local = scene.lighting.is_local();
+    let pairs: Vec<(Method, Backend)> = scene_pairs(full, backend)
+        .into_iter()
+        .filter(|(m, _)| !(local && m.needs_constant_light()))
+        .collect();
+    render_scene(&scene, &pairs, full, pick, &simd);
 }
 
 /// Every method on `backend`, or on every backend with `full`.
