@@ -128,7 +128,7 @@ pub fn phong(lit: &Lighting, span: &Span, i: usize) -> f64 {
 }
 
 /// Bound on `|phong − exact|` at pixel `i` of `span` under a local
-/// lighting (a point light or a local viewer, `docs/method.md` §3.7):
+/// lighting (a point light or a local viewer, `docs/method.md` §3.11):
 /// [`local`] for the one `f32` side.
 pub fn phong_local(lit: &Lighting, span: &Span, i: usize) -> f64 {
     local(lit, span, i, 0.0, 1.0)
@@ -138,7 +138,7 @@ pub fn phong_local(lit: &Lighting, span: &Span, i: usize) -> f64 {
 /// under a local lighting may be from the exact one (`sides = 1`), or two
 /// `f32` lightings from each other (`sides = 2`: a SIMD twin against the
 /// scalar one), when each normalisation has a relative error of at most
-/// `eps` beyond its `f32` rounding (`docs/method.md` §3.7).
+/// `eps` beyond its `f32` rounding (`docs/method.md` §3.11).
 ///
 /// With `u = 2^-24`: each normalisation errs by `e = eps + 8u` in length;
 /// `N`'s own rounding turns it by `e_N = 4u·scale/r` (as in the

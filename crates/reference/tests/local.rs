@@ -1,6 +1,6 @@
 //! The reference methods under a local lighting (a point light, a local
 //! viewer, or both: `L`, `V` and `H` per pixel), against `exact` on the
-//! same spans: phong within the derived bound of `docs/method.md` §3.7
+//! same spans: phong within the derived bound of `docs/method.md` §3.11
 //! (`bounds::phong_local`), and the hybrid within the convex-combination
 //! bound — a pixel between two endpoints lies between their lit values, so
 //! it is no farther from exact than the farther of the two endpoints' exact

@@ -358,7 +358,7 @@ pub fn check_bounds(
                     }
                 };
             if self.local {
-                // docs/method.md §3.7: phong within `bounds::phong_local`; a
+                // docs/method.md §3.11: phong within `bounds::phong_local`; a
                 // hybrid pixel between two endpoints no farther from exact
                 // than the farther endpoint's exact value, plus that
                 // endpoint's bound and the fill's rounding.

@@ -217,7 +217,7 @@ pub fn twin_tolerance(rsqrt: Rsqrt, lighting: &segshade_scene::Lighting) -> f64 
 /// `segshade_reference::bounds::local` for two `f32` sides, one of them
 /// normalising with `rsqrt`, plus the vector power's error for a
 /// non-integer shininess and `1e-3` level for the fill (`docs/method.md`
-/// §3.7). A hybrid pixel between two endpoints is within the larger of
+/// §3.11). A hybrid pixel between two endpoints is within the larger of
 /// their tolerances (plus the `1e-3`): the fill is a convex combination.
 pub fn twin_tolerance_local(
     rsqrt: Rsqrt,
