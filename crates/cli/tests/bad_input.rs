@@ -423,13 +423,7 @@ fn bad_lights_and_viewers_are_rejected() {
 fn methods_that_assume_a_constant_light_refuse_a_local_one() {
     let dir = TempDir::new("local");
     let out = dir.path("out.png");
-    for method in [
-        "adaptive",
-        "hermite:8",
-        "taylor",
-        "coarse:4",
-        "coarse:4@replicate",
-    ] {
+    for method in ["adaptive", "hermite:8", "taylor"] {
         for backend in ["scalar", "simd"] {
             let o = segshade(&[
                 "render",
@@ -455,7 +449,15 @@ fn methods_that_assume_a_constant_light_refuse_a_local_one() {
             );
         }
     }
-    for method in ["exact", "phong", "gouraud", "hybrid:8", "flat"] {
+    for method in [
+        "exact",
+        "phong",
+        "gouraud",
+        "hybrid:8",
+        "coarse:4",
+        "coarse:4@replicate",
+        "flat",
+    ] {
         let o = segshade(&[
             "render",
             "--size",

@@ -216,10 +216,13 @@ pub struct TriangleSetup {
     n: [Plane; 3],
     c: Option<[Plane; 3]>,
     /// The normal plane's row gradient, anchor pixel and value there
-    /// (`Span::dndy`, `Span::anchor`, `Span::n_anchor`).
+    /// (`Span::dndy`, `Span::anchor`, `Span::n_anchor`), and the depth
+    /// plane's (`Span::dzdy`, `Span::z_anchor`).
     dndy: Vec3,
     anchor: [i32; 2],
     n_anchor: Vec3,
+    dzdy: f32,
+    z_anchor: f32,
 }
 
 /// `round(256·v)`, halves away from zero, for a finite `v` within the guard
@@ -408,13 +411,16 @@ pub(crate) fn setup_snapped(
         anchor[1] as f64 + 0.5 - q[0][1],
     );
     let at = |p: &Plane| (p.v0 + p.vx * ax + p.vy * ay) as f32;
+    let z = plane(vv.map(|s| s.z as f64));
     Ok(TriangleSetup {
         edges,
         rows: (r0 as u32, r1 as u32),
         width,
         x_ref: q[0][0],
         y_ref: q[0][1],
-        z: plane(vv.map(|s| s.z as f64)),
+        dzdy: z.vy as f32,
+        z_anchor: at(&z),
+        z,
         dndy: DVec3::new(n[0].vy, n[1].vy, n[2].vy).as_vec3(),
         anchor,
         n_anchor: Vec3::new(at(&n[0]), at(&n[1]), at(&n[2])),
@@ -481,7 +487,7 @@ impl TriangleSetup {
     }
 
     /// The span of pixels `x0..x1` of row `y`: its attributes from the planes.
-    // Always inlined into the row loop: called, it returns its 100 bytes
+    // Always inlined into the row loop: called, it returns its 108 bytes
     // through memory (0.49 M more instructions in the null frame of the
     // sphere at n = 1000, 1024², 23 k spans).
     #[inline(always)]
@@ -507,6 +513,8 @@ impl TriangleSetup {
             dndy: self.dndy,
             anchor: self.anchor,
             n_anchor: self.n_anchor,
+            z_anchor: self.z_anchor,
+            dzdy: self.dzdy,
         }
     }
 }

@@ -67,6 +67,10 @@ pub struct Span {
     /// the normal at any pixel centre from the triangle alone, whichever
     /// span (band, thread) it is in.
     pub n_anchor: Vec3,
+    /// The depth plane at the centre of [`Span::anchor`] ([`Span::plane_depth`]).
+    pub z_anchor: f32,
+    /// Depth increment per row (the depth plane's gradient in `y`).
+    pub dzdy: f32,
 }
 
 impl Span {
@@ -116,6 +120,24 @@ impl Span {
             self.y as f32 + 0.5,
             self.depth_at(i),
         )
+    }
+
+    /// The depth plane at the centre of pixel `(x, y)` of the image:
+    /// `z_anchor + dz·(x − ax) + dzdy·(y − ay)`, unfused, in that order —
+    /// [`Span::plane_normal`]'s rule for the depth.
+    #[inline(always)]
+    pub fn plane_depth(&self, x: i64, y: i64) -> f32 {
+        let dx = (x - self.anchor[0] as i64) as f32;
+        let dy = (y - self.anchor[1] as i64) as f32;
+        (self.z_anchor + self.dz * dx) + self.dzdy * dy
+    }
+
+    /// The screen point of the centre of pixel `(x, y)` on the triangle's
+    /// plane: `(x + 0.5, y + 0.5, plane_depth(x, y))`, where a local
+    /// lighting takes a sample's world position off the span.
+    #[inline(always)]
+    pub fn plane_screen(&self, x: i64, y: i64) -> Vec3 {
+        Vec3::new(x as f32 + 0.5, y as f32 + 0.5, self.plane_depth(x, y))
     }
 
     /// Gouraud intensity of pixel `i`: `c + dc·i`, unfused like the others.

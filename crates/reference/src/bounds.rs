@@ -153,8 +153,35 @@ pub fn phong_local(lit: &Lighting, span: &Span, i: usize) -> f64 {
 /// largest at 1) plus the power's rounding and the specular cut-off.
 /// Where `p` is not finite, `N` or `L̂ + V̂` (nearly) vanishes, the bound is 1.
 pub fn local(lit: &Lighting, span: &Span, i: usize, eps: f64, sides: f64) -> f64 {
-    let iv = interval(lit, span, i as f64, i as f64);
-    if iv.r_min.is_nan() || iv.r_min <= 1e-6 {
+    let t = i as f64;
+    let (n, dn) = (span.n.as_dvec3(), span.dn.as_dvec3());
+    let sp = DVec3::new(
+        (span.x0 as usize + i) as f64 + 0.5,
+        span.y as f64 + 0.5,
+        span.z as f64 + span.dz as f64 * t,
+    );
+    // normal_at and depth_at: one product and one sum each, each rounded.
+    let n_err = 2.0 * U * (n.length() + dn.length() * t);
+    let dz = 2.0 * U * (span.z.abs() as f64 + (span.dz as f64 * t).abs());
+    local_at(lit, n + dn * t, n_err, sp, dz, eps, sides)
+}
+
+/// [`local`] at any point of a triangle's plane: the exact normal `n`
+/// there, the bound `n_err` on its `f32` value's error, the exact screen
+/// point `sp` and the bound `dz` on its `f32` depth's error — for a coarse
+/// sample off the span (`Span::plane_normal`, `Span::plane_screen`: two
+/// products and two sums each, so `n_err = 4u·(|n_a| + |dn·Δx| + |dndy·Δy|)`).
+pub fn local_at(
+    lit: &Lighting,
+    n: DVec3,
+    n_err: f64,
+    sp: DVec3,
+    dz: f64,
+    eps: f64,
+    sides: f64,
+) -> f64 {
+    let r = n.length();
+    if r.is_nan() || r <= 1e-6 || !n_err.is_finite() {
         return 1.0;
     }
     let m = lit.material();
@@ -164,15 +191,7 @@ pub fn local(lit: &Lighting, span: &Span, i: usize, eps: f64, sides: f64) -> f64
         m.ks as f64,
     );
     let e = eps + 8.0 * U;
-    let en = 4.0 * U * iv.scale / iv.r_min;
-    let t = i as f64;
-    let sp = DVec3::new(
-        (span.x0 as usize + i) as f64 + 0.5,
-        span.y as f64 + 0.5,
-        span.z as f64 + span.dz as f64 * t,
-    );
-    // depth_at: one product and one sum, each rounded.
-    let dz = 2.0 * U * (span.z.abs() as f64 + (span.dz as f64 * t).abs());
+    let en = 2.0 * n_err / r;
     let p = lit.position_f64(sp);
     let dp = sides * position_error(lit, sp, dz);
     if !p.is_finite() || !dp.is_finite() {
@@ -208,6 +227,61 @@ pub fn local(lit: &Lighting, span: &Span, i: usize, eps: f64, sides: f64) -> f64
     let b =
         d * el + ks * ((1.0 + eh).powf(s) - 1.0 + sides * power) + sides * (8.0 * U + ks * 1e-7);
     if b.is_nan() { 1.0 } else { b.min(1.0) }
+}
+
+/// The exact value of `span`'s triangle at the plane point `(gx, gy)` and
+/// [`local_at`]'s bound (with `eps` and `sides` as in [`local`]) for its
+/// `f32` lighting there (a coarse sample): the normal
+/// `n_a + dn·Δx + dndy·Δy` and the depth `z_a + dz·Δx + dzdy·Δy` in
+/// `f64`, at the pixel centre.
+pub fn plane_sample(
+    lit: &Lighting,
+    span: &Span,
+    (gx, gy): (i64, i64),
+    eps: f64,
+    sides: f64,
+) -> (DVec3, f64) {
+    let dx = (gx - span.anchor[0] as i64) as f64;
+    let dy = (gy - span.anchor[1] as i64) as f64;
+    let (na, dn, dndy) = (
+        span.n_anchor.as_dvec3(),
+        span.dn.as_dvec3(),
+        span.dndy.as_dvec3(),
+    );
+    let n = na + dn * dx + dndy * dy;
+    let n_err = 4.0 * U * (na.length() + dn.length() * dx.abs() + dndy.length() * dy.abs());
+    let (za, dz, dzdy) = (span.z_anchor as f64, span.dz as f64, span.dzdy as f64);
+    let z = za + dz * dx + dzdy * dy;
+    let z_err = 4.0 * U * (za.abs() + (dz * dx).abs() + (dzdy * dy).abs());
+    let sp = DVec3::new(gx as f64 + 0.5, gy as f64 + 0.5, z);
+    let exact = lit.shade_f64_at(n, sp);
+    (exact, local_at(lit, n, n_err, sp, z_err, eps, sides))
+}
+
+/// Bound on `|coarse − exact|` at pixel `i` of `span` under a local
+/// lighting (`docs/method.md` §3.11): the pixel's value is a convex
+/// combination of its grid cell's samples (bilinear weights; one sample
+/// with `replicate`), so it is no farther from the exact value `E_i` than
+/// the farthest sample's exact value, plus the largest sample bound
+/// ([`plane_sample`]) and the fill's rounding.
+pub fn coarse_local(lit: &Lighting, span: &Span, i: usize, l: u32, replicate: bool) -> f64 {
+    let l = l.max(1) as i64;
+    let (x, y) = (span.x0 as i64 + i as i64, span.y as i64);
+    let (gx, gy) = (x.div_euclid(l) * l, y.div_euclid(l) * l);
+    let corners: &[(i64, i64)] = if replicate {
+        &[(0, 0)]
+    } else {
+        &[(0, 0), (l, 0), (0, l), (l, l)]
+    };
+    let ei = crate::exact::exact_at(lit, span, i);
+    let (mut spread, mut b) = (0.0f64, 0.0f64);
+    for &(ox, oy) in corners {
+        let (e, bk) = plane_sample(lit, span, (gx + ox, gy + oy), 0.0, 1.0);
+        spread = spread.max((e - ei).abs().max_element());
+        b = b.max(bk);
+    }
+    let bound = spread + b + 1e-3 / 255.0;
+    if bound.is_nan() { 1.0 } else { bound.min(1.0) }
 }
 
 /// Bound on `|p_f32 − p|`, the `f32` world position of screen point `sp`

@@ -31,8 +31,9 @@
 //! ([`CoarseScratch::lit`]).
 //!
 //! **Exactness.** A sample is a function of the triangle's plane
-//! ([`Span::anchor`], [`Span::n_anchor`], [`Span::dn`], [`Span::dndy`], the
-//! same in every span of the triangle) and of the grid point alone, so its
+//! ([`Span::anchor`], [`Span::n_anchor`], [`Span::dn`], [`Span::dndy`], and
+//! for a local lighting the depth plane [`Span::z_anchor`], [`Span::dz`],
+//! [`Span::dzdy`] — the same in every span of the triangle) and of the grid point alone, so its
 //! value does not depend on the band or thread that lit it: frames are
 //! identical for every band size and thread count. The cache is keyed by
 //! that plane, so a stale entry is never used for another triangle.
@@ -87,16 +88,20 @@ impl Coarse {
     }
 
     /// The lit sample at grid point `(gx, gy)` (pixel coordinates) of the
-    /// plane of `span`'s triangle, in levels.
+    /// plane of `span`'s triangle, in levels: at the plane's screen point
+    /// ([`Span::plane_screen`]) when the lighting is local.
     pub fn sample(&self, span: &Span, gx: i64, gy: i64) -> Vec3 {
-        self.lighting
-            .shade(normalize_or_zero(span.plane_normal(gx, gy)))
-            * 255.0
+        let n = normalize_or_zero(span.plane_normal(gx, gy));
+        let lit = match self.lighting.is_local() {
+            true => self.lighting.shade_at(n, span.plane_screen(gx, gy)),
+            false => self.lighting.shade(n),
+        };
+        lit * 255.0
     }
 }
 
-/// The identity of a triangle's normal plane, bit for bit.
-type PlaneKey = [u32; 11];
+/// The identity of a triangle's normal and depth planes, bit for bit.
+type PlaneKey = [u32; 14];
 
 fn plane_key(span: &Span) -> PlaneKey {
     let v = |v: Vec3| v.to_array().map(f32::to_bits);
@@ -113,6 +118,9 @@ fn plane_key(span: &Span) -> PlaneKey {
         c[2],
         span.anchor[0] as u32,
         span.anchor[1] as u32,
+        span.z_anchor.to_bits(),
+        span.dz.to_bits(),
+        span.dzdy.to_bits(),
     ]
 }
 

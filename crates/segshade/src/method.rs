@@ -51,18 +51,14 @@ pub enum Method {
 impl Method {
     /// Whether the method's derivation assumes a constant `L` and `H` (a
     /// directional light and an infinite viewer): adaptive's error bound,
-    /// Hermite's analytic slope, Taylor's expansion and coarse's plane
-    /// samples (which have no depth off the span). Such a method refuses a
-    /// local lighting ([`RenderError::Lighting`](crate::RenderError::Lighting))
-    /// rather than shade it as if it were directional.
+    /// Hermite's analytic slope and Taylor's expansion. Such a method
+    /// refuses a local lighting
+    /// ([`RenderError::Lighting`](crate::RenderError::Lighting)) rather than
+    /// shade it as if it were directional.
     pub fn needs_constant_light(self) -> bool {
         matches!(
             self,
-            Method::Adaptive(_)
-                | Method::Hermite(_)
-                | Method::Taylor
-                | Method::Coarse(_)
-                | Method::CoarseReplicate(_)
+            Method::Adaptive(_) | Method::Hermite(_) | Method::Taylor
         )
     }
 

@@ -289,6 +289,8 @@ pub fn check_bounds(
         Phong,
         Hybrid(usize),
         Adaptive(Placer),
+        /// Under a local lighting only (docs/method.md §3.11).
+        Coarse(u32, bool),
     }
     let local = scene.lighting.is_local();
     if local && method.needs_constant_light() {
@@ -298,6 +300,8 @@ pub fn check_bounds(
         crate::Method::Phong => Rule::Phong,
         crate::Method::Hybrid(l) => Rule::Hybrid(l.max(1) as usize),
         crate::Method::Adaptive(t) => Rule::Adaptive(Placer::new(&scene.lighting, t)),
+        crate::Method::Coarse(l) if local => Rule::Coarse(l, false),
+        crate::Method::CoarseReplicate(l) if local => Rule::Coarse(l, true),
         m => return Err(format!("{m} has no derived bound")),
     };
     let (Some(fi), Some(ei)) = (&frame.intensity, &exact.intensity) else {
@@ -365,6 +369,9 @@ pub fn check_bounds(
                 let pb = |i: usize| bounds::phong_local(&self.lit, s, i);
                 let ex = |i: usize| segshade_reference::exact::exact_at(&self.lit, s, i);
                 match &self.rule {
+                    Rule::Coarse(l, r) => {
+                        (0..w).for_each(|i| visit(i, bounds::coarse_local(&self.lit, s, i, *l, *r)))
+                    }
                     Rule::Hybrid(l) if w > 1 => {
                         for seg in segshade_raster::Segments::new(w, *l).iter() {
                             let (p, q) = (seg.a, seg.b);
@@ -400,6 +407,8 @@ pub fn check_bounds(
                         placer.budget() + bounds::fill_rounding(&self.lit, s, p, q)
                     })
                 }
+                // Built only under a local lighting, handled above.
+                Rule::Coarse(..) => {}
             }
             let mut out = self.out.lock().unwrap_or_else(|e| e.into_inner());
             out.pixels += acc.pixels;
@@ -453,7 +462,14 @@ mod bound_tests {
         ] {
             let scene = base.clone().lit_by(light, viewer).unwrap();
             let exact = captured(&scene, Method::Exact);
-            for m in [Method::Phong, Method::Hybrid(4), Method::Hybrid(16)] {
+            for m in [
+                Method::Phong,
+                Method::Hybrid(4),
+                Method::Hybrid(16),
+                Method::Coarse(2),
+                Method::Coarse(8),
+                Method::CoarseReplicate(4),
+            ] {
                 let c = check_bounds(&scene, m, &captured(&scene, m), &exact).unwrap();
                 assert!(c.pixels > 1000, "{m}: {c:?}");
                 assert_eq!(c.violations, 0, "{m} under {light}, {viewer}: {c:?}");
@@ -463,6 +479,9 @@ mod bound_tests {
             let c = check_bounds(&scene, Method::Hybrid(4), &wrong, &exact).unwrap();
             assert!(c.violations > 100, "{c:?}");
             assert!(check_bounds(&scene, Method::Adaptive(50), &wrong, &exact).is_err());
+            let wrong = captured(&base, Method::Coarse(4));
+            let c = check_bounds(&scene, Method::Coarse(4), &wrong, &exact).unwrap();
+            assert!(c.violations > 0, "coarse: {c:?}");
         }
     }
 

@@ -44,7 +44,7 @@ impl Coarse {
             l: l.max(1),
             replicate,
             rsqrt,
-            light: Light::directional(&lighting),
+            light: Light::new(&lighting),
         }
     }
 
@@ -114,7 +114,17 @@ impl Coarse {
             let nv: [F8; 3] = std::array::from_fn(|c| {
                 (F8::splat(na[c]) + F8::splat(dn[c]) * fx) + F8::splat(dy[c]) * fy
             });
-            let lv = self.light.levels::<F8, R>(nv[0], nv[1], nv[2]);
+            let lv = if self.light.is_local() {
+                // `Span::plane_screen`: the pixel centre and the depth plane
+                // `(z_a + dz·Δx) + dzdy·Δy`, unfused.
+                let z = (F8::splat(span.z_anchor) + F8::splat(span.dz) * fx)
+                    + F8::splat(span.dzdy) * fy;
+                let sx = fx + F8::splat(span.anchor[0] as f32 + 0.5);
+                let sy = F8::splat(gy as f32 + 0.5);
+                self.light.levels_at::<F8, R>(nv, [sx, sy, z])
+            } else {
+                self.light.levels::<F8, R>(nv[0], nv[1], nv[2])
+            };
             for (dst, v) in row.levels.iter_mut().zip(lv) {
                 v.store(&mut dst[k..k + 8]);
             }

@@ -234,6 +234,25 @@ pub fn twin_tolerance_local(
     255.0 * (b + lighting.material().ks as f64 * power) + 1e-3
 }
 
+/// [`twin_tolerance_local`] for a coarse sample at the plane point `g` of
+/// `span`'s triangle (`segshade_reference::bounds::plane_sample`); a coarse
+/// pixel is within the largest of its cell's samples' tolerances.
+pub fn twin_tolerance_sample(
+    rsqrt: Rsqrt,
+    lighting: &segshade_scene::Lighting,
+    span: &segshade_raster::Span,
+    g: (i64, i64),
+) -> f64 {
+    let s = lighting.material().shininess as f64;
+    let power = match lighting.int_shininess() {
+        Some(_) => 0.0,
+        None => POW_ABS_ERR.0 + POW_ABS_ERR.1 * s,
+    };
+    let (_, b) =
+        segshade_reference::bounds::plane_sample(lighting, span, g, rsqrt.relative_error(), 2.0);
+    255.0 * (b + lighting.material().ks as f64 * power) + 1e-3
+}
+
 /// How many segment endpoints are lit at once (lane `j` = endpoint `j`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Batch {

@@ -80,7 +80,7 @@ impl Light {
 
     /// [`Light::new`] with `lighting`'s constant `L` and `H` even where
     /// the lighting is local: for the methods whose derivation assumes
-    /// them (adaptive, hermite, taylor, coarse; the facade refuses them a
+    /// them (adaptive, hermite, taylor; the facade refuses them a
     /// local lighting, docs/method.md §5).
     pub(crate) fn directional(lighting: &Lighting) -> Light {
         Light {
