@@ -1145,50 +1145,52 @@ fn model_section(md: &mut String, cfg: &Config, groups: &[Group], instr: &Instru
     let _ = writeln!(md);
 }
 
-/// A Table 1 cell: reading, figure, n, segment, backend.
-type CellKey = (String, String, String, String, String);
+/// A first run's ratios by the values of its key columns.
+type FirstRun = HashMap<Vec<String>, (f64, f64, f64)>;
 
-/// Runs the protocol's Table 1 again (both readings) and writes
-/// `reproducibility.md` (and the second run's `reproducibility.csv`)
-/// beside the `table1.csv` already in `out`: per cell both ratios and
-/// whether their intervals overlap.
-pub fn reproduce(cfg: &Config, out: &Path) -> Result<(), String> {
-    let path = out.join("table1.csv");
-    let mut r = csv::Reader::from_path(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let head: Vec<String> = r
-        .headers()
-        .map_err(|e| format!("{}: {e}", path.display()))?
-        .iter()
-        .map(String::from)
-        .collect();
+/// The ratios of a first run's CSV (`table1.csv`, `lighting.csv`): the
+/// values of the columns `keys` → `(ratio, ratio_lo, ratio_hi)`.
+fn read_ratios(path: &Path, keys: &[&str]) -> Result<FirstRun, String> {
+    let bad = |e: csv::Error| format!("{}: {e}", path.display());
+    let mut r = csv::Reader::from_path(path).map_err(bad)?;
+    let head: Vec<String> = r.headers().map_err(bad)?.iter().map(String::from).collect();
     let col = |name: &str| {
         head.iter()
             .position(|h| h == name)
             .ok_or_else(|| format!("{}: no column {name}", path.display()))
     };
-    let (cr, cf, cn, cl, cb, cx, clo, chi) = (
-        col("reading")?,
-        col("figure")?,
-        col("n")?,
-        col("segment")?,
-        col("backend")?,
-        col("ratio")?,
-        col("ratio_lo")?,
-        col("ratio_hi")?,
-    );
-    let mut first: HashMap<CellKey, (f64, f64, f64)> = HashMap::new();
+    let key_cols: Vec<usize> = keys.iter().map(|k| col(k)).collect::<Result<_, _>>()?;
+    let (cx, clo, chi) = (col("ratio")?, col("ratio_lo")?, col("ratio_hi")?);
+    let mut first = FirstRun::new();
     for rec in r.records() {
-        let rec = rec.map_err(|e| format!("{}: {e}", path.display()))?;
+        let rec = rec.map_err(bad)?;
         let g = |i: usize| rec.get(i).unwrap_or("").to_string();
         let num = |i: usize| {
             g(i).parse::<f64>()
                 .map_err(|_| format!("{}: bad number '{}'", path.display(), g(i)))
         };
         first.insert(
-            (g(cr), g(cf), g(cn), g(cl), g(cb)),
+            key_cols.iter().map(|&i| g(i)).collect(),
             (num(cx)?, num(clo)?, num(chi)?),
         );
     }
+    Ok(first)
+}
+
+/// Whether a second run's ratio's interval overlaps the first's `(lo, hi)`.
+fn overlap_of((lo, hi): (f64, f64), two: &Ratio) -> bool {
+    lo <= two.hi && two.lo <= hi
+}
+
+/// Runs the protocol's Table 1 again (both readings) and writes
+/// `reproducibility.md` (and the second run's `reproducibility.csv`)
+/// beside the `table1.csv` already in `out`: per cell both ratios and
+/// whether their intervals overlap.
+pub fn reproduce(cfg: &Config, out: &Path) -> Result<(), String> {
+    let first = read_ratios(
+        &out.join("table1.csv"),
+        &["reading", "figure", "n", "segment", "backend"],
+    )?;
     // The same design as the first run: the chart's variants in their
     // scenes too, and the lighting-cost scenes.
     let all = measure_groups(cfg, true)?;
@@ -1206,30 +1208,30 @@ pub fn reproduce(cfg: &Config, out: &Path) -> Result<(), String> {
         for &b in &cfg.table1.backends {
             for &l in &SEGMENTS {
                 let Some(two) = g.cell(l, b, b) else { continue };
-                let key = (
+                let key = [
                     g.reading.name().to_string(),
                     g.figure.name().to_string(),
                     g.n.to_string(),
                     l.to_string(),
                     b.to_string(),
-                );
-                let Some(&(m1, lo1, hi1)) = first.get(&key) else {
+                ];
+                let Some(&(m1, lo1, hi1)) = first.get(&key[..]) else {
                     continue;
                 };
-                let ok = lo1 <= two.hi && two.lo <= hi1;
+                let ok = overlap_of((lo1, hi1), &two);
                 total += 1;
                 overlap += usize::from(ok);
                 let diff = (two.median / m1 - 1.0).abs();
-                let name = format!("{}/{}/{}/hybrid:{l}/{b}", key.0, key.1, key.2);
+                let name = format!("{}/{}/{}/hybrid:{l}/{b}", key[0], key[1], key[2]);
                 if diff > worst.0 {
                     worst = (diff, name.clone());
                 }
                 let _ = writeln!(
                     rows,
                     "| {} | {} | {} | {l} | {b} | {m1:.3} [{lo1:.3}, {hi1:.3}] | {:.3} [{:.3}, {:.3}] | {:+.1} % | {} |",
-                    key.0,
-                    key.1,
-                    key.2,
+                    key[0],
+                    key[1],
+                    key[2],
                     two.median,
                     two.lo,
                     two.hi,
@@ -1242,7 +1244,7 @@ pub fn reproduce(cfg: &Config, out: &Path) -> Result<(), String> {
     if total == 0 {
         return Err(format!(
             "{}: no cell of this run matches the first run's (another plan?)",
-            path.display()
+            out.join("table1.csv").display()
         ));
     }
     let _ = writeln!(
@@ -1258,9 +1260,6 @@ pub fn reproduce(cfg: &Config, out: &Path) -> Result<(), String> {
     std::fs::write(&p, md).map_err(io(&p))
 }
 
-/// A lighting-cost ratio: figure, cost, Phong's backend, the hybrid's.
-type CostKey = (String, String, String, String);
-
 /// The lighting-cost table's ratios of this run against `lighting.csv`'s:
 /// a section of `reproducibility.md`.
 fn reproduce_lighting(
@@ -1269,18 +1268,10 @@ fn reproduce_lighting(
     costs: &[Group],
     out: &Path,
 ) -> Result<String, String> {
-    let path = out.join("lighting.csv");
-    let mut r = csv::Reader::from_path(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut first: HashMap<CostKey, (f64, f64, f64)> = HashMap::new();
-    for rec in r.records() {
-        let rec = rec.map_err(|e| format!("{}: {e}", path.display()))?;
-        let g = |i: usize| rec.get(i).unwrap_or("").to_string();
-        let num = |i: usize| {
-            g(i).parse::<f64>()
-                .map_err(|_| format!("{}: bad number '{}'", path.display(), g(i)))
-        };
-        first.insert((g(0), g(3), g(4), g(5)), (num(6)?, num(7)?, num(8)?));
-    }
+    let first = read_ratios(
+        &out.join("lighting.csv"),
+        &["figure", "cost", "phong_backend", "hybrid_backend"],
+    )?;
     let (mut rows, mut overlap, mut total) = (String::new(), 0usize, 0usize);
     for &figure in &cfg.table1.figures {
         for cost in Cost::ALL {
@@ -1293,23 +1284,23 @@ fn reproduce_lighting(
                 else {
                     continue;
                 };
-                let key = (
+                let key = [
                     figure.name().to_string(),
                     cost.name().to_string(),
                     bp.to_string(),
                     bh.to_string(),
-                );
-                let Some(&(m1, lo1, hi1)) = first.get(&key) else {
+                ];
+                let Some(&(m1, lo1, hi1)) = first.get(&key[..]) else {
                     continue;
                 };
-                let ok = lo1 <= two.hi && two.lo <= hi1;
+                let ok = overlap_of((lo1, hi1), &two);
                 total += 1;
                 overlap += usize::from(ok);
                 let _ = writeln!(
                     rows,
                     "| {} | {} | phong {bp} / hybrid:8 {bh} | {m1:.3} [{lo1:.3}, {hi1:.3}] | {:.3} [{:.3}, {:.3}] | {:+.1} % | {} |",
-                    key.0,
-                    key.1,
+                    key[0],
+                    key[1],
                     two.median,
                     two.lo,
                     two.hi,
