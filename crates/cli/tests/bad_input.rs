@@ -393,26 +393,23 @@ fn bad_shininess_is_rejected() {
 fn bad_lights_and_viewers_are_rejected() {
     let dir = TempDir::new("light");
     let out = dir.path("out.png");
-    for (flag, v, want) in [
-        ("--light", "spot", "unknown light 'spot'"),
+    // Exit 2: the argument does not parse; exit 1: the scene refuses it.
+    for (flag, v, code, want) in [
+        ("--light", "spot", 2, "unknown light 'spot'"),
         (
             "--light",
             "point:1,2",
+            2,
             "'1,2' is not three finite numbers x,y,z",
         ),
-        ("--light", "point:1,nan,2", "is not three finite numbers"),
-        ("--light", "directional:0,0,0", "light direction"),
-        ("--light", "point:", "'' is not three finite numbers"),
-        ("--viewer", "near", "unknown viewer 'near'"),
+        ("--light", "point:1,nan,2", 2, "is not three finite numbers"),
+        ("--light", "point:", 2, "'' is not three finite numbers"),
+        ("--light", "directional:0,0,0", 1, "light direction"),
+        ("--light", "point:1e30,0,0", 1, "is farther than 1e18"),
+        ("--viewer", "near", 2, "unknown viewer 'near'"),
     ] {
         let o = segshade(&["render", flag, v, "--out", out.to_str().unwrap()]);
-        assert_failed(
-            &o,
-            if want == "light direction" { 1 } else { 2 },
-            want,
-            &dir,
-            &[],
-        );
+        assert_failed(&o, code, want, &dir, &[]);
     }
 }
 

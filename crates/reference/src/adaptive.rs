@@ -424,6 +424,12 @@ impl Shape {
 }
 
 /// The adaptive method with a budget of `T` levels, scalar.
+///
+/// Its derivation assumes a constant `L` and `H` (a directional light and
+/// an infinite viewer): `segshade`'s facade refuses it a local lighting
+/// (`Method::needs_constant_light`). Given one directly, it uses the
+/// lighting's constant `l()` and `h()` for the placement (its endpoints
+/// are lit at their positions), and its error claims do not hold.
 #[derive(Clone, Copy, Debug)]
 pub struct Adaptive {
     lighting: Lighting,

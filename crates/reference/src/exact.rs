@@ -45,6 +45,9 @@ impl Shade for Exact {
 pub fn exact_at(lighting: &Lighting, span: &Span, i: usize) -> DVec3 {
     let t = i as f64;
     let normal = span.n.as_dvec3() + span.dn.as_dvec3() * t;
+    if !lighting.is_local() {
+        return lighting.shade_f64(normal);
+    }
     let s = DVec3::new(
         (span.x0 as usize + i) as f64 + 0.5,
         span.y as f64 + 0.5,

@@ -43,6 +43,11 @@ use segshade_scene::{Lighting, normalize_or_zero};
 use crate::pixels::{Pixels, Shade, span_shader};
 
 /// Cubic Hermite interpolation between the ends of segments of `segment` pixels.
+///
+/// Its derivation assumes a constant `L` and `H` (a directional light and
+/// an infinite viewer): `segshade`'s facade refuses it a local lighting
+/// (`Method::needs_constant_light`). Given one directly, it uses the
+/// lighting's constant `l()` and `h()`, and its error claims do not hold.
 #[derive(Clone, Copy, Debug)]
 pub struct Hermite {
     lighting: Lighting,

@@ -18,6 +18,7 @@
 //! `L = 1` lights every pixel with the same normals as [`crate::Phong`], so
 //! `hybrid(1)` equals `phong` pixel for pixel.
 
+use glam::Vec3;
 use segshade_raster::{Segments, Span};
 use segshade_scene::{Lighting, normalize_or_zero};
 
@@ -72,13 +73,33 @@ pub(crate) fn fill_segments<P: Pixels>(
     segs: &Segments,
     px: &mut P,
 ) {
+    // The lighting's kind is decided once per span: the default one keeps
+    // its endpoints free of the local lighting's positions.
+    if lighting.is_local() {
+        return fill_local(lighting, span, segs, px);
+    }
+    let light = |i: usize| lighting.shade(normalize_or_zero(span.normal_at(i)));
+    fill_lit(span, segs, px, light);
+}
+
+/// [`fill_segments`] under a local lighting: each endpoint lit at its
+/// screen point. Out of line, so that the default lighting's code stays as
+/// it was.
+#[inline(never)]
+fn fill_local<P: Pixels>(lighting: &Lighting, span: &Span, segs: &Segments, px: &mut P) {
+    let light =
+        |i: usize| lighting.shade_at(normalize_or_zero(span.normal_at(i)), span.screen_at(i));
+    fill_lit(span, segs, px, light);
+}
+
+/// [`fill_segments`] with the endpoints lit by `light(i)`.
+#[inline(always)]
+fn fill_lit<P: Pixels>(span: &Span, segs: &Segments, px: &mut P, light: impl Fn(usize) -> Vec3) {
     let w = segs.width();
     if w == 0 {
         return;
     }
     let last = w - 1;
-    let light =
-        |i: usize| lighting.shade_at(normalize_or_zero(span.normal_at(i)), span.screen_at(i));
     // Step 4: walk the segments [a, b] where `Segments` places them.
     // Intensities are kept in 8-bit levels (× 255) so that the fill
     // rounds without a clamp: between clamped endpoints it cannot leave

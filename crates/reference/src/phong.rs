@@ -27,11 +27,28 @@ impl Phong {
 
 impl Shade for Phong {
     fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
+        // The lighting's kind is decided once per span: the default one
+        // keeps its loop free of the local lighting's positions.
+        let lit = &self.lighting;
+        if lit.is_local() {
+            return shade_local(lit, span, px);
+        }
         for i in 0..span.len() {
             if px.test(i, span.depth_at(i)) {
-                let n = normalize_or_zero(span.normal_at(i));
-                px.put(i, self.lighting.shade_at(n, span.screen_at(i)));
+                px.put(i, lit.shade(normalize_or_zero(span.normal_at(i))));
             }
+        }
+    }
+}
+
+/// [`Phong`] under a local lighting: each pixel lit at its screen point.
+/// Out of line, so that the default lighting's loop stays as it was.
+#[inline(never)]
+fn shade_local<P: Pixels>(lit: &Lighting, span: &Span, px: &mut P) {
+    for i in 0..span.len() {
+        if px.test(i, span.depth_at(i)) {
+            let n = normalize_or_zero(span.normal_at(i));
+            px.put(i, lit.shade_at(n, span.screen_at(i)));
         }
     }
 }

@@ -38,6 +38,11 @@ use segshade_scene::{Lighting, MIN_NORMAL_LEN2};
 use crate::pixels::{Pixels, Shade, span_shader};
 
 /// Bishop & Weimer's second-order Taylor shading along each span.
+///
+/// Its derivation assumes a constant `L` and `H` (a directional light and
+/// an infinite viewer): `segshade`'s facade refuses it a local lighting
+/// (`Method::needs_constant_light`). Given one directly, it uses the
+/// lighting's constant `l()` and `h()`, and its error claims do not hold.
 #[derive(Clone, Copy, Debug)]
 pub struct Taylor {
     lighting: Lighting,

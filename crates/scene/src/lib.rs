@@ -23,9 +23,9 @@ mod winding;
 pub use camera::Camera;
 pub use figures::{Figure, ParseFigureError};
 pub use lighting::{
-    DEFAULT_POINT_LIGHT, InputError, Light, Lighting, MAX_SHININESS, MIN_NORMAL_LEN2, Material,
-    Viewer, normal_rescale_exponent, normalize_any, normalize_or_zero, normalize_or_zero_f64,
-    rescale_normal,
+    DEFAULT_POINT_LIGHT, InputError, Light, Lighting, MAX_POINT_LIGHT, MAX_SHININESS,
+    MIN_NORMAL_LEN2, Material, Viewer, normal_rescale_exponent, normalize_any, normalize_or_zero,
+    normalize_or_zero_f64, rescale_normal,
 };
 pub use mesh::{Mesh, MeshError, face_normal};
 pub use winding::Winding;

@@ -266,6 +266,10 @@ impl std::str::FromStr for Light {
     }
 }
 
+/// The largest coordinate of a point light accepted: `1e18`, so that
+/// `|P − p|²` stays finite in `f32` for every drawn pixel.
+pub const MAX_POINT_LIGHT: f32 = 1e18;
+
 /// Where the viewer is (docs/design.md §2).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Viewer {
@@ -375,8 +379,9 @@ impl Lighting {
     /// light's `l()` and `h()` are those of a directional light toward its
     /// position from the origin (what methods that assume a constant `L`
     /// would use; the facade refuses them such a lighting). Refuses a
-    /// direction that is not finite or zero, a position that is not finite,
-    /// and a material that fails [`Material::validate`].
+    /// direction that is not finite or zero, a position that is not finite
+    /// or farther than [`MAX_POINT_LIGHT`] on an axis, and a material that
+    /// fails [`Material::validate`].
     ///
     /// A local viewer and the per-pixel positions need the camera and the
     /// image: [`Lighting::seen_by`] sets them (rendering a scene does it
@@ -393,6 +398,14 @@ impl Lighting {
                 if !p.is_finite() {
                     return Err(InputError(format!(
                         "point light position {p} is not finite"
+                    )));
+                }
+                // |P − p|² must not overflow `f32` in the per-pixel
+                // normalisation (which would light it as no light at all).
+                if p.abs().max_element() > MAX_POINT_LIGHT {
+                    return Err(InputError(format!(
+                        "point light position {p} is farther than {MAX_POINT_LIGHT:e} \
+                         on an axis (a light that far is a directional one)"
                     )));
                 }
                 let toward = if normalize_any(p) == Vec3::ZERO {

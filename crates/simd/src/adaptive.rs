@@ -22,6 +22,11 @@ use crate::pixels::with_sink;
 use crate::{Batch, Rsqrt, SimdOptions, Strategy};
 
 /// The adaptive method with a budget of `T` levels, on lanes.
+///
+/// Its derivation assumes a constant `L` and `H` (a directional light and
+/// an infinite viewer): `segshade`'s facade refuses it a local lighting
+/// (`Method::needs_constant_light`). Given one directly, it uses the
+/// lighting's constant `l()` and `h()`, and its error claims do not hold.
 #[derive(Clone, Copy, Debug)]
 pub struct Adaptive {
     lighting: Lighting,

@@ -27,6 +27,11 @@ use crate::pixels::{Chunks, Color, Kernel, Sink, depth, for_chunks, normals};
 
 /// Cubic Hermite interpolation between the ends of segments of `segment`
 /// pixels, on lanes.
+///
+/// Its derivation assumes a constant `L` and `H` (a directional light and
+/// an infinite viewer): `segshade`'s facade refuses it a local lighting
+/// (`Method::needs_constant_light`). Given one directly, it uses the
+/// lighting's constant `l()` and `h()`, and its error claims do not hold.
 #[derive(Clone, Copy, Debug)]
 pub struct Hermite {
     lighting: Lighting,

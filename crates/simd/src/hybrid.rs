@@ -193,15 +193,22 @@ pub(crate) fn light_endpoints<V: Lanes, R: RsqrtMode>(
     let m = ne + V::N;
     let mut out = [&mut lr[o..o + m], &mut lg[o..o + m], &mut lb[o..o + m]];
     let mut k = 0;
-    let local = light.is_local();
+    // Decided once per span: the default lighting's loop is the one it
+    // had before local lightings existed.
+    if light.is_local() {
+        while k < ne {
+            let p = pixels(k);
+            let lv = light.levels_at::<V, R>(normals(span, p), screens(span, p));
+            for (dst, v) in out.iter_mut().zip(lv) {
+                v.store(&mut dst[k..k + V::N]);
+            }
+            k += V::N;
+        }
+        return;
+    }
     while k < ne {
-        let p = pixels(k);
-        let n = normals(span, p);
-        let lv = if local {
-            light.levels_at::<V, R>(n, screens(span, p))
-        } else {
-            light.levels::<V, R>(n[0], n[1], n[2])
-        };
+        let [nx, ny, nz] = normals(span, pixels(k));
+        let lv = light.levels::<V, R>(nx, ny, nz);
         for (dst, v) in out.iter_mut().zip(lv) {
             v.store(&mut dst[k..k + V::N]);
         }
@@ -245,33 +252,47 @@ pub(crate) fn collect_endpoints<V: Lanes>(
     if ne == 0 {
         return;
     }
-    let m = ne + V::N;
+    if let Some(screens_out) = screens_out {
+        return collect_at::<V>(span, ne, pixels, normals_out, screens_out, o);
+    }
     let [nx, ny, nz] = normals_out;
+    let m = ne + V::N;
     let mut out = [&mut nx[o..o + m], &mut ny[o..o + m], &mut nz[o..o + m]];
     let mut k = 0;
-    match screens_out {
-        None => {
-            while k < ne {
-                let n = normals(span, pixels(k));
-                for (dst, v) in out.iter_mut().zip(n) {
-                    v.store(&mut dst[k..k + V::N]);
-                }
-                k += V::N;
-            }
+    while k < ne {
+        let n = normals(span, pixels(k));
+        for (dst, v) in out.iter_mut().zip(n) {
+            v.store(&mut dst[k..k + V::N]);
         }
-        Some([sx, sy, sz]) => {
-            let mut sout = [&mut sx[o..o + m], &mut sy[o..o + m], &mut sz[o..o + m]];
-            while k < ne {
-                let p = pixels(k);
-                for (dst, v) in out.iter_mut().zip(normals(span, p)) {
-                    v.store(&mut dst[k..k + V::N]);
-                }
-                for (dst, v) in sout.iter_mut().zip(screens(span, p)) {
-                    v.store(&mut dst[k..k + V::N]);
-                }
-                k += V::N;
-            }
+        k += V::N;
+    }
+}
+
+/// [`collect_endpoints`] with the screen points: out of line, so that the
+/// default lighting's loop stays as it was.
+#[inline(never)]
+fn collect_at<V: Lanes>(
+    span: &Span,
+    ne: usize,
+    pixels: impl Fn(usize) -> V,
+    normals_out: &mut [Vec<f32>; 3],
+    [sx, sy, sz]: &mut [Vec<f32>; 3],
+    o: usize,
+) {
+    let [nx, ny, nz] = normals_out;
+    let m = ne + V::N;
+    let mut out = [&mut nx[o..o + m], &mut ny[o..o + m], &mut nz[o..o + m]];
+    let mut sout = [&mut sx[o..o + m], &mut sy[o..o + m], &mut sz[o..o + m]];
+    let mut k = 0;
+    while k < ne {
+        let p = pixels(k);
+        for (dst, v) in out.iter_mut().zip(normals(span, p)) {
+            v.store(&mut dst[k..k + V::N]);
         }
+        for (dst, v) in sout.iter_mut().zip(screens(span, p)) {
+            v.store(&mut dst[k..k + V::N]);
+        }
+        k += V::N;
     }
 }
 
@@ -284,27 +305,44 @@ pub(crate) fn light_all<V: Lanes, R: RsqrtMode>(
     levels: &mut [Vec<f32>; 3],
     total: usize,
 ) {
+    if light.is_local() {
+        return light_all_at::<V, R>(light, normals, screens, levels, total);
+    }
     let m = total + V::N;
     let src: [&[f32]; 3] = std::array::from_fn(|c| &normals[c][..m]);
     let [lr, lg, lb] = levels;
     let mut out = [&mut lr[..m], &mut lg[..m], &mut lb[..m]];
     let mut k = 0;
-    if light.is_local() {
-        let sp: [&[f32]; 3] = std::array::from_fn(|c| &screens[c][..m]);
-        while k < total {
-            let n: [V; 3] = std::array::from_fn(|c| V::load(&src[c][k..k + V::N]));
-            let s: [V; 3] = std::array::from_fn(|c| V::load(&sp[c][k..k + V::N]));
-            let lv = light.levels_at::<V, R>(n, s);
-            for (dst, v) in out.iter_mut().zip(lv) {
-                v.store(&mut dst[k..k + V::N]);
-            }
-            k += V::N;
-        }
-        return;
-    }
     while k < total {
         let n: [V; 3] = std::array::from_fn(|c| V::load(&src[c][k..k + V::N]));
         let lv = light.levels::<V, R>(n[0], n[1], n[2]);
+        for (dst, v) in out.iter_mut().zip(lv) {
+            v.store(&mut dst[k..k + V::N]);
+        }
+        k += V::N;
+    }
+}
+
+/// [`light_all`] under a local lighting: the collected screen points too.
+/// Out of line, so that the default lighting's loop stays as it was.
+#[inline(never)]
+fn light_all_at<V: Lanes, R: RsqrtMode>(
+    light: &Light,
+    normals: &[Vec<f32>; 3],
+    screens: &[Vec<f32>; 3],
+    levels: &mut [Vec<f32>; 3],
+    total: usize,
+) {
+    let m = total + V::N;
+    let src: [&[f32]; 3] = std::array::from_fn(|c| &normals[c][..m]);
+    let sp: [&[f32]; 3] = std::array::from_fn(|c| &screens[c][..m]);
+    let [lr, lg, lb] = levels;
+    let mut out = [&mut lr[..m], &mut lg[..m], &mut lb[..m]];
+    let mut k = 0;
+    while k < total {
+        let n: [V; 3] = std::array::from_fn(|c| V::load(&src[c][k..k + V::N]));
+        let s: [V; 3] = std::array::from_fn(|c| V::load(&sp[c][k..k + V::N]));
+        let lv = light.levels_at::<V, R>(n, s);
         for (dst, v) in out.iter_mut().zip(lv) {
             v.store(&mut dst[k..k + V::N]);
         }

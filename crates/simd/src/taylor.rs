@@ -17,6 +17,11 @@ use crate::pixels::depth;
 use crate::pixels::{Chunks, Color, Kernel, Sink, for_chunks, with_sink};
 
 /// Bishop & Weimer's second-order Taylor shading, 8 pixels per vector.
+///
+/// Its derivation assumes a constant `L` and `H` (a directional light and
+/// an infinite viewer): `segshade`'s facade refuses it a local lighting
+/// (`Method::needs_constant_light`). Given one directly, it uses the
+/// lighting's constant `l()` and `h()`, and its error claims do not hold.
 #[derive(Clone, Copy, Debug)]
 pub struct Taylor {
     reference: segshade_reference::Taylor,
