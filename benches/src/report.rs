@@ -146,7 +146,11 @@ pub fn run(cfg: &Config, out: &Path) -> Result<(), String> {
     write_chart(cfg, &groups, out)?;
     write_lighting(cfg, &groups, &costs, out)?;
     let path = out.join("env.txt");
-    std::fs::write(&path, env::describe(1, &settings(cfg, &groups))).map_err(io(&path))?;
+    std::fs::write(
+        &path,
+        env::describe(1, &settings(cfg, &[groups.clone(), costs.clone()].concat())),
+    )
+    .map_err(io(&path))?;
     Ok(())
 }
 
@@ -167,7 +171,8 @@ fn settings(cfg: &Config, groups: &[Group]) -> String {
          protocol load: {} scenes, {rounds} rounds kept, {redone} redone; other processes' mean CPU use per scene {}\n\
          criterion: {}, warm-up {:?}, measurement {:?}, {} samples per benchmark (median and its interval reported)\n\
          table1: figures {:?}, n {:?}, readings {:?} (triangles at {}²; pixels: n × n at 1000 triangles), shininess {}, one thread\n\
-         accuracy: n {:?}, {}², shininess {:?} (errors only: untimed)\n",
+         accuracy: n {:?}, {}², shininess {:?} (errors only: untimed)\n\
+         lighting costs: real-exponent (shininess 31.7) and point+local (a point light at (2, 2, 2), a local viewer) at n = {} triangles, timed among Table 1's scenes (the default is Table 1's own)\n",
         pr.warm_up,
         pr.block,
         pr.min_round,
@@ -199,6 +204,7 @@ fn settings(cfg: &Config, groups: &[Group]) -> String {
         cfg.accuracy.ns,
         cfg.accuracy.size,
         cfg.accuracy.shininess,
+        cfg.chart_n(),
     )
 }
 
@@ -326,13 +332,16 @@ fn write_lighting(
     ])
     .map_err(|e| e.to_string())?;
     let mut md = format!(
-        "# Table 1 at three lighting costs
-
-         `T(phong) / T(hybrid:8)` at {n} triangles, {s}², one thread, for three costs of a lit pixel:          **default** (directional light, infinite viewer, shininess {sh}: `L` and `H` constant, the power by squaring),          **real-exponent** (the same at shininess 31.7: a vector `2^(s·log2 b)`), and **point+local** (a point light at          (2, 2, 2) and a local viewer at the camera's eye, shininess {sh}: `L`, `V` and `H` per pixel). Each ratio is          formed within rounds (median and 95 % interval); the default row is Table 1's scene, the others were timed          in the same run, interleaved with it (`lighting-timings.csv`). Frame times in ms [95 % interval];          errors are the 8-bit max against exact of the same lighting.
-
-         | figure | lighting | scalar phong / hybrid:8 | SIMD phong / hybrid:8 | scalar phong / SIMD hybrid:8 | SIMD flat | SIMD gouraud | SIMD phong | SIMD hybrid:8 | scalar phong | scalar hybrid:8 | max err phong / hybrid:8 (SIMD) |
-         |---|---|---|---|---|---|---|---|---|---|---|---|
-",
+        "# Table 1 at three lighting costs\n\n\
+         `T(phong) / T(hybrid:8)` at {n} triangles, {s}², one thread, for three costs of a lit pixel: \
+         **default** (directional light, infinite viewer, shininess {sh}: `L` and `H` constant, the power by squaring), \
+         **real-exponent** (the same at shininess 31.7: a vector `2^(s·log2 b)`), and **point+local** (a point light at \
+         (2, 2, 2) and a local viewer at the camera's eye, shininess {sh}: `L`, `V` and `H` per pixel). Each ratio is \
+         formed within rounds (median and 95 % interval); the default row is Table 1's scene, the others were timed \
+         in the same run, interleaved with it (`lighting-timings.csv`). Frame times in ms [95 % interval]; \
+         errors are the 8-bit max against exact of the same lighting.\n\n\
+         | figure | lighting | scalar phong / hybrid:8 | SIMD phong / hybrid:8 | scalar phong / SIMD hybrid:8 | SIMD flat | SIMD gouraud | SIMD phong | SIMD hybrid:8 | scalar phong | scalar hybrid:8 | max err phong / hybrid:8 (SIMD) |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|\n",
         n = cfg.chart_n(),
         s = cfg.table1.size,
         sh = cfg.table1.shininess,
@@ -1311,14 +1320,8 @@ fn reproduce_lighting(
         }
     }
     Ok(format!(
-        "
-## The lighting-cost table (`lighting.md`)
-
-**{overlap} of {total} ratios have overlapping intervals.**
-
-         | figure | lighting | ratio | run 1 | run 2 | run 2 / run 1 | overlap |
-|---|---|---|---|---|---|---|
-{rows}"
+        "\n## The lighting-cost table (`lighting.md`)\n\n**{overlap} of {total} ratios have overlapping intervals.**\n\n\
+         | figure | lighting | ratio | run 1 | run 2 | run 2 / run 1 | overlap |\n|---|---|---|---|---|---|---|\n{rows}"
     ))
 }
 fn title(f: Figure) -> &'static str {
