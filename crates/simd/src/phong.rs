@@ -1,7 +1,7 @@
 //! `phong`: classic per-pixel Phong, 8 pixels per vector. Each pixel's normal
 //! `n + dn·i` (`Span::normal_at`, unfused, in lanes) is normalised with the chosen
 //! reciprocal square root ([`Rsqrt`]) and lit — at its world position when
-//! the lighting is local ([`Light::levels_at`]).
+//! the lighting is local (`Light::levels_at`).
 
 use segshade_raster::{Span, SpanShader, SpanTarget};
 use segshade_scene::Lighting;
