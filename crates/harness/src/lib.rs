@@ -354,8 +354,9 @@ pub fn triangles(data: &[u8]) {
 /// view) → every method on the backend the input picks (both backends for
 /// the full cross-check), on an image of 1 to 24 pixels a side, with back
 /// faces culled or not, and under a local lighting (a point light — at
-/// the eye, inside the mesh, far away or anywhere — a local viewer, or
-/// both) when the input's last byte asks for one.
+/// the eye, inside the mesh or anywhere — a local viewer, or both) when
+/// the input's last byte asks for one (a light the scene refuses, such as
+/// one at 10³⁰, keeps the default lighting).
 pub fn scene(data: &[u8]) {
     let h = input_hash(data);
     let full = h.is_multiple_of(FULL_CHECK_EVERY);
