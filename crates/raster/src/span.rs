@@ -7,7 +7,7 @@
 //! lives here too, so that setup and pipeline both depend on this module
 //! and not on each other.
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 /// A vertex in screen space: pixel coordinates (row 0 at the top), depth in
 /// `[0, 1]` and its normal. Gouraud's vertex intensities are not part of
@@ -119,6 +119,17 @@ impl Span {
             (self.x0 as usize + i) as f32 + 0.5,
             self.y as f32 + 0.5,
             self.depth_at(i),
+        )
+    }
+
+    /// [`Span::screen_at`] in `f64`, its depth `z + dz·i` taken in `f64`: the
+    /// screen point where the ground truth (and its bounds) unproject pixel `i`.
+    #[inline]
+    pub fn screen_at_f64(&self, i: usize) -> DVec3 {
+        DVec3::new(
+            (self.x0 as usize + i) as f64 + 0.5,
+            self.y as f64 + 0.5,
+            self.z as f64 + self.dz as f64 * i as f64,
         )
     }
 

@@ -155,11 +155,7 @@ pub fn phong_local(lit: &Lighting, span: &Span, i: usize) -> f64 {
 pub fn local(lit: &Lighting, span: &Span, i: usize, eps: f64, sides: f64) -> f64 {
     let t = i as f64;
     let (n, dn) = (span.n.as_dvec3(), span.dn.as_dvec3());
-    let sp = DVec3::new(
-        (span.x0 as usize + i) as f64 + 0.5,
-        span.y as f64 + 0.5,
-        span.z as f64 + span.dz as f64 * t,
-    );
+    let sp = span.screen_at_f64(i);
     // normal_at and depth_at: one product and one sum each, each rounded.
     let n_err = 2.0 * U * (n.length() + dn.length() * t);
     let dz = 2.0 * U * (span.z.abs() as f64 + (span.dz as f64 * t).abs());
@@ -202,14 +198,8 @@ pub fn local_at(
         2.0 * (dp + 2.0 * U * sides * (target.length() + p.length())) / r
     };
     let dl = lit.point().map_or(0.0, |lp| turn(lp.as_dvec3()));
-    let (l, v) = {
-        let (l, _) = lit.directions_f64(p);
-        let v = match lit.viewer() {
-            segshade_scene::Viewer::Local => (lit.eye().as_dvec3() - p).normalize_or_zero(),
-            segshade_scene::Viewer::Infinite => DVec3::Z,
-        };
-        (l, v)
-    };
+    let (l, _) = lit.directions_f64(p);
+    let v = lit.view_f64(p);
     let dv = match lit.viewer() {
         segshade_scene::Viewer::Local => turn(lit.eye().as_dvec3()),
         segshade_scene::Viewer::Infinite => 0.0,

@@ -48,12 +48,7 @@ pub fn exact_at(lighting: &Lighting, span: &Span, i: usize) -> DVec3 {
     if !lighting.is_local() {
         return lighting.shade_f64(normal);
     }
-    let s = DVec3::new(
-        (span.x0 as usize + i) as f64 + 0.5,
-        span.y as f64 + 0.5,
-        span.z as f64 + span.dz as f64 * t,
-    );
-    lighting.shade_f64_at(normal, s)
+    lighting.shade_f64_at(normal, span.screen_at_f64(i))
 }
 
 span_shader!(Exact, vertex_intensity = false);

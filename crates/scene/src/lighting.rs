@@ -533,11 +533,17 @@ impl Lighting {
             Some(lp) => normalize_or_zero_f64(lp.as_dvec3() - p),
             None => self.l.as_dvec3().normalize(),
         };
-        let v = match self.viewer {
+        (l, normalize_or_zero_f64(l + self.view_f64(p)))
+    }
+
+    /// The unit `V` at world position `p` in `f64`: toward the eye for a
+    /// local viewer, `+z` for one at infinity (what
+    /// [`Lighting::directions_f64`] builds `H` from).
+    pub fn view_f64(&self, p: DVec3) -> DVec3 {
+        match self.viewer {
             Viewer::Local => normalize_or_zero_f64(self.eye.as_dvec3() - p),
             Viewer::Infinite => DVec3::Z,
-        };
-        (l, normalize_or_zero_f64(l + v))
+        }
     }
 
     /// [`Lighting::new`] on inputs already checked.

@@ -200,12 +200,7 @@ pub fn twin_tolerance(rsqrt: Rsqrt, lighting: &segshade_scene::Lighting) -> f64 
     let m = lighting.material();
     let eps = rsqrt.relative_error() + 4e-7;
     let s = m.shininess as f64;
-    // A real exponent is taken as 2^(s·log2 b) (POW_ABS_ERR); an integer one
-    // by the same squarings as the scalar code.
-    let power = match lighting.int_shininess() {
-        Some(_) => 0.0,
-        None => POW_ABS_ERR.0 + POW_ABS_ERR.1 * s,
-    };
+    let power = vector_power_error(lighting);
     255.0
         * ((m.kd * m.color.max_element()) as f64 * eps
             + m.ks as f64 * ((1.0 + eps).powf(s) - 1.0 + power))
@@ -225,13 +220,8 @@ pub fn twin_tolerance_local(
     span: &segshade_raster::Span,
     i: usize,
 ) -> f64 {
-    let s = lighting.material().shininess as f64;
-    let power = match lighting.int_shininess() {
-        Some(_) => 0.0,
-        None => POW_ABS_ERR.0 + POW_ABS_ERR.1 * s,
-    };
     let b = segshade_reference::bounds::local(lighting, span, i, rsqrt.relative_error(), 2.0);
-    255.0 * (b + lighting.material().ks as f64 * power) + 1e-3
+    local_levels(lighting, b)
 }
 
 /// [`twin_tolerance_local`] for a coarse sample at the plane point `g` of
@@ -243,14 +233,27 @@ pub fn twin_tolerance_sample(
     span: &segshade_raster::Span,
     g: (i64, i64),
 ) -> f64 {
-    let s = lighting.material().shininess as f64;
-    let power = match lighting.int_shininess() {
-        Some(_) => 0.0,
-        None => POW_ABS_ERR.0 + POW_ABS_ERR.1 * s,
-    };
     let (_, b) =
         segshade_reference::bounds::plane_sample(lighting, span, g, rsqrt.relative_error(), 2.0);
-    255.0 * (b + lighting.material().ks as f64 * power) + 1e-3
+    local_levels(lighting, b)
+}
+
+/// The error of the vector power `2^(s·log2 b)` ([`POW_ABS_ERR`]) for a
+/// real exponent; 0 for an integer one, which both sides take by the same
+/// squarings. Every SIMD-against-scalar tolerance adds it to the specular
+/// term.
+pub(crate) fn vector_power_error(lighting: &segshade_scene::Lighting) -> f64 {
+    match lighting.int_shininess() {
+        Some(_) => 0.0,
+        None => POW_ABS_ERR.0 + POW_ABS_ERR.1 * lighting.material().shininess as f64,
+    }
+}
+
+/// A local lighting's twin tolerance in levels from the two sides' bound
+/// `b`: plus the vector power's error on the specular term and `1e-3`
+/// level for the fill.
+fn local_levels(lighting: &segshade_scene::Lighting, b: f64) -> f64 {
+    255.0 * (b + lighting.material().ks as f64 * vector_power_error(lighting)) + 1e-3
 }
 
 /// How many segment endpoints are lit at once (lane `j` = endpoint `j`).

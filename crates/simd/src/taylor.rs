@@ -133,10 +133,7 @@ pub fn taylor_tolerance(lighting: &Lighting, span: &Span) -> f64 {
     let h_max = (0..span.len())
         .map(|i| nh.at(i as f64))
         .fold(0.0f64, |a, b| a.max(b.abs()));
-    let power = match lighting.int_shininess() {
-        Some(_) => 0.0,
-        None => crate::POW_ABS_ERR.0 + crate::POW_ABS_ERR.1 * s,
-    };
+    let power = crate::vector_power_error(lighting);
     let spec = s * (h_max + dh).max(1.0).powf((s - 1.0).max(0.0)) * dh + power;
     255.0 * ((m.kd * m.color.max_element()) as f64 * dl + m.ks as f64 * spec) + 1e-3
 }
