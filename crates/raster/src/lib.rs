@@ -61,6 +61,15 @@ pub trait SpanShader: Sync {
         false
     }
 
+    /// Whether spans must carry the triangle's depth plane
+    /// ([`Span::z_anchor`], [`Span::dzdy`]), for a shader that takes depths
+    /// off the span (coarse shading's grid samples under a local lighting).
+    /// Otherwise the pipeline leaves them zero: computing them in every
+    /// triangle's setup costs 5–9 % of a frame of 10^6 small triangles.
+    fn needs_depth_plane(&self) -> bool {
+        false
+    }
+
     /// The intensity (RGB) of vertex `v` (its normal `v.n` in world space,
     /// any length; its screen position and depth for a lighting that needs
     /// the world position), for a shader that [needs vertex

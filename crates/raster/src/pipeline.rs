@@ -234,8 +234,25 @@ fn in_pool<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
 
 /// Sets up and classifies the triangles of `tris` (the chunk starting at
 /// mesh index `first`) into `chunk`, and bins them into bands of `rows`
-/// rows (`None`: one band, no bins).
+/// rows (`None`: one band, no bins); spans carry the depth plane if
+/// `depth_plane`.
 fn setup_chunk(
+    chunk: &mut Chunk,
+    t: &Triangles<'_>,
+    snaps: &[Snapped],
+    tris: &[[u32; 3]],
+    lit: Option<&[Vec3]>,
+    depth_plane: bool,
+    bands: Option<(u32, usize)>,
+) {
+    match depth_plane {
+        true => setup_chunk_with::<true>(chunk, t, snaps, tris, lit, bands),
+        false => setup_chunk_with::<false>(chunk, t, snaps, tris, lit, bands),
+    }
+}
+
+/// [`setup_chunk`] with the depth plane's choice a constant.
+fn setup_chunk_with<const DEPTH_PLANE: bool>(
     chunk: &mut Chunk,
     t: &Triangles<'_>,
     snaps: &[Snapped],
@@ -260,7 +277,7 @@ fn setup_chunk(
             stats.near += 1;
             continue;
         }
-        match setup_snapped(
+        match setup_snapped::<DEPTH_PLANE>(
             &fetch(tri),
             &snapped(tri),
             t.width,
@@ -384,6 +401,7 @@ fn draw_inner<S: SpanShader>(
         }
     }
     let snaps = &work.snapped[..];
+    let depth_plane = shader.needs_depth_plane();
 
     // Bands of rows, each cleared and then drawn by one task: small enough
     // that a band's colour and depth (with the intensities, if captured)
@@ -450,7 +468,7 @@ fn draw_inner<S: SpanShader>(
         let w = &mut workers[0];
         bands[0].clear();
         for tris in t.tris.chunks(STREAM_CHUNK) {
-            setup_chunk(chunk, t, snaps, tris, lit, None);
+            setup_chunk(chunk, t, snaps, tris, lit, depth_plane, None);
             add_counts(&mut stats, &chunk.stats);
             draw_band(shader, std::slice::from_ref(chunk), &mut bands[0], None, w);
         }
@@ -480,14 +498,14 @@ fn draw_inner<S: SpanShader>(
             chunks
                 .par_iter_mut()
                 .zip(t.tris.par_chunks(chunk_len))
-                .for_each(|(c, tris)| setup_chunk(c, t, snaps, tris, lit, binning))
+                .for_each(|(c, tris)| setup_chunk(c, t, snaps, tris, lit, depth_plane, binning))
         });
     } else {
         for (c, tris) in chunks.iter_mut().zip(t.tris.chunks(chunk_len)) {
-            setup_chunk(c, t, snaps, tris, lit, binning);
+            setup_chunk(c, t, snaps, tris, lit, depth_plane, binning);
         }
         if t.tris.is_empty() {
-            setup_chunk(&mut chunks[0], t, snaps, &[], lit, binning);
+            setup_chunk(&mut chunks[0], t, snaps, &[], lit, depth_plane, binning);
         }
     }
     for c in chunks.iter() {

@@ -246,7 +246,8 @@ fn centre_rows(lo: i64, hi: i64) -> (i64, i64) {
 /// Sets up a triangle for an image of `width × height`. With [`Cull::Back`],
 /// clockwise (back-facing) triangles are culled; with [`Cull::None`], they
 /// are turned around. With `intensity` (the three vertices' Gouraud
-/// intensities, in the order of `v`), spans interpolate them too.
+/// intensities, in the order of `v`), spans interpolate them too. Spans
+/// carry the depth plane ([`Span::z_anchor`], [`Span::dzdy`]) always.
 pub fn setup(
     v: &[ScreenVertex; 3],
     width: u32,
@@ -254,7 +255,7 @@ pub fn setup(
     cull: Cull,
     intensity: Option<[Vec3; 3]>,
 ) -> Result<TriangleSetup, Skip> {
-    setup_snapped(
+    setup_snapped::<true>(
         v,
         &v.map(|q| Snapped::of(&q)),
         width,
@@ -313,8 +314,10 @@ impl Snapped {
 }
 
 /// [`setup`] of a triangle whose vertices `v` are already snapped (`s[i]`
-/// is [`Snapped::of`] `v[i]`).
-pub(crate) fn setup_snapped(
+/// is [`Snapped::of`] `v[i]`), its spans carrying the depth plane only
+/// with `DEPTH_PLANE` (zero otherwise; a constant, so that the frames that
+/// do not need it pay nothing for it, not even a branch).
+pub(crate) fn setup_snapped<const DEPTH_PLANE: bool>(
     v: &[ScreenVertex; 3],
     s: &[Snapped; 3],
     width: u32,
@@ -412,14 +415,18 @@ pub(crate) fn setup_snapped(
     );
     let at = |p: &Plane| (p.v0 + p.vx * ax + p.vy * ay) as f32;
     let z = plane(vv.map(|s| s.z as f64));
+    let (dzdy, z_anchor) = match DEPTH_PLANE {
+        true => (z.vy as f32, at(&z)),
+        false => (0.0, 0.0),
+    };
     Ok(TriangleSetup {
         edges,
         rows: (r0 as u32, r1 as u32),
         width,
         x_ref: q[0][0],
         y_ref: q[0][1],
-        dzdy: z.vy as f32,
-        z_anchor: at(&z),
+        dzdy,
+        z_anchor,
         z,
         dndy: DVec3::new(n[0].vy, n[1].vy, n[2].vy).as_vec3(),
         anchor,

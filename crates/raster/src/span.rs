@@ -67,9 +67,12 @@ pub struct Span {
     /// the normal at any pixel centre from the triangle alone, whichever
     /// span (band, thread) it is in.
     pub n_anchor: Vec3,
-    /// The depth plane at the centre of [`Span::anchor`] ([`Span::plane_depth`]).
+    /// The depth plane at the centre of [`Span::anchor`] ([`Span::plane_depth`]);
+    /// zero unless the shader asked for it
+    /// ([`SpanShader::needs_depth_plane`](crate::SpanShader::needs_depth_plane)).
     pub z_anchor: f32,
-    /// Depth increment per row (the depth plane's gradient in `y`).
+    /// Depth increment per row (the depth plane's gradient in `y`); zero
+    /// unless the shader asked for it, like [`Span::z_anchor`].
     pub dzdy: f32,
 }
 

@@ -269,3 +269,72 @@ fn a_frame_rendered_into_again_is_a_fresh_render() {
         }
     }
 }
+
+#[test]
+fn spans_carry_the_depth_plane_only_when_the_shader_asks() {
+    // Records every span's depth plane; `ask` is what it answers.
+    struct Planes {
+        ask: bool,
+        seen: std::sync::Mutex<Vec<(u32, u32, f32, f32)>>,
+    }
+    impl SpanShader for Planes {
+        type Scratch = ();
+        fn needs_depth_plane(&self) -> bool {
+            self.ask
+        }
+        fn shade_span(&self, s: &Span, _: SpanTarget<'_>, _: &mut ()) {
+            self.seen
+                .lock()
+                .unwrap()
+                .push((s.y, s.x0, s.z_anchor, s.dzdy));
+        }
+    }
+    // A sloped triangle: depth changes along both axes.
+    let verts = [
+        ScreenVertex {
+            x: 2.0,
+            y: 1.0,
+            z: 0.2,
+            n: Vec3::Z,
+        },
+        ScreenVertex {
+            x: 30.0,
+            y: 5.0,
+            z: 0.9,
+            n: Vec3::Z,
+        },
+        ScreenVertex {
+            x: 9.0,
+            y: 28.0,
+            z: 0.5,
+            n: Vec3::Z,
+        },
+    ];
+    let want = segshade_raster::setup::setup(&verts, 32, 32, Cull::None, None).unwrap();
+    let run = |ask, threads| {
+        let p = Planes {
+            ask,
+            seen: Default::default(),
+        };
+        let opts = RenderOptions {
+            threads,
+            intensity: false,
+        };
+        draw(32, 32, &verts, &[[0, 1, 2]], Cull::None, &p, &opts);
+        let mut seen = p.seen.into_inner().unwrap();
+        seen.sort_by_key(|s| (s.0, s.1));
+        seen
+    };
+    for threads in [1, 2] {
+        let asked = run(true, threads);
+        assert!(asked.len() > 20, "{}", asked.len());
+        for &(y, x0, za, dzdy) in &asked {
+            let s = want.span(y).unwrap();
+            assert_eq!((x0, za, dzdy), (s.x0, s.z_anchor, s.dzdy), "row {y}");
+            assert!(za > 0.0 && dzdy != 0.0, "row {y}: {za} {dzdy}");
+        }
+        let not = run(false, threads);
+        assert_eq!(not.len(), asked.len());
+        assert!(not.iter().all(|s| s.2 == 0.0 && s.3 == 0.0), "{not:?}");
+    }
+}

@@ -262,6 +262,10 @@ impl Shade for WithScratch<'_> {
 impl SpanShader for Coarse {
     type Scratch = CoarseScratch;
 
+    fn needs_depth_plane(&self) -> bool {
+        self.lighting.is_local()
+    }
+
     fn shade_span(&self, span: &Span, target: SpanTarget<'_>, sc: &mut CoarseScratch) {
         let m = WithScratch {
             method: self,

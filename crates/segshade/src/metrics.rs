@@ -324,6 +324,9 @@ pub fn check_bounds(
     }
     impl segshade_raster::SpanShader for Checker<'_> {
         type Scratch = ();
+        fn needs_depth_plane(&self) -> bool {
+            matches!(self.rule, Rule::Coarse(..))
+        }
         fn shade_span(
             &self,
             s: &segshade_raster::Span,

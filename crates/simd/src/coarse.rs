@@ -304,6 +304,10 @@ impl Kernel for Fill<'_> {
 impl SpanShader for Coarse {
     type Scratch = CoarseScratch;
 
+    fn needs_depth_plane(&self) -> bool {
+        self.light.is_local()
+    }
+
     fn shade_span(&self, span: &Span, target: SpanTarget<'_>, scratch: &mut CoarseScratch) {
         by_rsqrt!(self.span(span, target, scratch))
     }

@@ -89,6 +89,9 @@ struct Tolerances<'a> {
 
 impl segshade_raster::SpanShader for Tolerances<'_> {
     type Scratch = ();
+    fn needs_depth_plane(&self) -> bool {
+        true
+    }
     fn shade_span(
         &self,
         s: &segshade_raster::Span,
