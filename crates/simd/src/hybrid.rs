@@ -517,25 +517,38 @@ impl Fill<'_> {
 
     /// A listed placement: each lane's segment found by walking the
     /// endpoints along the chunks (segments of any length); returns the
-    /// levels of the last chunk, for the caller's blend and tail.
+    /// levels of the last chunk, for the caller's blend and tail. A chunk
+    /// inside one segment (or in the last one) broadcasts that segment's
+    /// record instead: the same `I + s·t` in every lane, so the same bits.
     #[inline(always)]
     fn listed<S: Sink>(&self, px: &mut S, plain: usize) -> [F8; 3] {
         let last_seg = self.seg.count().saturating_sub(1);
         let (mut k, mut a, mut b) = (0, 0, self.seg.endpoint(1));
         let mut c = 0;
         loop {
-            let mut tt = [0f32; 8];
-            let rows = std::array::from_fn(|j| {
-                let i = 8 * c + j;
-                // Lanes past the span's last pixel stay in the last segment.
-                while i >= b && k < last_seg {
-                    (k, a) = (k + 1, b);
-                    b = self.seg.endpoint(k + 1);
-                }
-                tt[j] = (i - a) as u32 as f32;
-                F8::new(self.records[k])
-            });
-            let lv = Fill::spread(rows, f8(tt));
+            let i0 = 8 * c;
+            while i0 >= b && k < last_seg {
+                (k, a) = (k + 1, b);
+                b = self.seg.endpoint(k + 1);
+            }
+            let lv = if i0 + 8 <= b || k == last_seg {
+                let r = &self.records[k];
+                let t = <F8 as Lanes>::iota() + F8::splat((i0 - a) as u32 as f32);
+                std::array::from_fn(|ch| lerp(F8::splat(r[ch]), F8::splat(r[ch + 3]), t))
+            } else {
+                let mut tt = [0f32; 8];
+                let rows = std::array::from_fn(|j| {
+                    let i = i0 + j;
+                    // Lanes past the span's last pixel stay in the last segment.
+                    while i >= b && k < last_seg {
+                        (k, a) = (k + 1, b);
+                        b = self.seg.endpoint(k + 1);
+                    }
+                    tt[j] = (i - a) as u32 as f32;
+                    F8::new(self.records[k])
+                });
+                Fill::spread(rows, f8(tt))
+            };
             if c == plain {
                 return lv;
             }
