@@ -406,7 +406,8 @@ fn write_lighting(
     std::fs::write(&p, md).map_err(io(&p))
 }
 
-/// `timings.csv`: every configuration of every scene, as the protocol timed it.
+/// `timings.csv`: every configuration of every scene, as the protocol timed
+/// it, with the scene's lighting cost (`default` for Table 1's own).
 fn write_timings(groups: &[Group], path: &Path) -> Result<(), String> {
     let mut w = csv::Writer::from_path(path).map_err(|e| format!("{}: {e}", path.display()))?;
     w.write_record([
@@ -429,6 +430,7 @@ fn write_timings(groups: &[Group], path: &Path) -> Result<(), String> {
         "noisy",
         "checksum",
         "visits",
+        "cost",
     ])
     .map_err(|e| e.to_string())?;
     for g in groups {
@@ -453,6 +455,7 @@ fn write_timings(groups: &[Group], path: &Path) -> Result<(), String> {
                 g.m.noisy.to_string(),
                 format!("{:016x}", t.checksum),
                 g.m.visits.to_string(),
+                g.cost.name().to_string(),
             ])
             .map_err(|e| e.to_string())?;
         }

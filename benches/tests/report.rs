@@ -110,12 +110,18 @@ fn a_quick_report_writes_every_file_well_formed() {
     }
     let md = std::fs::read_to_string(out.join("lighting.md")).unwrap();
     assert!(md.contains("| sphere | point+local |"), "{md}");
-    let (_, rows) = records(&out.join("lighting-timings.csv"));
+    let (head, rows) = records(&out.join("lighting-timings.csv"));
     assert_eq!(
         rows.len(),
         p.figures.len() * 2 * 10,
         "two costs × ten configurations per figure"
     );
+    for cost in ["real-exponent", "point+local"] {
+        let of_cost = rows.iter().filter(|r| r[col(&head, "cost")] == cost);
+        assert_eq!(of_cost.count(), p.figures.len() * 10, "{cost}");
+    }
+    let (head, rows) = records(&out.join("timings.csv"));
+    assert!(rows.iter().all(|r| r[col(&head, "cost")] == "default"));
 
     // accuracy.csv: every method × backend × figure × n × shininess.
     let (head, rows) = records(&out.join("accuracy.csv"));

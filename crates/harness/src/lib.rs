@@ -437,10 +437,9 @@ pub fn scene(data: &[u8]) {
             scene = lit;
         }
     }
-    let local = scene.lighting.is_local();
     let pairs: Vec<(Method, Backend)> = scene_pairs(full, backend)
         .into_iter()
-        .filter(|(m, _)| !(local && m.needs_constant_light()))
+        .filter(|&(m, b)| segshade::runnable(m, b, &scene.lighting).is_ok())
         .collect();
     render_scene(&scene, &pairs, full, pick, &simd);
 }

@@ -41,7 +41,9 @@ pub mod timing;
 
 pub use backend::{Backend, Variant};
 pub use method::{DEFAULT_BUDGET, MAX_BUDGET, MAX_SEGMENT, Method, ParseMethodError};
-pub use render::{MAX_SIZE, RenderError, RenderSubject, SharedFrame, render, render_into};
+pub use render::{
+    MAX_SIZE, RenderError, RenderSubject, SharedFrame, render, render_into, runnable,
+};
 
 pub use segshade_raster::{Frame, RenderOptions, RenderStats};
 pub use segshade_scene::{

@@ -4,7 +4,7 @@ use segshade_raster::{SpanShader, render_into as raster_into};
 
 use crate::floor::Coverage;
 use crate::shaders::{ShaderVisitor, with_shader};
-use crate::{Backend, Frame, Method, RenderOptions, Scene, Variant, timing};
+use crate::{Backend, Frame, Lighting, Method, RenderOptions, Scene, Variant, timing};
 use std::fmt;
 
 /// Why a frame could not be rendered.
@@ -60,6 +60,21 @@ impl std::error::Error for RenderError {}
 
 /// The largest image side accepted (the rasterizer's guard band is 2^19).
 pub const MAX_SIZE: u32 = 16384;
+
+/// Whether `backend` renders `method` under `lighting`: `Ok`, or
+/// [`RenderError::Unsupported`] when the backend lacks the method, or
+/// [`RenderError::Lighting`] when the lighting is local and the method
+/// assumes a constant `L` and `H` ([`Method::needs_constant_light`]). The
+/// one check behind [`render`], [`RenderSubject`] and the shader dispatch.
+pub fn runnable(method: Method, backend: Backend, lighting: &Lighting) -> Result<(), RenderError> {
+    if !backend.supports(method) {
+        return Err(RenderError::Unsupported(method, backend));
+    }
+    if lighting.is_local() && method.needs_constant_light() {
+        return Err(RenderError::Lighting(method));
+    }
+    Ok(())
+}
 
 /// Renders `scene` with `method` on `backend` (the SIMD backend in the
 /// variant it carries) into a new frame. `options` sets the threads (0 or 1:
@@ -207,12 +222,7 @@ impl<'a> RenderSubject<'a> {
         frame: &SharedFrame,
     ) -> Result<RenderSubject<'a>, RenderError> {
         let backend = variant.on(backend);
-        if !backend.supports(variant.method) {
-            return Err(RenderError::Unsupported(variant.method, backend));
-        }
-        if scene.lighting.is_local() && variant.method.needs_constant_light() {
-            return Err(RenderError::Lighting(variant.method));
-        }
+        runnable(variant.method, backend, &scene.lighting)?;
         Ok(RenderSubject {
             scene,
             method: variant.method,

@@ -66,10 +66,8 @@ pub fn with_shader<V: ShaderVisitor>(
     lighting: &Lighting,
     visitor: V,
 ) -> Result<V::Output, RenderError> {
+    crate::render::runnable(method, backend, lighting)?;
     let lit = *lighting;
-    if lit.is_local() && method.needs_constant_light() {
-        return Err(RenderError::Lighting(method));
-    }
     Ok(match (backend, method) {
         // Shades nothing, so both backends share it.
         (_, Method::Null) => visitor.visit(&Null),
@@ -91,6 +89,7 @@ pub fn with_shader<V: ShaderVisitor>(
         (Backend::Scalar, Method::Flat) => visitor.visit(&reference::Flat::new(lit)),
         (Backend::Scalar, Method::Taylor) => visitor.visit(&reference::Taylor::new(lit)),
         (Backend::Simd(_), Method::Taylor) => visitor.visit(&simd::Taylor::new(lit)),
+        // Refused by `runnable` above; the arm keeps the match whole.
         (Backend::Simd(_), Method::Exact) => {
             return Err(RenderError::Unsupported(method, backend));
         }
