@@ -187,6 +187,15 @@ pub fn file_name(m: Method) -> String {
     m.to_string().replace(':', "")
 }
 
+/// A method's label in a table: `hybrid:8` on the scalar backend,
+/// `hybrid:8/simd` on another.
+pub fn label(m: Method, b: Backend) -> String {
+    match b {
+        Backend::Scalar => m.to_string(),
+        b => format!("{m}/{b}"),
+    }
+}
+
 /// Formats `v` with `digits` decimals, or as `NaN`/`inf`.
 pub fn num(v: f64, digits: usize) -> String {
     if v.is_finite() {

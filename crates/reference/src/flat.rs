@@ -26,11 +26,13 @@ impl Flat {
     }
 
     /// The colour written to every visible pixel.
+    #[inline]
     pub fn rgb(&self) -> Vec3 {
         self.rgb
     }
 
     /// The same, packed.
+    #[inline]
     pub fn color(&self) -> u32 {
         self.color
     }

@@ -30,6 +30,7 @@ impl Gouraud {
 
     /// The intensity of vertex `v` (step 3): its normal lit at its screen
     /// point ([`Lighting::shade_vertex_at`]).
+    #[inline]
     pub fn light_vertex(&self, v: &ScreenVertex) -> Vec3 {
         self.lighting.shade_vertex_at(v.n, Vec3::new(v.x, v.y, v.z))
     }

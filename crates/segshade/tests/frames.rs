@@ -139,26 +139,16 @@ fn render_stats_add_up() {
 #[test]
 fn bad_sizes_and_unsupported_methods_are_errors() {
     let mut s = scene(Figure::Sphere, 50, 16);
-    s.width = 0;
-    assert!(
-        render(
+    for width in [0, segshade::MAX_SIZE + 1] {
+        s.width = width;
+        let r = render(
             &s,
             Method::Phong,
             Backend::Scalar,
-            &RenderOptions::default()
-        )
-        .is_err()
-    );
-    s.width = segshade::MAX_SIZE + 1;
-    assert!(
-        render(
-            &s,
-            Method::Phong,
-            Backend::Scalar,
-            &RenderOptions::default()
-        )
-        .is_err()
-    );
+            &RenderOptions::default(),
+        );
+        assert!(r.is_err(), "width {width}");
+    }
     assert!("hybrid:0".parse::<Method>().is_err());
     assert!("hybrid:x".parse::<Method>().is_err());
     assert!("phang".parse::<Method>().is_err());

@@ -3,39 +3,35 @@
 //! vector: depths, one compare, two blends, two stores.
 
 use glam::Vec3;
-use segshade_raster::{Span, SpanShader, SpanTarget, quantize_rgb};
+use segshade_raster::{Span, SpanShader, SpanTarget};
 use segshade_scene::Lighting;
 
 use crate::lanes::F8;
 use crate::pixels::depth;
 use crate::pixels::{Chunks, Color, Kernel, Sink, for_chunks, with_sink};
 
-/// Constant-colour fill with depth test.
+/// Constant-colour fill with depth test: the scalar
+/// [`segshade_reference::Flat`]'s colour, 8 pixels per vector.
 #[derive(Clone, Copy, Debug)]
-pub struct Flat {
-    rgb: Vec3,
-    color: u32,
-}
+pub struct Flat(segshade_reference::Flat);
 
 impl Flat {
     /// Fills with the material's ambient + diffuse colour under full light
-    /// (the scalar floor's colour).
+    /// (the scalar method's colour).
     pub fn new(lighting: Lighting) -> Flat {
-        let rgb = lighting.flat_color();
-        Flat {
-            rgb,
-            color: quantize_rgb(rgb),
-        }
+        Flat(segshade_reference::Flat::new(lighting))
     }
 
     /// The colour written to every visible pixel.
+    #[inline]
     pub fn rgb(&self) -> Vec3 {
-        self.rgb
+        self.0.rgb()
     }
 
     /// The same, packed.
+    #[inline]
     pub fn color(&self) -> u32 {
-        self.color
+        self.0.color()
     }
 }
 
@@ -54,7 +50,7 @@ impl Kernel for Run<'_> {
     #[inline(always)]
     fn run<S: Sink>(&self, px: &mut S) {
         let (flat, span) = (self.0, self.1);
-        let c = Color::Packed(flat.color, flat.rgb);
+        let c = Color::Packed(flat.color(), flat.rgb());
         for_chunks(px, span.len(), &mut Fill(span, c));
     }
 }

@@ -9,22 +9,22 @@ use crate::lanes::{F8, clamp0};
 use crate::pixels::{Chunks, Color, Kernel, Sink, for_chunks, with_sink};
 use crate::pixels::{depth, intensities};
 
-/// Gouraud shading.
+/// Gouraud shading: the scalar [`segshade_reference::Gouraud`]'s vertex
+/// lighting, its interpolation 8 pixels per vector.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct Gouraud {
-    lighting: Lighting,
-}
+pub struct Gouraud(segshade_reference::Gouraud);
 
 impl Gouraud {
     /// Gouraud shading for `lighting`, applied at the vertices (the
-    /// scalar reference's vertex lighting, [`Lighting::shade_vertex`]).
+    /// scalar reference's vertex lighting,
+    /// [`segshade_reference::Gouraud::light_vertex`]).
     pub fn new(lighting: Lighting) -> Gouraud {
-        Gouraud { lighting }
+        Gouraud(segshade_reference::Gouraud::new(lighting))
     }
 
     /// Light and material.
     pub fn lighting(&self) -> &Lighting {
-        &self.lighting
+        self.0.lighting()
     }
 }
 
@@ -52,8 +52,7 @@ impl SpanShader for Gouraud {
         true
     }
     fn light_vertex(&self, v: &segshade_raster::ScreenVertex) -> glam::Vec3 {
-        self.lighting
-            .shade_vertex_at(v.n, glam::Vec3::new(v.x, v.y, v.z))
+        self.0.light_vertex(v)
     }
     // Inlined into the loop over a triangle's spans (as `Flat`'s).
     #[inline(always)]

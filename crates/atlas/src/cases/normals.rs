@@ -61,14 +61,7 @@ pub fn generate(atlas: &mut Atlas) -> Result<(), String> {
     let rows = sweep(128);
     let mut t = String::from("| normal length s |");
     for (m, b, _) in &rows[0].1 {
-        t += &format!(
-            " {m}{} |",
-            if *b == Backend::Scalar {
-                String::new()
-            } else {
-                format!("/{b}")
-            }
-        );
+        t += &format!(" {} |", crate::label(*m, *b));
     }
     t += "\n|---:|";
     t += &"---:|".repeat(rows[0].1.len());

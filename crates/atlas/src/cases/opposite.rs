@@ -110,13 +110,8 @@ pub fn generate(atlas: &mut Atlas) -> Result<(), String> {
             _ => "—".into(),
         };
         t += &format!(
-            "| {}{} | {} | {} | {place} | {predicted} |\n",
-            m,
-            if b == Backend::Scalar {
-                String::new()
-            } else {
-                format!("/{b}")
-            },
+            "| {} | {} | {} | {place} | {predicted} |\n",
+            crate::label(m, b),
             num(max, 2),
             bad.len()
         );

@@ -132,14 +132,7 @@ pub fn generate(atlas: &mut Atlas) -> Result<(), String> {
         .filter(|(m, _)| *m != Method::Exact)
         .collect();
     for (m, b) in &shown {
-        t += &format!(
-            " {m}{} |",
-            if *b == Backend::Scalar {
-                String::new()
-            } else {
-                format!("/{b}")
-            }
-        );
+        t += &format!(" {} |", crate::label(*m, *b));
     }
     t += "\n|---:|---:|";
     t += &"---:|".repeat(shown.len());
