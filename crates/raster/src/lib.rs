@@ -65,7 +65,8 @@ pub trait SpanShader: Sync {
     /// ([`Span::z_anchor`], [`Span::dzdy`]), for a shader that takes depths
     /// off the span (coarse shading's grid samples under a local lighting).
     /// Otherwise the pipeline leaves them zero: computing them in every
-    /// triangle's setup costs 5–9 % of a frame of 10^6 small triangles.
+    /// triangle's setup cost SIMD flat 1 % more instructions, and a few
+    /// percent of its time, at 10^6 small triangles (docs/method.md §4.5).
     fn needs_depth_plane(&self) -> bool {
         false
     }
