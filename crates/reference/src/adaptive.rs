@@ -57,6 +57,10 @@ const DEGENERATE: f64 = 1e-6;
 /// evaluation (a few dozen operations, each within `2^-53`).
 const SLACK: f64 = 1.0 + 1e-9;
 
+/// `1/SLACK`, rounded down, so that lower bounds shrink by a multiplication
+/// instead of a division (the one extra rounding is within [`SLACK`]).
+const SHRINK: f64 = 1.0 - 1e-9;
+
 /// The per-lighting constants of the placement: material terms, the
 /// exponent's maxima, the budget.
 #[derive(Clone, Copy, Debug)]
@@ -235,13 +239,13 @@ impl Placer {
     /// `K·h/2 ≤ T` with `K ≥ max|I'|` in any case (docs/method.md §3.10).
     /// 0 where `|N|` may come within `1e-6` of 0; NaN on NaN input.
     pub fn admissible(&self, shape: &Shape, a: f64, b: f64) -> f64 {
-        let (r_min, r_max) = shape.radii(a, b);
-        // NaN fails the comparison too.
-        if r_min.partial_cmp(&DEGENERATE) != Some(std::cmp::Ordering::Greater) {
+        let (inv_min, inv_max) = shape.inverse_radii(a, b);
+        // |N| > 1e-6 everywhere on [a, b]; NaN fails the comparison too.
+        if inv_min.partial_cmp(&(1.0 / DEGENERATE)) != Some(std::cmp::Ordering::Less) {
             return 0.0;
         }
-        let (dl_lo, dl_hi) = shape.dl.range(a, b, r_min, r_max);
-        let (x_lo, x_hi) = shape.dh.range(a, b, r_min, r_max);
+        let (dl_lo, dl_hi) = shape.dl.range(a, b, inv_min, inv_max);
+        let (x_lo, x_hi) = shape.dh.range(a, b, inv_min, inv_max);
         let s = self.s;
         // The clamps' kinks: u·L or (for s < 2) u·H crossing 0 inside.
         let kink = (dl_lo < 0.0 && dl_hi > 0.0) || (s < 2.0 && x_lo < 0.0 && x_hi > 0.0);
@@ -265,9 +269,9 @@ impl Placer {
         let spec_lo = if xl <= 0.0 {
             0.0
         } else if s >= 2.0 {
-            self.ks * powi(xl, self.ceil0) / SLACK
+            self.ks * powi(xl, self.ceil0) * SHRINK
         } else {
-            self.ks * xl.powf(s) / SLACK
+            self.ks * xl.powf(s) * SHRINK
         };
         // The clamp at 1, per channel: a channel whose unclamped range
         // straddles 1 may have a kink; one entirely above is constant.
@@ -292,7 +296,7 @@ impl Placer {
         if !diffuse_on {
             d = 0.0;
         }
-        let u1 = shape.dn / r_min;
+        let u1 = shape.dn * inv_min;
         let u2 = 3.0 * u1 * u1;
         let (g2, g1, gk) = if spec_on {
             let (one_lo, root_lo) = (1.0 - xl * xl, (1.0 - xl * xl).sqrt());
@@ -362,14 +366,16 @@ impl Line {
         if t.is_finite() { t } else { f64::NAN }
     }
 
-    /// Bounds on `N(t)·V/|N(t)|` over `[a, b]`, given `|N| ∈ [r_min, r_max]`
-    /// there: the numerator is linear, so its range is its ends'.
-    fn range(&self, a: f64, b: f64, r_min: f64, r_max: f64) -> (f64, f64) {
+    /// Bounds on `N(t)·V/|N(t)|` over `[a, b]`, given `1/|N| ∈ [inv_max,
+    /// inv_min]` there: the numerator is linear, so its range is its ends'.
+    /// (Only the signs of the negative bounds are used, and the slack
+    /// keeps them.)
+    fn range(&self, a: f64, b: f64, inv_min: f64, inv_max: f64) -> (f64, f64) {
         let (na, nb) = (self.p + self.q * a, self.p + self.q * b);
         let (lo, hi) = (na.min(nb), na.max(nb));
-        let hi = if hi > 0.0 { hi / r_min } else { hi / r_max };
-        let lo = if lo >= 0.0 { lo / r_max } else { lo / r_min };
-        (lo.max(-1.0) / SLACK, hi.min(1.0) * SLACK)
+        let hi = hi * if hi > 0.0 { inv_min } else { inv_max };
+        let lo = lo * if lo >= 0.0 { inv_max } else { inv_min };
+        (lo.max(-1.0) * SHRINK, hi.min(1.0) * SLACK)
     }
 }
 
@@ -380,6 +386,8 @@ pub struct Shape {
     nn: f64,
     nd: f64,
     dd: f64,
+    /// Where `|N(t)|²` is smallest on the whole line (`−∞` if `dn = 0`).
+    t_star: f64,
     /// `|dn|`.
     dn: f64,
     /// `N(t)·L` and `N(t)·H`.
@@ -391,11 +399,16 @@ impl Shape {
     /// The shape of `span`'s normal under `placer`'s light.
     pub fn new(placer: &Placer, span: &Span) -> Shape {
         let (n, dn) = (span.n.as_dvec3(), span.dn.as_dvec3());
-        let dd = dn.length_squared();
+        let (dd, nd) = (dn.length_squared(), n.dot(dn));
         Shape {
             nn: n.length_squared(),
-            nd: n.dot(dn),
+            nd,
             dd,
+            t_star: if dd > 0.0 {
+                -nd / dd
+            } else {
+                f64::NEG_INFINITY
+            },
             dn: dd.sqrt(),
             dl: Line {
                 p: n.dot(placer.l),
@@ -408,18 +421,14 @@ impl Shape {
         }
     }
 
-    /// Smallest and largest `|N(t)|` on `[a, b]`: the quadratic `|N|²` is
-    /// largest at an end, smallest at `t* = −nd/dd` clamped to `[a, b]`.
-    fn radii(&self, a: f64, b: f64) -> (f64, f64) {
+    /// Largest and smallest `1/|N(t)|` on `[a, b]` (in that order): the
+    /// quadratic `|N|²` is largest at an end, smallest at `t* = −nd/dd`
+    /// clamped to `[a, b]`. Reciprocals, so that the callers multiply.
+    fn inverse_radii(&self, a: f64, b: f64) -> (f64, f64) {
         let r2 = |t: f64| (self.nn + (2.0 * self.nd + self.dd * t) * t).max(0.0);
-        let t_star = if self.dd > 0.0 {
-            (-self.nd / self.dd).clamp(a, b)
-        } else {
-            a
-        };
         let (ra, rb) = (r2(a), r2(b));
-        let lo = ra.min(rb).min(r2(t_star));
-        ((lo / SLACK).sqrt(), (ra.max(rb) * SLACK).sqrt())
+        let lo = ra.min(rb).min(r2(self.t_star.clamp(a, b)));
+        ((SLACK / lo).sqrt(), (SHRINK / ra.max(rb)).sqrt())
     }
 }
 
