@@ -159,27 +159,51 @@ impl Placer {
     /// `w = 0`) and returns how many: for callers that keep the placements
     /// of several spans in one buffer ([`Segments::listed`] reads each).
     pub fn place_into(&self, span: &Span, w: usize, buf: &mut Vec<u32>) -> usize {
+        self.place_into_within(span, w, 0.0, buf)
+    }
+
+    /// [`Placer::place_into`] given `floor`, a lower bound on the span's
+    /// admissible length over its first `w` pixels — such as
+    /// [`Placer::admissible_over`] a group of spans that includes it: the
+    /// same endpoints, without bounding the span again when it fits one
+    /// segment under `floor` and has no kink inside. (The bound only
+    /// shrinks as its ranges widen, operation by operation, so the span's
+    /// own bound is at least `floor`; `0` always bounds the span itself.)
+    pub fn place_into_within(
+        &self,
+        span: &Span,
+        w: usize,
+        floor: f64,
+        buf: &mut Vec<u32>,
+    ) -> usize {
         let start = buf.len();
         if w == 0 {
             return 0;
         }
         buf.push(0);
         if w > 1 {
-            let shape = Shape::new(self, span);
             let last = (w - 1) as f64;
+            let (dl, dh) = (Line::new(span, self.l), Line::new(span, self.h));
             // The kinks' brackets, in order: at most two roots.
             let mut cuts = [f64::NAN; 2];
-            cuts[0] = shape.dl.root();
+            cuts[0] = dl.root();
             if self.s < 2.0 {
-                cuts[1] = shape.dh.root();
+                cuts[1] = dh.root();
             }
             if cuts[1] < cuts[0] {
                 cuts.swap(0, 1);
             }
+            // NaN (no root) fails the test.
+            let inside = |c: f64| c > 0.0 && c < last;
+            if floor * SHRINK >= last && !inside(cuts[0]) && !inside(cuts[1]) {
+                // One piece [0, w − 1] whose bound covers it: one segment.
+                buf.push((w - 1) as u32);
+                return buf.len() - start;
+            }
+            let shape = Shape::with_lines(span, dl, dh);
             let mut a = 0usize;
             for c in cuts {
-                // NaN (no root) fails the test.
-                if c > 0.0 && c < last {
+                if inside(c) {
                     let (lo, hi) = (c.floor() as usize, c.ceil() as usize);
                     for p in [lo, hi] {
                         if p > a {
@@ -246,6 +270,71 @@ impl Placer {
         }
         let (dl_lo, dl_hi) = shape.dl.range(a, b, inv_min, inv_max);
         let (x_lo, x_hi) = shape.dh.range(a, b, inv_min, inv_max);
+        self.bound(inv_min, shape.dn, (dl_lo, dl_hi), (x_lo, x_hi))
+    }
+
+    /// The admissible length over every pixel of `spans` at once (each span
+    /// over its whole length; all from one triangle, so one `dn`): the
+    /// bound of [`Placer::admissible`] on the union of the spans' ranges.
+    /// At most each span's own bound over `[0, len − 1]` (every operation of
+    /// the bound is monotone in the ranges), so it is a `floor` for
+    /// [`Placer::place_into_within`]. 0 when a value is not finite, the
+    /// spans do not share `dn`, or `|N|` may come within `1e-6` of 0.
+    pub fn admissible_over(&self, spans: &[Span]) -> f64 {
+        let Some(first) = spans.first() else {
+            return 0.0;
+        };
+        let dn = first.dn.as_dvec3();
+        let (dd, dnl, dnh) = (dn.length_squared(), dn.dot(self.l), dn.dot(self.h));
+        let (mut r2_lo, mut r2_hi) = (f64::INFINITY, 0.0f64);
+        let (mut l_lo, mut l_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        let (mut h_lo, mut h_hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut finite = true;
+        for s in spans {
+            finite &= s.n.is_finite() && s.dn == first.dn;
+            let n = s.n.as_dvec3();
+            let last = s.len().saturating_sub(1) as f64;
+            // As Shape::inverse_radii and Line::range evaluate them on
+            // [0, last].
+            let (nn, nd) = (n.length_squared(), n.dot(dn));
+            let r2 = |t: f64| (nn + (2.0 * nd + dd * t) * t).max(0.0);
+            let t_star = if dd > 0.0 {
+                -nd / dd
+            } else {
+                f64::NEG_INFINITY
+            };
+            let (ra, rb) = (r2(0.0), r2(last));
+            r2_lo = r2_lo.min(ra.min(rb).min(r2(t_star.clamp(0.0, last))));
+            r2_hi = r2_hi.max(ra.max(rb));
+            let (pl, ph) = (n.dot(self.l), n.dot(self.h));
+            let (la, lb) = (pl + dnl * 0.0, pl + dnl * last);
+            let (ha, hb) = (ph + dnh * 0.0, ph + dnh * last);
+            l_lo = l_lo.min(la.min(lb));
+            l_hi = l_hi.max(la.max(lb));
+            h_lo = h_lo.min(ha.min(hb));
+            h_hi = h_hi.max(ha.max(hb));
+        }
+        // NaN anywhere (f64::min and max skip it) or a shared dn that is not
+        // finite: no floor.
+        if !finite || !first.dn.is_finite() {
+            return 0.0;
+        }
+        let (inv_min, inv_max) = ((SLACK / r2_lo).sqrt(), (SHRINK / r2_hi).sqrt());
+        if inv_min.partial_cmp(&(1.0 / DEGENERATE)) != Some(std::cmp::Ordering::Less) {
+            return 0.0;
+        }
+        self.bound(
+            inv_min,
+            dd.sqrt(),
+            range_of(l_lo, l_hi, inv_min, inv_max),
+            range_of(h_lo, h_hi, inv_min, inv_max),
+        )
+    }
+
+    /// The admissible length from the ranges of `N̂·L` and `N̂·H` on a
+    /// piece, `1/min|N|` there and `|dn|` (docs/method.md §3.10).
+    fn bound(&self, inv_min: f64, dn: f64, dl: (f64, f64), dh: (f64, f64)) -> f64 {
+        let ((dl_lo, dl_hi), (x_lo, x_hi)) = (dl, dh);
         let s = self.s;
         // The clamps' kinks: u·L or (for s < 2) u·H crossing 0 inside.
         let kink = (dl_lo < 0.0 && dl_hi > 0.0) || (s < 2.0 && x_lo < 0.0 && x_hi > 0.0);
@@ -296,7 +385,7 @@ impl Placer {
         if !diffuse_on {
             d = 0.0;
         }
-        let u1 = shape.dn * inv_min;
+        let u1 = dn * inv_min;
         let u2 = 3.0 * u1 * u1;
         let (g2, g1, gk) = if spec_on {
             let (one_lo, root_lo) = (1.0 - xl * xl, (1.0 - xl * xl).sqrt());
@@ -372,12 +461,28 @@ impl Line {
     /// keeps them.)
     fn range(&self, a: f64, b: f64, inv_min: f64, inv_max: f64) -> (f64, f64) {
         let (na, nb) = (self.p + self.q * a, self.p + self.q * b);
-        let (lo, hi) = (na.min(nb), na.max(nb));
-        let hi = hi * if hi > 0.0 { inv_min } else { inv_max };
-        let lo = lo * if lo >= 0.0 { inv_max } else { inv_min };
-        (lo.max(-1.0) * SHRINK, hi.min(1.0) * SLACK)
+        range_of(na.min(nb), na.max(nb), inv_min, inv_max)
+    }
+
+    /// `N(t)·v` of `span`'s normal.
+    fn new(span: &Span, v: DVec3) -> Line {
+        Line {
+            p: span.n.as_dvec3().dot(v),
+            q: span.dn.as_dvec3().dot(v),
+        }
     }
 }
+
+/// Bounds on `N·V/|N|` where the numerator lies in `[lo, hi]` and `1/|N|` in
+/// `[inv_max, inv_min]`.
+#[inline]
+fn range_of(lo: f64, hi: f64, inv_min: f64, inv_max: f64) -> (f64, f64) {
+    let hi = hi * if hi > 0.0 { inv_min } else { inv_max };
+    let lo = lo * if lo >= 0.0 { inv_max } else { inv_min };
+    (lo.max(-1.0) * SHRINK, hi.min(1.0) * SLACK)
+}
+
+impl Line {}
 
 /// A span's normal as the placement sees it: `|N(t)|² = nn + 2·nd·t + dd·t²`
 /// and the two dot products, in `f64` from the span's `f32` values.
@@ -398,6 +503,10 @@ pub struct Shape {
 impl Shape {
     /// The shape of `span`'s normal under `placer`'s light.
     pub fn new(placer: &Placer, span: &Span) -> Shape {
+        Shape::with_lines(span, Line::new(span, placer.l), Line::new(span, placer.h))
+    }
+
+    fn with_lines(span: &Span, dl: Line, dh: Line) -> Shape {
         let (n, dn) = (span.n.as_dvec3(), span.dn.as_dvec3());
         let (dd, nd) = (dn.length_squared(), n.dot(dn));
         Shape {
@@ -410,14 +519,8 @@ impl Shape {
                 f64::NEG_INFINITY
             },
             dn: dd.sqrt(),
-            dl: Line {
-                p: n.dot(placer.l),
-                q: dn.dot(placer.l),
-            },
-            dh: Line {
-                p: n.dot(placer.h),
-                q: dn.dot(placer.h),
-            },
+            dl,
+            dh,
         }
     }
 

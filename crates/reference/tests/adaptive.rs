@@ -7,7 +7,7 @@
 use glam::{DVec3, Vec3};
 use proptest::prelude::*;
 use segshade_raster::Span;
-use segshade_reference::adaptive::{DEFAULT_BUDGET, Placer};
+use segshade_reference::adaptive::{DEFAULT_BUDGET, Placer, Shape};
 use segshade_reference::pixels::intensities;
 use segshade_reference::{Adaptive, Exact, bounds};
 use segshade_scene::{Lighting, Material};
@@ -102,6 +102,47 @@ proptest! {
         sp.n *= scale;
         sp.dn *= scale;
         prop_assert!(check(&lit, t, &sp).is_ok(), "{:?}: {}", sp, check(&lit, t, &sp).unwrap_err());
+    }
+
+    /// One bound over a triangle's spans is a floor for each span's own
+    /// (`Placer::admissible_over`), and placing with it changes nothing:
+    /// spans of one normal field `N(x, y) = n + dn·x + dy·y` (one `dn`),
+    /// each from its own `x` and of its own width.
+    #[test]
+    fn a_bound_over_spans_is_a_floor_for_each_and_places_the_same(
+        (a, b) in arb_ends(),
+        dy in (-0.2f32..0.2, -0.2f32..0.2, -0.2f32..0.2),
+        light in arb_unit(),
+        shininess in prop_oneof![1u32..64, 64u32..2048],
+        real in prop::bool::ANY,
+        rows in prop::collection::vec((-40i32..40, 0usize..120), 1..12),
+        t in prop::sample::select(vec![10u32, DEFAULT_BUDGET, 400]),
+    ) {
+        let lit = lighting(light, shininess as f32 + if real { 0.5 } else { 0.0 });
+        let base = span(a, b, 64, &lit);
+        let dy = Vec3::new(dy.0, dy.1, dy.2);
+        let spans: Vec<Span> = rows
+            .iter()
+            .enumerate()
+            .map(|(r, &(x, w))| Span {
+                x1: w as u32,
+                n: base.n + base.dn * x as f32 + dy * r as f32,
+                ..base
+            })
+            .collect();
+        let p = Placer::new(&lit, t);
+        let floor = p.admissible_over(&spans);
+        for s in &spans {
+            let w = s.len();
+            if w > 1 {
+                let own = p.admissible(&Shape::new(&p, s), 0.0, (w - 1) as f64);
+                prop_assert!(!(floor > own), "floor {} > own bound {} of {:?}", floor, own, s);
+            }
+            let (mut with, mut without) = (Vec::new(), Vec::new());
+            p.place_into_within(s, w, floor, &mut with);
+            p.place_into(s, w, &mut without);
+            prop_assert_eq!(with, without);
+        }
     }
 
     /// The placement: endpoints from 0 to w − 1, strictly increasing (so the

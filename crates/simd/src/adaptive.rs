@@ -21,6 +21,11 @@ use crate::pixels::with_sink;
 // The names `dispatch!` (in `batched_span_shader!`) spells.
 use crate::{Batch, Rsqrt, SimdOptions, Strategy};
 
+/// How many consecutive spans of a triangle share one bound in the triangle
+/// strategy: fewer bounds for more, tighter ones (more spans fit one
+/// segment) for fewer.
+pub const FLOOR_GROUP: usize = 8;
+
 /// The adaptive method with a budget of `T` levels, on lanes.
 ///
 /// Its derivation assumes a constant `L` and `H` (a directional light and
@@ -58,13 +63,22 @@ impl Adaptive {
         self.options
     }
 
-    /// Places span `s`'s first `w` pixels, appending its endpoints to
+    /// Places span `s`'s first `w` pixels given a `floor` on its admissible
+    /// length ([`Placer::place_into_within`]), appending its endpoints to
     /// `sc.ends` from `e` and their SoA form to `sc.pixels`/`sc.inv` from
     /// `o`; returns the number of endpoints.
     #[inline(always)]
-    fn place(&self, s: &Span, w: usize, sc: &mut HybridScratch, e: usize, o: usize) -> usize {
+    fn place(
+        &self,
+        s: &Span,
+        w: usize,
+        floor: f64,
+        sc: &mut HybridScratch,
+        e: usize,
+        o: usize,
+    ) -> usize {
         sc.ends.truncate(e);
-        let ne = self.placer.place_into(s, w, &mut sc.ends);
+        let ne = self.placer.place_into_within(s, w, floor, &mut sc.ends);
         sc.reserve(o + ne);
         if let Some(seg) = Segments::listed(&sc.ends[e..e + ne]) {
             seg.write_soa(&mut sc.pixels[o..], &mut sc.inv[o..]);
@@ -83,7 +97,7 @@ impl Adaptive {
         if w == 0 {
             return;
         }
-        let ne = self.place(span, w, sc, 0, 0);
+        let ne = self.place(span, w, 0.0, sc, 0, 0);
         let px = &sc.pixels;
         light_endpoints::<V, R>(
             &self.light,
@@ -100,13 +114,21 @@ impl Adaptive {
 
     /// The triangle strategy: place and collect the endpoint normals of up
     /// to [`BUDGET`](crate::hybrid::BUDGET) endpoints' worth of spans,
-    /// light them all, then fill each span ([`in_groups`]).
+    /// light them all, then fill each span ([`in_groups`]). Each run of
+    /// [`FLOOR_GROUP`] spans is bounded once first
+    /// ([`Placer::admissible_over`]): a span that fits one segment under
+    /// its run's bound is placed without a bound of its own.
     fn triangle<V: Lanes, R: RsqrtMode>(
         &self,
         spans: &[Span],
         band: &mut Band<'_>,
         sc: &mut HybridScratch,
     ) {
+        sc.floors.clear();
+        let floors = spans
+            .chunks(FLOOR_GROUP)
+            .map(|g| self.placer.admissible_over(g));
+        sc.floors.extend(floors);
         in_groups::<V, R, _>(
             &self.light,
             spans,
@@ -114,7 +136,10 @@ impl Adaptive {
             sc,
             // Placed before the budget is checked, so that a span past it
             // is placed again, from 0, in the next group.
-            |s, sc, at| (self.place(s, s.len(), sc, at, at), ()),
+            |i, s, sc, at| {
+                let floor = sc.floors[i / FLOOR_GROUP];
+                (self.place(s, s.len(), floor, sc, at, at), ())
+            },
             |s, sc, at, ne, ()| {
                 let px = &sc.pixels[at..];
                 collect_endpoints::<V>(

@@ -114,6 +114,9 @@ pub struct HybridScratch {
     pub(crate) ends: Vec<u32>,
     pub(crate) pixels: Vec<f32>,
     pub(crate) inv: Vec<f32>,
+    /// Per-group floors of an adaptive placement
+    /// ([`segshade_reference::adaptive::Placer::admissible_over`]).
+    pub(crate) floors: Vec<f64>,
     /// Endpoints every array has room for (beyond it, [`PAD`] more).
     room: usize,
 }
@@ -706,7 +709,7 @@ impl Hybrid {
             spans,
             band,
             sc,
-            |s, _, _| {
+            |_, s, _, _| {
                 let seg = Segments::new(s.len(), l);
                 (seg.endpoints(), seg)
             },
@@ -733,7 +736,7 @@ impl Hybrid {
 /// endpoints are placed and their normals collected at the group's running
 /// offset; the group is lit in one pass; then each span is filled.
 ///
-/// `place(s, sc, at)` places span `s`'s endpoints at offset `at` and
+/// `place(i, s, sc, at)` places span `s = spans[i]`'s endpoints at offset `at` and
 /// returns their count and what `collect` needs of the placement (a span
 /// that does not fit is placed again, at 0, in the next group);
 /// `collect(s, sc, at, ne, placed)` collects their normals;
@@ -744,7 +747,7 @@ pub(crate) fn in_groups<V: Lanes, R: RsqrtMode, P>(
     spans: &[Span],
     band: &mut Band<'_>,
     sc: &mut HybridScratch,
-    mut place: impl FnMut(&Span, &mut HybridScratch, usize) -> (usize, P),
+    mut place: impl FnMut(usize, &Span, &mut HybridScratch, usize) -> (usize, P),
     mut collect: impl FnMut(&Span, &mut HybridScratch, usize, usize, P),
     mut fill: impl FnMut(&Span, &mut HybridScratch, usize, usize, &mut Band<'_>),
 ) {
@@ -752,8 +755,9 @@ pub(crate) fn in_groups<V: Lanes, R: RsqrtMode, P>(
     while !rest.is_empty() {
         sc.offsets.clear();
         let mut total = 0;
-        for s in rest {
-            let (ne, placed) = place(s, sc, total);
+        let done = spans.len() - rest.len();
+        for (j, s) in rest.iter().enumerate() {
+            let (ne, placed) = place(done + j, s, sc, total);
             if !sc.offsets.is_empty() && total + ne > BUDGET {
                 break;
             }
