@@ -136,7 +136,7 @@ proptest! {
             let w = s.len();
             if w > 1 {
                 let own = p.admissible(&Shape::new(&p, s), 0.0, (w - 1) as f64);
-                prop_assert!(!(floor > own), "floor {} > own bound {} of {:?}", floor, own, s);
+                prop_assert!(floor <= own, "floor {} > own bound {} of {:?}", floor, own, s);
             }
             let (mut with, mut without) = (Vec::new(), Vec::new());
             p.place_into_within(s, w, floor, &mut with);
