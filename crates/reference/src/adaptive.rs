@@ -30,7 +30,7 @@
 use std::cell::Cell;
 
 use glam::DVec3;
-use segshade_raster::{Segments, Span, SpanShader, SpanTarget};
+use segshade_raster::{Band, Segments, Span, SpanShader, SpanTarget};
 use segshade_scene::Lighting;
 
 use crate::hybrid::fill_segments;
@@ -48,6 +48,12 @@ pub const DEPTH: u32 = 8;
 /// Pieces shorter than this are not halved: bounding two halves costs more
 /// than the endpoints it could save.
 pub const MIN_HALVED: usize = 16;
+
+/// How many consecutive spans of a triangle share one bound
+/// ([`Placer::admissible_over`]) before each is placed: fewer bounds for
+/// more spans, tighter ones (more spans fit one segment) for fewer. Both
+/// backends' `shade_spans` use it; it changes no endpoint.
+pub const FLOOR_GROUP: usize = 8;
 
 /// Below this `|N|` the interpolated normal's direction is noise (as in
 /// [`crate::bounds`]); such pieces are lit at every pixel.
@@ -144,8 +150,19 @@ impl Placer {
     /// The adaptive placement of the first `w` pixels of `span`, its
     /// endpoints written into `buf` (cleared first).
     pub fn place<'a>(&self, span: &Span, w: usize, buf: &'a mut Vec<u32>) -> Segments<'a> {
+        self.place_within(span, w, 0.0, buf)
+    }
+
+    /// [`Placer::place`] given a `floor` ([`Placer::place_into_within`]).
+    pub fn place_within<'a>(
+        &self,
+        span: &Span,
+        w: usize,
+        floor: f64,
+        buf: &'a mut Vec<u32>,
+    ) -> Segments<'a> {
         buf.clear();
-        self.place_into(span, w, buf);
+        self.place_into_within(span, w, floor, buf);
         // The endpoints increase from 0 by construction; the check cannot
         // fail, and the uniform L = 1 is the safe answer if it did.
         match Segments::listed(buf) {
@@ -575,29 +592,42 @@ impl Adaptive {
         &self.placer
     }
 
-    /// Shades `span` into `px` with `buf` for the endpoints.
-    fn shade_with<P: Pixels>(&self, span: &Span, px: &mut P, buf: &mut Vec<u32>) {
-        let segs = self.placer.place(span, span.len(), buf);
+    /// Shades `span` into `px` with `buf` for the endpoints, given a
+    /// `floor` on its admissible length ([`Placer::place_into_within`]).
+    fn shade_with<P: Pixels>(&self, span: &Span, px: &mut P, floor: f64, buf: &mut Vec<u32>) {
+        let segs = self.placer.place_within(span, span.len(), floor, buf);
         fill_segments(&self.lighting, span, &segs, px);
+    }
+
+    /// [`SpanShader::shade_span`] given a `floor`.
+    fn shade_target(&self, span: &Span, target: SpanTarget<'_>, floor: f64, buf: &mut Vec<u32>) {
+        let b = Buffered {
+            method: self,
+            floor,
+            buf: Cell::new(std::mem::take(buf)),
+        };
+        shade_target(&b, span, target);
+        *buf = b.buf.take();
     }
 }
 
 impl Shade for Adaptive {
     fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
-        self.shade_with(span, px, &mut Vec::new());
+        self.shade_with(span, px, 0.0, &mut Vec::new());
     }
 }
 
-/// [`Adaptive`] with a borrowed endpoint buffer, as one [`Shade`].
+/// [`Adaptive`] with a floor and a borrowed endpoint buffer, as one [`Shade`].
 struct Buffered<'a> {
     method: &'a Adaptive,
+    floor: f64,
     buf: Cell<Vec<u32>>,
 }
 
 impl Shade for Buffered<'_> {
     fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
         let mut buf = self.buf.take();
-        self.method.shade_with(span, px, &mut buf);
+        self.method.shade_with(span, px, self.floor, &mut buf);
         self.buf.set(buf);
     }
 }
@@ -606,11 +636,18 @@ impl SpanShader for Adaptive {
     /// The endpoint buffer, reused from span to span.
     type Scratch = Vec<u32>;
     fn shade_span(&self, span: &Span, target: SpanTarget<'_>, scratch: &mut Vec<u32>) {
-        let b = Buffered {
-            method: self,
-            buf: Cell::new(std::mem::take(scratch)),
-        };
-        shade_target(&b, span, target);
-        *scratch = b.buf.take();
+        self.shade_target(span, target, 0.0, scratch);
+    }
+
+    /// Each run of [`FLOOR_GROUP`] spans is bounded once
+    /// ([`Placer::admissible_over`]), then each span is placed under that
+    /// floor: the same endpoints as span by span, fewer bounds.
+    fn shade_spans(&self, spans: &[Span], band: &mut Band<'_>, scratch: &mut Vec<u32>) {
+        for group in spans.chunks(FLOOR_GROUP) {
+            let floor = self.placer.admissible_over(group);
+            for s in group {
+                self.shade_target(s, band.span_target(s), floor, scratch);
+            }
+        }
     }
 }

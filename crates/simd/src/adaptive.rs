@@ -8,7 +8,7 @@
 //! spans are collected and lit together, as in [`crate::hybrid`].
 
 use segshade_raster::{Band, Segments, Span, SpanShader, SpanTarget};
-use segshade_reference::adaptive::Placer;
+use segshade_reference::adaptive::{FLOOR_GROUP, Placer};
 use segshade_scene::Lighting;
 
 use crate::hybrid::{
@@ -20,11 +20,6 @@ use crate::light::Light;
 use crate::pixels::with_sink;
 // The names `dispatch!` (in `batched_span_shader!`) spells.
 use crate::{Batch, Rsqrt, SimdOptions, Strategy};
-
-/// How many consecutive spans of a triangle share one bound in the triangle
-/// strategy: fewer bounds for more, tighter ones (more spans fit one
-/// segment) for fewer.
-pub const FLOOR_GROUP: usize = 8;
 
 /// The adaptive method with a budget of `T` levels, on lanes.
 ///
