@@ -280,14 +280,17 @@ impl Placer {
     /// `K·h/2 ≤ T` with `K ≥ max|I'|` in any case (docs/method.md §3.10).
     /// 0 where `|N|` may come within `1e-6` of 0; NaN on NaN input.
     pub fn admissible(&self, shape: &Shape, a: f64, b: f64) -> f64 {
-        let (inv_min, inv_max) = shape.inverse_radii(a, b);
-        // |N| > 1e-6 everywhere on [a, b]; NaN fails the comparison too.
-        if inv_min.partial_cmp(&(1.0 / DEGENERATE)) != Some(std::cmp::Ordering::Less) {
+        let (inv_min, inv_max) = inverse_radii(shape.squared_radii(a, b));
+        if degenerate(inv_min) {
             return 0.0;
         }
-        let (dl_lo, dl_hi) = shape.dl.range(a, b, inv_min, inv_max);
-        let (x_lo, x_hi) = shape.dh.range(a, b, inv_min, inv_max);
-        self.bound(inv_min, shape.dn, (dl_lo, dl_hi), (x_lo, x_hi))
+        let (dl, dh) = (shape.dl.ends(a, b), shape.dh.ends(a, b));
+        self.bound(
+            inv_min,
+            shape.dd.sqrt(),
+            range_of(dl, inv_min, inv_max),
+            range_of(dh, inv_min, inv_max),
+        )
     }
 
     /// The admissible length over every pixel of `spans` at once (each span
@@ -301,50 +304,37 @@ impl Placer {
         let Some(first) = spans.first() else {
             return 0.0;
         };
-        let dn = first.dn.as_dvec3();
-        let (dd, dnl, dnh) = (dn.length_squared(), dn.dot(self.l), dn.dot(self.h));
         let (mut r2_lo, mut r2_hi) = (f64::INFINITY, 0.0f64);
         let (mut l_lo, mut l_hi) = (f64::INFINITY, f64::NEG_INFINITY);
         let (mut h_lo, mut h_hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        let mut finite = true;
+        let mut finite = first.dn.is_finite();
         for s in spans {
             finite &= s.n.is_finite() && s.dn == first.dn;
-            let n = s.n.as_dvec3();
+            // Each span's ranges on [0, last] exactly as its own bound
+            // evaluates them, then their union.
             let last = s.len().saturating_sub(1) as f64;
-            // As Shape::inverse_radii and Line::range evaluate them on
-            // [0, last].
-            let (nn, nd) = (n.length_squared(), n.dot(dn));
-            let r2 = |t: f64| (nn + (2.0 * nd + dd * t) * t).max(0.0);
-            let t_star = if dd > 0.0 {
-                -nd / dd
-            } else {
-                f64::NEG_INFINITY
-            };
-            let (ra, rb) = (r2(0.0), r2(last));
-            r2_lo = r2_lo.min(ra.min(rb).min(r2(t_star.clamp(0.0, last))));
-            r2_hi = r2_hi.max(ra.max(rb));
-            let (pl, ph) = (n.dot(self.l), n.dot(self.h));
-            let (la, lb) = (pl + dnl * 0.0, pl + dnl * last);
-            let (ha, hb) = (ph + dnh * 0.0, ph + dnh * last);
-            l_lo = l_lo.min(la.min(lb));
-            l_hi = l_hi.max(la.max(lb));
-            h_lo = h_lo.min(ha.min(hb));
-            h_hi = h_hi.max(ha.max(hb));
+            let shape = Shape::new(self, s);
+            let (lo, hi) = shape.squared_radii(0.0, last);
+            (r2_lo, r2_hi) = (r2_lo.min(lo), r2_hi.max(hi));
+            let (lo, hi) = shape.dl.ends(0.0, last);
+            (l_lo, l_hi) = (l_lo.min(lo), l_hi.max(hi));
+            let (lo, hi) = shape.dh.ends(0.0, last);
+            (h_lo, h_hi) = (h_lo.min(lo), h_hi.max(hi));
         }
-        // NaN anywhere (f64::min and max skip it) or a shared dn that is not
-        // finite: no floor.
-        if !finite || !first.dn.is_finite() {
+        // NaN anywhere (f64::min and max skip it): no floor.
+        if !finite {
             return 0.0;
         }
-        let (inv_min, inv_max) = ((SLACK / r2_lo).sqrt(), (SHRINK / r2_hi).sqrt());
-        if inv_min.partial_cmp(&(1.0 / DEGENERATE)) != Some(std::cmp::Ordering::Less) {
+        let (inv_min, inv_max) = inverse_radii((r2_lo, r2_hi));
+        if degenerate(inv_min) {
             return 0.0;
         }
+        let dd = first.dn.as_dvec3().length_squared();
         self.bound(
             inv_min,
             dd.sqrt(),
-            range_of(l_lo, l_hi, inv_min, inv_max),
-            range_of(h_lo, h_hi, inv_min, inv_max),
+            range_of((l_lo, l_hi), inv_min, inv_max),
+            range_of((h_lo, h_hi), inv_min, inv_max),
         )
     }
 
@@ -472,13 +462,10 @@ impl Line {
         if t.is_finite() { t } else { f64::NAN }
     }
 
-    /// Bounds on `N(t)·V/|N(t)|` over `[a, b]`, given `1/|N| ∈ [inv_max,
-    /// inv_min]` there: the numerator is linear, so its range is its ends'.
-    /// (Only the signs of the negative bounds are used, and the slack
-    /// keeps them.)
-    fn range(&self, a: f64, b: f64, inv_min: f64, inv_max: f64) -> (f64, f64) {
+    /// Smallest and largest value on `[a, b]`: its ends'.
+    fn ends(&self, a: f64, b: f64) -> (f64, f64) {
         let (na, nb) = (self.p + self.q * a, self.p + self.q * b);
-        range_of(na.min(nb), na.max(nb), inv_min, inv_max)
+        (na.min(nb), na.max(nb))
     }
 
     /// `N(t)·v` of `span`'s normal.
@@ -490,10 +477,12 @@ impl Line {
     }
 }
 
-/// Bounds on `N·V/|N|` where the numerator lies in `[lo, hi]` and `1/|N|` in
-/// `[inv_max, inv_min]`.
+/// Bounds on `N·V/|N|` where the numerator lies in `(lo, hi)` and `1/|N|` in
+/// `[inv_max, inv_min]` (the numerator's range on a piece is its ends', as
+/// it is linear). Only the signs of the negative bounds are used, and the
+/// slack keeps them.
 #[inline]
-fn range_of(lo: f64, hi: f64, inv_min: f64, inv_max: f64) -> (f64, f64) {
+fn range_of((lo, hi): (f64, f64), inv_min: f64, inv_max: f64) -> (f64, f64) {
     let hi = hi * if hi > 0.0 { inv_min } else { inv_max };
     let lo = lo * if lo >= 0.0 { inv_max } else { inv_min };
     (lo.max(-1.0) * SHRINK, hi.min(1.0) * SLACK)
@@ -510,8 +499,6 @@ pub struct Shape {
     dd: f64,
     /// Where `|N(t)|²` is smallest on the whole line (`−∞` if `dn = 0`).
     t_star: f64,
-    /// `|dn|`.
-    dn: f64,
     /// `N(t)·L` and `N(t)·H`.
     dl: Line,
     dh: Line,
@@ -535,21 +522,32 @@ impl Shape {
             } else {
                 f64::NEG_INFINITY
             },
-            dn: dd.sqrt(),
             dl,
             dh,
         }
     }
 
-    /// Largest and smallest `1/|N(t)|` on `[a, b]` (in that order): the
-    /// quadratic `|N|²` is largest at an end, smallest at `t* = −nd/dd`
-    /// clamped to `[a, b]`. Reciprocals, so that the callers multiply.
-    fn inverse_radii(&self, a: f64, b: f64) -> (f64, f64) {
+    /// Smallest and largest `|N(t)|²` on `[a, b]`: the quadratic is
+    /// largest at an end, smallest at `t* = −nd/dd` clamped to `[a, b]`.
+    fn squared_radii(&self, a: f64, b: f64) -> (f64, f64) {
         let r2 = |t: f64| (self.nn + (2.0 * self.nd + self.dd * t) * t).max(0.0);
         let (ra, rb) = (r2(a), r2(b));
-        let lo = ra.min(rb).min(r2(self.t_star.clamp(a, b)));
-        ((SLACK / lo).sqrt(), (SHRINK / ra.max(rb)).sqrt())
+        (ra.min(rb).min(r2(self.t_star.clamp(a, b))), ra.max(rb))
     }
+}
+
+/// Largest and smallest `1/|N|` (in that order) where `|N|²` lies in
+/// `(lo, hi)`: reciprocals, so that the callers multiply.
+#[inline]
+fn inverse_radii((lo, hi): (f64, f64)) -> (f64, f64) {
+    ((SLACK / lo).sqrt(), (SHRINK / hi).sqrt())
+}
+
+/// Whether `|N|` may come within `1e-6` of 0 (`1/|N|` reaches `1e6`); NaN
+/// counts as degenerate.
+#[inline]
+fn degenerate(inv_min: f64) -> bool {
+    inv_min.partial_cmp(&(1.0 / DEGENERATE)) != Some(std::cmp::Ordering::Less)
 }
 
 /// The adaptive method with a budget of `T` levels, scalar.
