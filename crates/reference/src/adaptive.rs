@@ -26,6 +26,12 @@
 //! 3. **Degenerate normals.** Where `|N|` may come within `1e-6` of 0 inside
 //!    a piece, its direction is noise and the piece is lit at every pixel
 //!    (`L = 1`).
+//!
+//! A shortcut that changes no endpoint: a triangle's spans are bounded
+//! [`FLOOR_GROUP`] at a time first ([`Placer::admissible_over`], the same
+//! bound on the union of their ranges, so at most each one's own); a span
+//! without a kink whose width fits one segment under that floor is one
+//! segment, with no bound of its own ([`Placer::place_into_within`]).
 
 use std::cell::Cell;
 
@@ -487,8 +493,6 @@ fn range_of((lo, hi): (f64, f64), inv_min: f64, inv_max: f64) -> (f64, f64) {
     let lo = lo * if lo >= 0.0 { inv_max } else { inv_min };
     (lo.max(-1.0) * SHRINK, hi.min(1.0) * SLACK)
 }
-
-impl Line {}
 
 /// A span's normal as the placement sees it: `|N(t)|² = nn + 2·nd·t + dd·t²`
 /// and the two dot products, in `f64` from the span's `f32` values.
