@@ -95,6 +95,12 @@ pub struct Placer {
     ceil0: u32,
     /// The budget `T` in intensity units (1 = 255 levels).
     t: f64,
+    /// Whether the bound is monotone in its ranges, which the floor of
+    /// [`Placer::admissible_over`] relies on: a positive, finite exponent,
+    /// budget and light, and non-negative, finite coefficients (what
+    /// [`Lighting::new`] accepts; a lighting built unchecked may break it,
+    /// e.g. a negative exponent turns the bound's terms negative).
+    monotone: bool,
 }
 
 impl Placer {
@@ -125,12 +131,24 @@ impl Placer {
         } else {
             f64::INFINITY
         };
+        let (ambient, diffuse) = ((c * m.ka as f64).to_array(), (c * m.kd as f64).to_array());
+        let t = hundredths as f64 / 100.0 / 255.0;
+        let ks = m.ks as f64;
+        let non_negative = |x: f64| x.is_finite() && x >= 0.0;
+        let monotone = s.is_finite()
+            && s > 0.0
+            && t.is_finite()
+            && t > 0.0
+            && l.is_finite()
+            && h.is_finite()
+            && non_negative(ks)
+            && ambient.iter().chain(&diffuse).all(|&x| non_negative(x));
         Placer {
             l,
             h,
-            ambient: (c * m.ka as f64).to_array(),
-            diffuse: (c * m.kd as f64).to_array(),
-            ks: m.ks as f64,
+            ambient,
+            diffuse,
+            ks,
             s,
             peak2: peak2 * SLACK,
             peak1: peak1 * SLACK,
@@ -144,7 +162,8 @@ impl Placer {
             } else {
                 0
             },
-            t: hundredths as f64 / 100.0 / 255.0,
+            t,
+            monotone,
         }
     }
 
@@ -305,9 +324,10 @@ impl Placer {
     /// At most each span's own bound over `[0, len − 1]` (every operation of
     /// the bound is monotone in the ranges), so it is a `floor` for
     /// [`Placer::place_into_within`]. 0 when a value is not finite, the
-    /// spans do not share `dn`, or `|N|` may come within `1e-6` of 0.
+    /// spans do not share `dn`, `|N|` may come within `1e-6` of 0, or the
+    /// lighting is outside the bound's domain (`monotone`).
     pub fn admissible_over(&self, spans: &[Span]) -> f64 {
-        let Some(first) = spans.first() else {
+        let Some(first) = spans.first().filter(|_| self.monotone) else {
             return 0.0;
         };
         let (mut r2_lo, mut r2_hi) = (f64::INFINITY, 0.0f64);

@@ -244,3 +244,46 @@ fn nan_and_infinite_spans_place_something_valid() {
         assert_eq!(segs.endpoint(segs.endpoints() - 1), 36);
     }
 }
+
+/// A lighting built unchecked with an exponent outside `(0, MAX]` (as the
+/// robustness harness builds them) breaks the bound's monotonicity in its
+/// ranges, so the floor over a group must not be used there: the spans
+/// below (from a fuzzed scene, `fuzz/regressions/triangles/`) were placed
+/// differently under a group's floor than alone, and so differently for
+/// different band splits.
+#[test]
+fn a_lighting_outside_the_bounds_domain_gets_no_floor() {
+    let dn = Vec3::new(0.006_284_693_7, -0.026_558_677, 0.008_414_483);
+    let spans = [
+        (
+            13,
+            17,
+            Vec3::new(0.501_777_95, -0.007_722_093_3, 0.582_165_24),
+        ),
+        (14, 17, Vec3::new(0.442_206_68, 0.244_021_97, 0.502_406_1)),
+    ]
+    .map(|(x0, x1, n)| Span {
+        x0,
+        x1,
+        n,
+        dn,
+        ..Span::default()
+    });
+    for s in [-3.0f32, 0.0, f32::NAN] {
+        let mut m = *Lighting::default().material();
+        m.shininess = s;
+        let dir = Vec3::ONE;
+        let lit = Lighting::unchecked(dir, (dir + Vec3::Z).normalize(), m, None, 0.0);
+        let p = Placer::new(&lit, 400);
+        assert_eq!(p.admissible_over(&spans), 0.0, "s = {s}");
+        for sp in &spans {
+            let (mut with, mut without) = (Vec::new(), Vec::new());
+            p.place_into_within(sp, sp.len(), p.admissible_over(&spans), &mut with);
+            p.place_into(sp, sp.len(), &mut without);
+            assert_eq!(with, without, "s = {s}");
+        }
+    }
+    // The same spans under a valid lighting do get a floor.
+    let p = Placer::new(&Lighting::default(), 400);
+    assert!(p.admissible_over(&spans) > 0.0);
+}
