@@ -305,16 +305,11 @@ impl Placer {
     /// `K·h/2 ≤ T` with `K ≥ max|I'|` in any case (docs/method.md §3.10).
     /// 0 where `|N|` may come within `1e-6` of 0; NaN on NaN input.
     pub fn admissible(&self, shape: &Shape, a: f64, b: f64) -> f64 {
-        let (inv_min, inv_max) = inverse_radii(shape.squared_radii(a, b));
-        if degenerate(inv_min) {
-            return 0.0;
-        }
-        let (dl, dh) = (shape.dl.ends(a, b), shape.dh.ends(a, b));
-        self.bound(
-            inv_min,
-            shape.dd.sqrt(),
-            range_of(dl, inv_min, inv_max),
-            range_of(dh, inv_min, inv_max),
+        self.bound_ranges(
+            shape.squared_radii(a, b),
+            shape.dd,
+            shape.dl.ends(a, b),
+            shape.dh.ends(a, b),
         )
     }
 
@@ -351,16 +346,28 @@ impl Placer {
         if !finite {
             return 0.0;
         }
-        let (inv_min, inv_max) = inverse_radii((r2_lo, r2_hi));
+        self.bound_ranges(
+            (r2_lo, r2_hi),
+            first.dn.as_dvec3().length_squared(),
+            (l_lo, l_hi),
+            (h_lo, h_hi),
+        )
+    }
+
+    /// The bound from a piece's ranges of `|N|²` and of the numerators
+    /// `N·L` and `N·H`, and `|dn|² = dd`: one path for a span's piece and
+    /// for the union over spans. 0 where `|N|` may come within `1e-6` of 0.
+    #[inline(always)]
+    fn bound_ranges(&self, r2: (f64, f64), dd: f64, dl: (f64, f64), dh: (f64, f64)) -> f64 {
+        let (inv_min, inv_max) = inverse_radii(r2);
         if degenerate(inv_min) {
             return 0.0;
         }
-        let dd = first.dn.as_dvec3().length_squared();
         self.bound(
             inv_min,
             dd.sqrt(),
-            range_of((l_lo, l_hi), inv_min, inv_max),
-            range_of((h_lo, h_hi), inv_min, inv_max),
+            range_of(dl, inv_min, inv_max),
+            range_of(dh, inv_min, inv_max),
         )
     }
 
