@@ -336,6 +336,11 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
             let sp = single[i].and_then(|s| m.ratios.iter().find(|r| r.b == i && r.a == s));
             let e = scores[i];
             let fl = e.and_then(|e| e.float);
+            // A ratio's median and 95 % interval, or three nulls.
+            let [ratio, ratio_lo, ratio_hi] =
+                r.map_or([None; 3], |r| [r.median, r.lo, r.hi].map(Some));
+            let [speedup, speedup_lo, speedup_hi] =
+                sp.map_or([None; 3], |r| [r.median, r.lo, r.hi].map(Some));
             Row {
                 figure: figure.clone(),
                 n,
@@ -374,12 +379,12 @@ pub fn run(a: &CompareArgs) -> Result<(), String> {
                     let (rv, rb, _) = &jobs[r.a];
                     format!("{}/{rb}", display_name(rv, *rb))
                 }),
-                ratio: r.map(|r| r.median),
-                ratio_lo: r.map(|r| r.lo),
-                ratio_hi: r.map(|r| r.hi),
-                speedup: sp.map(|r| r.median),
-                speedup_lo: sp.map(|r| r.lo),
-                speedup_hi: sp.map(|r| r.hi),
+                ratio,
+                ratio_lo,
+                ratio_hi,
+                speedup,
+                speedup_lo,
+                speedup_hi,
                 pixels: truth.stats.pixels,
                 max_err: e.map(|e| e.max_err),
                 mean_err: e.map(|e| e.mean_err),

@@ -62,6 +62,14 @@ fn segshade(args: &[&str]) -> Output {
         .expect("run the segshade binary")
 }
 
+/// `segshade` with the whitespace-separated `words`, then `paths` (kept
+/// apart so that a path is one argument whatever it holds).
+fn run(words: &str, paths: &[&str]) -> Output {
+    let mut args: Vec<&str> = words.split_whitespace().collect();
+    args.extend_from_slice(paths);
+    segshade(&args)
+}
+
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
@@ -288,13 +296,7 @@ fn a_mesh_without_a_finite_extent_is_an_error() {
 fn an_unknown_method_is_named() {
     let dir = TempDir::new("method");
     let out = dir.path("out.png");
-    let o = segshade(&[
-        "render",
-        "--method",
-        "blinn",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = run("render --method blinn", &["--out", out.to_str().unwrap()]);
     assert_failed(&o, 2, "unknown method 'blinn'", &dir, &[]);
 }
 
@@ -326,91 +328,84 @@ fn hybrid_zero_is_rejected() {
 fn a_simd_variant_renders_on_simd_and_is_refused_on_scalar() {
     let dir = TempDir::new("variant");
     let out = dir.path("out.png");
-    let run = |backend: &str| {
-        segshade(&[
-            "render",
-            "--figure",
-            "sphere",
-            "--n",
-            "100",
-            "--size",
-            "32",
-            "--method",
-            "hybrid:8@b4+estimate",
-            "--backend",
-            backend,
-            "--out",
-            out.to_str().unwrap(),
-        ])
+    let render = |backend: &str| {
+        run(
+            &format!(
+                "render --figure sphere --n 100 --size 32 --method hybrid:8@b4+estimate --backend {backend}"
+            ),
+            &["--out", out.to_str().unwrap()],
+        )
     };
-    assert_failed(&run("scalar"), 1, "needs --backend simd", &dir, &[]);
-    let o = run("simd");
+    assert_failed(&render("scalar"), 1, "needs --backend simd", &dir, &[]);
+    let o = render("simd");
     assert_eq!(o.status.code(), Some(0), "stderr: {}", stderr(&o));
     assert!(out.is_file(), "no PNG written");
 }
 
+/// Renders with each `(flag, value)` and checks that it fails with `code`
+/// and a message containing `want`, leaving no output behind.
+fn render_rejects(name: &str, cases: &[(&str, &str, i32, &str)]) {
+    let dir = TempDir::new(name);
+    let out = dir.path("out.png");
+    for &(flag, value, code, want) in cases {
+        let o = segshade(&["render", flag, value, "--out", out.to_str().unwrap()]);
+        assert_failed(&o, code, want, &dir, &[]);
+    }
+}
+
 #[test]
 fn size_zero_is_rejected() {
-    let dir = TempDir::new("size0");
-    let out = dir.path("out.png");
-    let o = segshade(&["render", "--size", "0", "--out", out.to_str().unwrap()]);
-    assert_failed(&o, 2, "0 is not in 1..=16384", &dir, &[]);
+    render_rejects("size0", &[("--size", "0", 2, "0 is not in 1..=16384")]);
 }
 
 #[test]
 fn absurd_sizes_are_rejected() {
-    let dir = TempDir::new("size");
-    let out = dir.path("out.png");
-    for (size, want) in [
-        ("16385", "16385 is not in 1..=16384"),
-        ("4294967296", "4294967296 is not in 1..=16384"),
-        ("-3", "unexpected argument '-3'"),
-        ("1e9", "invalid digit"),
-        ("huge", "invalid digit"),
-    ] {
-        let o = segshade(&["render", "--size", size, "--out", out.to_str().unwrap()]);
-        assert_failed(&o, 2, want, &dir, &[]);
-    }
+    render_rejects(
+        "size",
+        &[
+            ("--size", "16385", 2, "16385 is not in 1..=16384"),
+            ("--size", "4294967296", 2, "4294967296 is not in 1..=16384"),
+            ("--size", "-3", 2, "unexpected argument '-3'"),
+            ("--size", "1e9", 2, "invalid digit"),
+            ("--size", "huge", 2, "invalid digit"),
+        ],
+    );
 }
 
 #[test]
 fn bad_shininess_is_rejected() {
-    let dir = TempDir::new("shininess");
-    let out = dir.path("out.png");
-    for (s, want) in [
-        ("0", "shininess 0 is outside (0, 65536]"),
-        ("nan", "shininess NaN is outside"),
-        ("inf", "shininess inf is outside"),
-        ("1e6", "shininess 1000000 is outside"),
-        ("shiny", "'shiny' is not a number"),
-    ] {
-        let o = segshade(&["render", "--shininess", s, "--out", out.to_str().unwrap()]);
-        assert_failed(&o, 2, want, &dir, &[]);
-    }
+    render_rejects(
+        "shininess",
+        &[
+            ("--shininess", "0", 2, "shininess 0 is outside (0, 65536]"),
+            ("--shininess", "nan", 2, "shininess NaN is outside"),
+            ("--shininess", "inf", 2, "shininess inf is outside"),
+            ("--shininess", "1e6", 2, "shininess 1000000 is outside"),
+            ("--shininess", "shiny", 2, "'shiny' is not a number"),
+        ],
+    );
 }
 
 #[test]
 fn bad_lights_and_viewers_are_rejected() {
-    let dir = TempDir::new("light");
-    let out = dir.path("out.png");
     // Exit 2: the argument does not parse; exit 1: the scene refuses it.
-    for (flag, v, code, want) in [
-        ("--light", "spot", 2, "unknown light 'spot'"),
-        (
-            "--light",
-            "point:1,2",
-            2,
-            "'1,2' is not three finite numbers x,y,z",
-        ),
-        ("--light", "point:1,nan,2", 2, "is not three finite numbers"),
-        ("--light", "point:", 2, "'' is not three finite numbers"),
-        ("--light", "directional:0,0,0", 1, "light direction"),
-        ("--light", "point:1e30,0,0", 1, "is farther than 1e18"),
-        ("--viewer", "near", 2, "unknown viewer 'near'"),
-    ] {
-        let o = segshade(&["render", flag, v, "--out", out.to_str().unwrap()]);
-        assert_failed(&o, code, want, &dir, &[]);
-    }
+    render_rejects(
+        "light",
+        &[
+            ("--light", "spot", 2, "unknown light 'spot'"),
+            (
+                "--light",
+                "point:1,2",
+                2,
+                "'1,2' is not three finite numbers x,y,z",
+            ),
+            ("--light", "point:1,nan,2", 2, "is not three finite numbers"),
+            ("--light", "point:", 2, "'' is not three finite numbers"),
+            ("--light", "directional:0,0,0", 1, "light direction"),
+            ("--light", "point:1e30,0,0", 1, "is farther than 1e18"),
+            ("--viewer", "near", 2, "unknown viewer 'near'"),
+        ],
+    );
 }
 
 /// The methods whose derivation assumes a constant `L` and `H` refuse a
@@ -422,21 +417,12 @@ fn methods_that_assume_a_constant_light_refuse_a_local_one() {
     let out = dir.path("out.png");
     for method in ["adaptive", "hermite:8", "taylor"] {
         for backend in ["scalar", "simd"] {
-            let o = segshade(&[
-                "render",
-                "--size",
-                "32",
-                "--n",
-                "50",
-                "--light",
-                "point",
-                "--method",
-                method,
-                "--backend",
-                backend,
-                "--out",
-                out.to_str().unwrap(),
-            ]);
+            let o = run(
+                &format!(
+                    "render --size 32 --n 50 --light point --method {method} --backend {backend}"
+                ),
+                &["--out", out.to_str().unwrap()],
+            );
             assert_failed(
                 &o,
                 1,
@@ -455,21 +441,12 @@ fn methods_that_assume_a_constant_light_refuse_a_local_one() {
         "coarse:4@replicate",
         "flat",
     ] {
-        let o = segshade(&[
-            "render",
-            "--size",
-            "32",
-            "--n",
-            "50",
-            "--light",
-            "point:1,1,2",
-            "--viewer",
-            "local",
-            "--method",
-            method,
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let o = run(
+            &format!(
+                "render --size 32 --n 50 --light point:1,1,2 --viewer local --method {method}"
+            ),
+            &["--out", out.to_str().unwrap()],
+        );
         assert_eq!(o.status.code(), Some(0), "{method}: {}", stderr(&o));
         std::fs::remove_file(&out).unwrap();
     }
@@ -481,27 +458,14 @@ fn methods_that_assume_a_constant_light_refuse_a_local_one() {
 fn an_unwritable_output_is_an_error_and_leaves_nothing() {
     let dir = TempDir::new("unwritable");
     let out = dir.path("no/such/dir/out.png");
-    let o = segshade(&[
-        "render",
-        "--size",
-        "16",
-        "--n",
-        "50",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = run("render --size 16 --n 50", &["--out", out.to_str().unwrap()]);
     assert_failed(&o, 1, "out.png: cannot create", &dir, &[]);
     // An existing directory in the way is not replaced.
     std::fs::create_dir(dir.path("taken.png")).unwrap();
-    let o = segshade(&[
-        "render",
-        "--size",
-        "16",
-        "--n",
-        "50",
-        "--out",
-        dir.path("taken.png").to_str().unwrap(),
-    ]);
+    let o = run(
+        "render --size 16 --n 50",
+        &["--out", dir.path("taken.png").to_str().unwrap()],
+    );
     assert_failed(
         &o,
         1,
@@ -552,15 +516,10 @@ fn triangles_with_nan_or_inf_vertices_are_skipped_and_counted() {
 fn compare_reports_a_bad_obj_too() {
     let dir = TempDir::new("compare");
     let obj = dir.file("bad.obj", format!("{TRIANGLE}f 1 2 9\n").as_bytes());
-    let o = segshade(&[
-        "compare",
-        "--obj",
-        obj.to_str().unwrap(),
-        "--size",
-        "16",
-        "--repeat",
-        "1",
-    ]);
+    let o = run(
+        "compare --size 16 --repeat 1",
+        &["--obj", obj.to_str().unwrap()],
+    );
     assert_failed(
         &o,
         1,
@@ -579,19 +538,10 @@ fn tiny_images_on_several_threads_render() {
     for figure in ["sphere", "robot", "teapot"] {
         for size in ["1", "2", "3", "4", "7"] {
             let out = dir.path("out.png");
-            let o = segshade(&[
-                "render",
-                "--figure",
-                figure,
-                "--n",
-                "50",
-                "--size",
-                size,
-                "--threads",
-                "3",
-                "--out",
-                out.to_str().unwrap(),
-            ]);
+            let o = run(
+                &format!("render --figure {figure} --n 50 --size {size} --threads 3"),
+                &["--out", out.to_str().unwrap()],
+            );
             assert_eq!(
                 o.status.code(),
                 Some(0),
@@ -611,39 +561,24 @@ fn an_image_over_the_memory_budget_is_refused_at_once() {
     let dir = TempDir::new("memory");
     let out = dir.path("x.png");
     let start = std::time::Instant::now();
-    let o = segshade(&[
-        "render",
-        "--figure",
-        "sphere",
-        "--size",
-        "16384",
-        "--max-memory",
-        "1GiB",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = run(
+        "render --figure sphere --size 16384 --max-memory 1GiB",
+        &["--out", out.to_str().unwrap()],
+    );
     assert_failed(&o, 1, "needs 3221225472 bytes", &dir, &[]);
     assert!(stderr(&o).contains("memory budget of 1073741824 bytes"));
     // Refused before the mesh is even built: far under a render's time.
     assert!(start.elapsed().as_secs() < 20, "{:?}", start.elapsed());
-    let o = segshade(&[
-        "compare",
-        "--figure",
-        "sphere",
-        "--size",
-        "4096",
-        "--max-memory",
-        "512MiB",
-    ]);
+    let o = run(
+        "compare --figure sphere --size 4096 --max-memory 512MiB",
+        &[],
+    );
     assert_failed(&o, 1, "needs 805306368 bytes", &dir, &[]);
     for bad in ["0", "lots", "1.5G", "12XB"] {
-        let o = segshade(&[
-            "render",
-            "--max-memory",
-            bad,
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let o = run(
+            &format!("render --max-memory {bad}"),
+            &["--out", out.to_str().unwrap()],
+        );
         assert_failed(&o, 2, "--max-memory", &dir, &[]);
     }
 }
@@ -728,17 +663,10 @@ fn compare_refuses_a_method_that_gives_no_row() {
         ),
         ("phong,exact", "simd", "method exact gives no row"),
     ] {
-        let o = segshade(&[
-            "compare",
-            "--size",
-            "16",
-            "--repeat",
-            "1",
-            "--methods",
-            methods,
-            "--backend",
-            backend,
-        ]);
+        let o = run(
+            &format!("compare --size 16 --repeat 1 --methods {methods} --backend {backend}"),
+            &[],
+        );
         assert_failed(&o, 1, want, &dir, &[]);
         assert!(o.stdout.is_empty(), "no header before the error");
     }
@@ -758,19 +686,10 @@ fn skipped_triangles_are_counted_by_cause_in_both_commands() {
     assert_eq!(o.status.code(), Some(0), "stderr: {err}");
     let want = "2 skipped (1 invalid (NaN or infinite vertex), 1 degenerate (zero area))";
     assert!(err.contains(want), "{err}");
-    let o = segshade(&[
-        "compare",
-        "--obj",
-        obj.to_str().unwrap(),
-        "--size",
-        "16",
-        "--repeat",
-        "1",
-        "--methods",
-        "phong",
-        "--cull",
-        "none",
-    ]);
+    let o = run(
+        "compare --size 16 --repeat 1 --methods phong --cull none",
+        &["--obj", obj.to_str().unwrap()],
+    );
     let text = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(0), "stderr: {}", stderr(&o));
     assert!(text.contains(want), "{text}");

@@ -2,6 +2,19 @@
 
 use std::process::Command;
 
+/// `segshade compare` with the whitespace-separated `args`; the run must
+/// succeed. Returns its stdout and stderr.
+fn compare(args: &str) -> (String, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_segshade"))
+        .arg("compare")
+        .args(args.split_whitespace())
+        .output()
+        .expect("run the segshade binary");
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(0), "{args}: stderr: {err}");
+    (String::from_utf8_lossy(&o.stdout).into_owned(), err)
+}
+
 /// Regression: `compare` renders each method once more with intensity
 /// capture and refuses frames that capture changed. Scalar hybrid's captured
 /// colours were quantised from `levels · (1/255)` instead of `levels`, so
@@ -9,48 +22,17 @@ use std::process::Command;
 /// failed with "capturing intensities changed the frame".
 #[test]
 fn compare_accepts_the_default_teapot_at_1024() {
-    let o = Command::new(env!("CARGO_BIN_EXE_segshade"))
-        .args([
-            "compare",
-            "--size",
-            "1024",
-            "--repeat",
-            "1",
-            "--methods",
-            "exact,hybrid:2",
-            "--json",
-        ])
-        .output()
-        .expect("run the segshade binary");
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(0), "stderr: {err}");
-    let out = String::from_utf8_lossy(&o.stdout);
+    let (out, _) = compare("--size 1024 --repeat 1 --methods exact,hybrid:2 --json");
     assert!(out.contains("\"method\": \"hybrid\""), "{out}");
 }
 
 /// The JSON rows of `compare` on the sphere (n = 200, 64², 6 rounds) for
-/// `--methods` and the arguments after it; the run must succeed.
-fn compare_rows(methods_and_more: &[&str]) -> Vec<serde_json::Value> {
-    let o = Command::new(env!("CARGO_BIN_EXE_segshade"))
-        .args([
-            "compare",
-            "--figure",
-            "sphere",
-            "--n",
-            "200",
-            "--size",
-            "64",
-            "--repeat",
-            "6",
-            "--json",
-            "--methods",
-        ])
-        .args(methods_and_more)
-        .output()
-        .expect("run the segshade binary");
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(0), "stderr: {err}");
-    serde_json::from_slice(&o.stdout).unwrap()
+/// `--methods` and the arguments after it.
+fn compare_rows(methods_and_more: &str) -> Vec<serde_json::Value> {
+    let (out, _) = compare(&format!(
+        "--figure sphere --n 200 --size 64 --repeat 6 --json --methods {methods_and_more}"
+    ));
+    serde_json::from_str(&out).unwrap()
 }
 
 /// The protocol's keys: every row has its times with an interval, the
@@ -58,7 +40,7 @@ fn compare_rows(methods_and_more: &[&str]) -> Vec<serde_json::Value> {
 /// ratio against it with its interval; the errors sit beside.
 #[test]
 fn compare_json_rows_carry_the_protocols_figures() {
-    let rows = compare_rows(&["phong,hybrid:8,null,floor", "--backend", "scalar,simd"]);
+    let rows = compare_rows("phong,hybrid:8,null,floor --backend scalar,simd");
     assert_eq!(rows.len(), 8);
     for (i, r) in rows.iter().enumerate() {
         for k in [
@@ -114,29 +96,9 @@ fn compare_json_rows_carry_the_protocols_figures() {
 #[test]
 fn the_former_spelling_of_the_sqrt_variant_is_read_with_a_note() {
     let run = |method: &str| {
-        let o = Command::new(env!("CARGO_BIN_EXE_segshade"))
-            .args([
-                "compare",
-                "--figure",
-                "sphere",
-                "--n",
-                "100",
-                "--size",
-                "32",
-                "--repeat",
-                "1",
-                "--methods",
-                method,
-                "--backend",
-                "simd",
-                "--json",
-            ])
-            .output()
-            .expect("run the segshade binary");
-        let err = String::from_utf8_lossy(&o.stderr).into_owned();
-        assert_eq!(o.status.code(), Some(0), "stderr: {err}");
-        let out = String::from_utf8_lossy(&o.stdout).into_owned();
-        (out, err)
+        compare(&format!(
+            "--figure sphere --n 100 --size 32 --repeat 1 --methods {method} --backend simd --json"
+        ))
     };
     let (old, note) = run("hybrid:8@b4+exact");
     assert!(
@@ -154,7 +116,7 @@ fn the_former_spelling_of_the_sqrt_variant_is_read_with_a_note() {
 /// over the same row at the first count, with its interval.
 #[test]
 fn compare_times_several_thread_counts_in_the_same_rounds() {
-    let rows = compare_rows(&["flat,hybrid:8", "--backend", "simd", "--threads", "1,2"]);
+    let rows = compare_rows("flat,hybrid:8 --backend simd --threads 1,2");
     let got: Vec<(String, u64, bool, bool)> = rows
         .iter()
         .map(|r| {

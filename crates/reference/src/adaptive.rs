@@ -354,6 +354,16 @@ impl Placer {
         )
     }
 
+    /// `spans` in runs of [`FLOOR_GROUP`] (the last may be shorter), each
+    /// with its floor ([`Placer::admissible_over`] the run), in order: span
+    /// `i` is placed under the floor of run `i / FLOOR_GROUP`. Both
+    /// backends' `shade_spans` take their runs from here.
+    pub fn floors<'a>(&'a self, spans: &'a [Span]) -> impl Iterator<Item = (&'a [Span], f64)> + 'a {
+        spans
+            .chunks(FLOOR_GROUP)
+            .map(|g| (g, self.admissible_over(g)))
+    }
+
     /// The bound from a piece's ranges of `|N|²` and of the numerators
     /// `N·L` and `N·H`, and `|dn|² = dd`: one path for a span's piece and
     /// for the union over spans. 0 where `|N|` may come within `1e-6` of 0.
@@ -672,8 +682,7 @@ impl SpanShader for Adaptive {
     /// ([`Placer::admissible_over`]), then each span is placed under that
     /// floor: the same endpoints as span by span, fewer bounds.
     fn shade_spans(&self, spans: &[Span], band: &mut Band<'_>, scratch: &mut Vec<u32>) {
-        for group in spans.chunks(FLOOR_GROUP) {
-            let floor = self.placer.admissible_over(group);
+        for (group, floor) in self.placer.floors(spans) {
             for s in group {
                 self.shade_target(s, band.span_target(s), floor, scratch);
             }

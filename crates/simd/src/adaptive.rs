@@ -120,10 +120,8 @@ impl Adaptive {
         sc: &mut HybridScratch,
     ) {
         sc.floors.clear();
-        let floors = spans
-            .chunks(FLOOR_GROUP)
-            .map(|g| self.placer.admissible_over(g));
-        sc.floors.extend(floors);
+        sc.floors
+            .extend(self.placer.floors(spans).map(|(_, floor)| floor));
         in_groups::<V, R, _>(
             &self.light,
             spans,
