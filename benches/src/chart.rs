@@ -750,36 +750,26 @@ mod tests {
             add("phong", "scalar", 18.0, 0.02, 1.0);
             add("gouraud", "scalar", 3.0, 2.5, 40.0);
             add("flat", "scalar", 1.1, 30.0, 120.0);
+            // Per series: time at L = 2 and its fall with L, error at L = 2
+            // and its offset in levels.
+            let hybrid = [
+                ("scalar", 12.0, 1.0, 0.05, 2.0),
+                ("simd newton", 1.6, 0.3, 0.05, 2.0),
+                ("simd estimate", 1.5, 0.3, 0.06, 3.0),
+                ("simd sqrt rsqrt", 2.2, 0.3, 0.05, 2.0),
+            ];
             for (i, l) in [2, 4, 8, 16, 32, 64].iter().enumerate() {
                 let k = i as f64;
-                add(
-                    &format!("hybrid:{l}"),
-                    "scalar",
-                    12.0 / (1.0 + k),
-                    0.05 * 2f64.powf(k),
-                    2.0 + 4.0 * k,
-                );
-                add(
-                    &format!("hybrid:{l}"),
-                    "simd newton",
-                    1.6 / (1.0 + 0.3 * k),
-                    0.05 * 2f64.powf(k),
-                    2.0 + 4.0 * k,
-                );
-                add(
-                    &format!("hybrid:{l}"),
-                    "simd estimate",
-                    1.5 / (1.0 + 0.3 * k),
-                    0.06 * 2f64.powf(k),
-                    3.0 + 4.0 * k,
-                );
-                add(
-                    &format!("hybrid:{l}"),
-                    "simd sqrt rsqrt",
-                    2.2 / (1.0 + 0.3 * k),
-                    0.05 * 2f64.powf(k),
-                    2.0 + 4.0 * k,
-                );
+                for (series, t, fall, e, levels) in hybrid {
+                    let label = format!("hybrid:{l}");
+                    add(
+                        &label,
+                        series,
+                        t / (1.0 + fall * k),
+                        e * 2f64.powf(k),
+                        levels + 4.0 * k,
+                    );
+                }
             }
             add("phong", "simd newton", 1.9, 0.02, 1.0);
             add("phong", "simd estimate", 1.7, 0.4, 3.0);

@@ -40,6 +40,7 @@ use glam::Vec3;
 use segshade_raster::{Segments, Span};
 use segshade_scene::{Lighting, normalize_or_zero};
 
+use crate::Hybrid;
 use crate::pixels::{Pixels, Shade, span_shader};
 
 /// Cubic Hermite interpolation between the ends of segments of `segment` pixels.
@@ -50,28 +51,28 @@ use crate::pixels::{Pixels, Shade, span_shader};
 /// lighting's constant `l()` and `h()`, and its error claims do not hold.
 #[derive(Clone, Copy, Debug)]
 pub struct Hermite {
-    lighting: Lighting,
-    segment: usize,
+    /// Light, material and segment length: the hybrid's, whose endpoints
+    /// these are.
+    hybrid: Hybrid,
 }
 
 impl Hermite {
     /// The Hermite method for `lighting` with segments of `segment` pixels
-    /// (`segment` is raised to at least 1).
+    /// (`segment` is raised to at least 1), as [`Hybrid::new`].
     pub fn new(lighting: Lighting, segment: usize) -> Hermite {
         Hermite {
-            lighting,
-            segment: segment.max(1),
+            hybrid: Hybrid::new(lighting, segment),
         }
     }
 
     /// Light and material.
     pub fn lighting(&self) -> &Lighting {
-        &self.lighting
+        self.hybrid.lighting()
     }
 
     /// Segment length `L ≥ 1`.
     pub fn segment(&self) -> usize {
-        self.segment
+        self.hybrid.segment()
     }
 }
 
@@ -161,10 +162,10 @@ impl Shade for Hermite {
         if w == 0 {
             return;
         }
-        let lit = &self.lighting;
+        let lit = self.lighting();
         let ends = |i: usize| light_with_slope(lit, span.normal_at(i), span.dn);
         let (mut ia, mut ma) = ends(0);
-        for seg in Segments::new(w, self.segment).iter() {
+        for seg in Segments::new(w, self.segment()).iter() {
             let (ib, mb) = ends(seg.b);
             let cubic = Cubic::new(ia, ma, ib, mb, seg.inv_len);
             for (t, i) in (seg.a..seg.b).enumerate() {

@@ -81,17 +81,15 @@ impl Adaptive {
         ne
     }
 
-    /// The span strategy: place, light, records, fill, for one span.
+    /// The span strategy: place, light, records, fill, for the first `w > 0`
+    /// pixels of one span.
     fn span<V: Lanes, R: RsqrtMode>(
         &self,
         span: &Span,
         target: SpanTarget<'_>,
+        w: usize,
         sc: &mut HybridScratch,
     ) {
-        let w = target.width(span);
-        if w == 0 {
-            return;
-        }
         let ne = self.place(span, w, 0.0, sc, 0, 0);
         let px = &sc.pixels;
         light_endpoints::<V, R>(

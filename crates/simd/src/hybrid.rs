@@ -645,17 +645,15 @@ pub(crate) fn prepare_listed<'a>(
 }
 
 impl Hybrid {
-    /// The span strategy: light, slopes, fill, for one span.
+    /// The span strategy: light, slopes, fill, for the first `w > 0` pixels
+    /// of one span.
     fn span<V: Lanes, R: RsqrtMode>(
         &self,
         span: &Span,
         target: SpanTarget<'_>,
+        w: usize,
         sc: &mut HybridScratch,
     ) {
-        let w = target.width(span);
-        if w == 0 {
-            return;
-        }
         let seg = Segments::new(w, self.l);
         sc.reserve(seg.endpoints());
         light_span::<V, R>(&self.light, span, &seg, &mut sc.levels, 0);
@@ -815,7 +813,11 @@ macro_rules! batched_span_shader {
                 target: segshade_raster::SpanTarget<'_>,
                 scratch: &mut $crate::hybrid::HybridScratch,
             ) {
-                $crate::hybrid::dispatch!(self.span(span, target, scratch))
+                // An empty span (or target) has nothing to light.
+                let w = target.width(span);
+                if w > 0 {
+                    $crate::hybrid::dispatch!(self.span(span, target, w, scratch))
+                }
             }
 
             fn shade_spans(
