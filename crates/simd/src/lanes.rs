@@ -98,6 +98,9 @@ pub(crate) trait Lanes:
     fn rsqrt14(self) -> Self;
     /// Lane `j` (`j < N`).
     fn lane(self, j: usize) -> f32;
+    /// For a mask (each lane all ones or all zeros, as [`Lanes::gt`]
+    /// gives): whether any lane is set (one `vmovmskps`).
+    fn any(self) -> bool;
 }
 
 macro_rules! impl_lanes {
@@ -194,6 +197,10 @@ macro_rules! impl_lanes {
             #[inline(always)]
             fn lane(self, j: usize) -> f32 {
                 self.as_array()[j]
+            }
+            #[inline(always)]
+            fn any(self) -> bool {
+                <$t>::any(self)
             }
         }
     };
@@ -382,24 +389,28 @@ pub(crate) fn pow_real<V: Lanes>(b: V, s: f32) -> V {
     let e = e + (big & c(1.0));
     let t = (m - c(1.0)) / (m + c(1.0));
     let t2 = t * t;
-    // (2/ln 2)·(t + t³/3 + t⁵/5 + t⁷/7 + t⁹/9), Horner in t².
+    let t4 = t2 * t2;
+    // (2/ln 2)·(t + t³/3 + t⁵/5 + t⁷/7 + t⁹/9) by Estrin's scheme in t²:
+    // (K + K/3·t²) + t⁴·((K/5 + K/7·t²) + t⁴·K/9), two FMAs deep after t⁴
+    // instead of Horner's four.
     const K: f32 = 2.0 * std::f32::consts::LOG2_E;
-    let p = t2.fma(c(K / 9.0), c(K / 7.0));
-    let p = t2.fma(p, c(K / 5.0));
-    let p = t2.fma(p, c(K / 3.0));
-    let p = t2.fma(p, c(K));
+    let lo = t2.fma(c(K / 3.0), c(K));
+    let hi = t4.fma(c(K / 9.0), t2.fma(c(K / 7.0), c(K / 5.0)));
+    let p = t4.fma(hi, lo);
     let log2b = t.fma(p, e);
     let y = (log2b * c(s)).max_or(c(-100.0)).min(c(100.0));
     let k = y.round();
     let g = (y - k) * c(std::f32::consts::LN_2);
-    // exp(g), |g| ≤ ln2/2: Horner to g⁷/7!.
-    let q = g.fma(c(1.0 / 5040.0), c(1.0 / 720.0));
-    let q = g.fma(q, c(1.0 / 120.0));
-    let q = g.fma(q, c(1.0 / 24.0));
-    let q = g.fma(q, c(1.0 / 6.0));
-    let q = g.fma(q, c(0.5));
-    let q = g.fma(q, c(1.0));
-    let q = g.fma(q, c(1.0));
+    // exp(g), |g| ≤ ln2/2, to g⁷/7! by Estrin's scheme: pairs
+    // (1 + g), (½ + g/6), (1/24 + g/120), (1/720 + g/5040), joined by g²
+    // and g⁴ — three FMAs deep after g⁴ instead of Horner's seven.
+    let g2 = g * g;
+    let g4 = g2 * g2;
+    let a0 = g + c(1.0);
+    let a1 = g.fma(c(1.0 / 6.0), c(0.5));
+    let a2 = g.fma(c(1.0 / 120.0), c(1.0 / 24.0));
+    let a3 = g.fma(c(1.0 / 5040.0), c(1.0 / 720.0));
+    let q = g4.fma(g2.fma(a3, a2), g2.fma(a1, a0));
     q * k.pow2_int()
 }
 
@@ -407,9 +418,9 @@ pub(crate) fn pow_real<V: Lanes>(b: V, s: f32) -> V {
 /// and `b` in `[1e-7^(1/s), 1]`: `POW_ABS_ERR.0 + POW_ABS_ERR.1·s`, in
 /// units of the power (whose largest value is 1), derived in
 /// docs/method.md §3.6: the roundings of `log2 b` and of `s·log2 b` move
-/// `y` by at most `3.7e-7·|y|`, which moves `2^y` by `ln 2·3.7e-7·2^y·|y| ≤
-/// 1.4e-7` (as `2^y·|y| ≤ 1/(e·ln 2)`); the exponential's series and its
-/// roundings add `3e-7`; the logarithm's truncation `1.1e-9·s·ln 2`.
+/// `y` by at most `4.3e-7·|y|`, which moves `2^y` by `ln 2·4.3e-7·2^y·|y| ≤
+/// 1.6e-7` (as `2^y·|y| ≤ 1/(e·ln 2)`); the exponential's series and its
+/// roundings add `2.4e-7`; the logarithm's truncation `1.1e-9·s·ln 2`.
 pub const POW_ABS_ERR: (f64, f64) = (5e-7, 8e-10);
 
 /// Linear interpolation in slope form, `a + slope · t` (fused).

@@ -177,7 +177,10 @@ impl Light {
     }
 
     /// `(N̂·H)^s` for the lanes above the cutoff, 0 for the others (NaN
-    /// included).
+    /// included). A real exponent's power, some thirty operations, is
+    /// skipped where no lane is above the cutoff (most of a frame outside
+    /// its highlights), giving the same 0s; squaring is cheaper than the
+    /// branch.
     #[inline(always)]
     fn power<V: Lanes>(&self, nh: V) -> V {
         let s = V::splat;
@@ -185,6 +188,7 @@ impl Light {
         let base = above & nh;
         match self.power {
             Power::Int(e) => powi(base, e),
+            _ if !above.any() => s(0.0),
             // Masked again: lanes at or below the cutoff hold garbage (or
             // `powf_simd(0, 0) = 1`) and must give 0 for every exponent.
             Power::Real(e) => above & pow_real(base, e),
