@@ -43,22 +43,13 @@ pub trait Shade {
 
 /// Shades a span into the frame, capturing intensities if the frame asks.
 pub fn shade_target<M: Shade>(method: &M, span: &Span, target: SpanTarget<'_>) {
+    let mut frame = DepthTested {
+        color: target.color,
+        depth: target.depth,
+    };
     match target.intensity {
-        None => method.shade(
-            span,
-            &mut DepthTested {
-                color: target.color,
-                depth: target.depth,
-            },
-        ),
-        Some(f) => method.shade(
-            span,
-            &mut Captured {
-                color: target.color,
-                depth: target.depth,
-                intensity: f,
-            },
-        ),
+        None => method.shade(span, &mut frame),
+        Some(intensity) => method.shade(span, &mut Captured { frame, intensity }),
     }
 }
 
@@ -77,19 +68,14 @@ pub struct DepthTested<'a> {
     pub depth: &'a mut [f32],
 }
 
-#[inline]
-fn depth_test(depth: &mut [f32], i: usize, z: f32) -> bool {
-    let keep = z < depth[i];
-    if keep {
-        depth[i] = z;
-    }
-    keep
-}
-
 impl Pixels for DepthTested<'_> {
     #[inline]
     fn test(&mut self, i: usize, z: f32) -> bool {
-        depth_test(self.depth, i, z)
+        let keep = z < self.depth[i];
+        if keep {
+            self.depth[i] = z;
+        }
+        keep
     }
     #[inline]
     fn put(&mut self, i: usize, rgb: Vec3) {
@@ -119,10 +105,8 @@ impl Pixels for DepthTested<'_> {
 
 /// Like [`DepthTested`], also keeping each kept pixel's intensity (clamped to `[0, 1]`).
 pub struct Captured<'a> {
-    /// Colours of the span's pixels.
-    pub color: &'a mut [u32],
-    /// Depths of the span's pixels.
-    pub depth: &'a mut [f32],
+    /// The span's pixels in the frame, tested and quantised as without capture.
+    pub frame: DepthTested<'a>,
     /// Intensities of the span's pixels.
     pub intensity: &'a mut [Vec3],
 }
@@ -130,16 +114,16 @@ pub struct Captured<'a> {
 impl Pixels for Captured<'_> {
     #[inline]
     fn test(&mut self, i: usize, z: f32) -> bool {
-        depth_test(self.depth, i, z)
+        self.frame.test(i, z)
     }
     #[inline]
     fn put(&mut self, i: usize, rgb: Vec3) {
-        self.color[i] = quantize_rgb(rgb);
+        self.frame.put(i, rgb);
         self.intensity[i] = rgb.max(Vec3::ZERO).min(Vec3::ONE);
     }
     #[inline]
     fn put_f64(&mut self, i: usize, rgb: DVec3) {
-        self.color[i] = quantize_rgb_f64(rgb);
+        self.frame.put_f64(i, rgb);
         self.intensity[i] = rgb.max(DVec3::ZERO).min(DVec3::ONE).as_vec3();
     }
     #[inline]
@@ -147,7 +131,7 @@ impl Pixels for Captured<'_> {
         // Quantised from the levels themselves, as `DepthTested` does:
         // `levels · (1/255)` then `× 255` is not always `levels` again, and
         // capturing must not change the frame.
-        self.color[i] = quantize_levels(levels);
+        self.frame.put_levels(i, levels);
         self.intensity[i] = (levels * (1.0 / 255.0)).max(Vec3::ZERO).min(Vec3::ONE);
     }
 }

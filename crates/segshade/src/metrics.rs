@@ -322,17 +322,13 @@ pub fn check_bounds(
         ei: &'a [glam::Vec3],
         out: std::sync::Mutex<BoundCheck>,
     }
-    impl segshade_raster::SpanShader for Checker<'_> {
+    use segshade_raster::{Segments, Span, SpanShader, SpanTarget};
+    impl SpanShader for Checker<'_> {
         type Scratch = ();
         fn needs_depth_plane(&self) -> bool {
             matches!(self.rule, Rule::Coarse(..))
         }
-        fn shade_span(
-            &self,
-            s: &segshade_raster::Span,
-            _: segshade_raster::SpanTarget<'_>,
-            _: &mut (),
-        ) {
+        fn shade_span(&self, s: &Span, _: SpanTarget<'_>, _: &mut ()) {
             let w = s.len();
             if w == 0 {
                 return;
@@ -354,16 +350,15 @@ pub fn check_bounds(
                 acc.worst_excess = acc.worst_excess.max(excess * 255.0);
             };
             // The placement's segments, each with its bound.
-            let mut per_segment =
-                |segs: segshade_raster::Segments<'_>, b: &dyn Fn(usize, usize) -> f64| {
-                    for seg in segs.iter() {
-                        let (p, q) = (seg.a, seg.b);
-                        let b = b(p, q);
-                        // Pixel q belongs to the next segment, or is the last.
-                        let end = if q == w - 1 { q + 1 } else { q };
-                        (p..end).for_each(|i| visit(i, b));
-                    }
-                };
+            let mut per_segment = |segs: Segments<'_>, b: &dyn Fn(usize, usize) -> f64| {
+                for seg in segs.iter() {
+                    let (p, q) = (seg.a, seg.b);
+                    let b = b(p, q);
+                    // Pixel q belongs to the next segment, or is the last.
+                    let end = if q == w - 1 { q + 1 } else { q };
+                    (p..end).for_each(|i| visit(i, b));
+                }
+            };
             if self.local {
                 // docs/method.md §3.11: phong within `bounds::phong_local`; a
                 // hybrid pixel between two endpoints no farther from exact
@@ -376,7 +371,7 @@ pub fn check_bounds(
                         (0..w).for_each(|i| visit(i, bounds::coarse_local(&self.lit, s, i, *l, *r)))
                     }
                     Rule::Hybrid(l) if w > 1 => {
-                        for seg in segshade_raster::Segments::new(w, *l).iter() {
+                        for seg in Segments::new(w, *l).iter() {
                             let (p, q) = (seg.a, seg.b);
                             let (ep, eq, bp) = (ex(p), ex(q), pb(p).max(pb(q)));
                             let end = if q == w - 1 { q + 1 } else { q };
@@ -400,7 +395,7 @@ pub fn check_bounds(
                 // A one-pixel span is its own endpoint: Phong's value.
                 _ if w == 1 => visit(0, bounds::phong(&self.lit, s, 0)),
                 // The hybrid's segments, where `Segments` places them.
-                Rule::Hybrid(l) => per_segment(segshade_raster::Segments::new(w, *l), &|p, q| {
+                Rule::Hybrid(l) => per_segment(Segments::new(w, *l), &|p, q| {
                     bounds::hybrid_segment(&self.lit, s, p, q)
                 }),
                 // The adaptive placement's, within the budget plus rounding.

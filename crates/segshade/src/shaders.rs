@@ -9,7 +9,7 @@
 //! `render_into` go through it too): adding a backend adds arms to it, and
 //! every visitor covers it without a change.
 
-use segshade_raster::{Cull, ScreenVertex, SpanShader};
+use segshade_raster::{Cull, ScreenVertex, Span, SpanShader, SpanTarget};
 use segshade_reference as reference;
 use segshade_scene::Lighting;
 use segshade_simd as simd;
@@ -121,13 +121,7 @@ pub struct Null;
 
 impl SpanShader for Null {
     type Scratch = ();
-    fn shade_span(
-        &self,
-        _: &segshade_raster::Span,
-        _: segshade_raster::SpanTarget<'_>,
-        _: &mut (),
-    ) {
-    }
+    fn shade_span(&self, _: &Span, _: SpanTarget<'_>, _: &mut ()) {}
 }
 
 /// Counts spans by width as it visits them (writes nothing).
@@ -138,12 +132,7 @@ pub(crate) struct SpanCounter {
 
 impl SpanShader for SpanCounter {
     type Scratch = ();
-    fn shade_span(
-        &self,
-        s: &segshade_raster::Span,
-        _: segshade_raster::SpanTarget<'_>,
-        _: &mut (),
-    ) {
+    fn shade_span(&self, s: &Span, _: SpanTarget<'_>, _: &mut ()) {
         let w = s.len();
         // A poisoned lock only means another band panicked; counts stay usable.
         let mut v = self.widths.lock().unwrap_or_else(|e| e.into_inner());
