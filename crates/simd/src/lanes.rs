@@ -99,7 +99,7 @@ pub(crate) trait Lanes:
     /// Lane `j` (`j < N`).
     fn lane(self, j: usize) -> f32;
     /// For a mask (each lane all ones or all zeros, as [`Lanes::gt`]
-    /// gives): whether any lane is set (one `vmovmskps`).
+    /// gives): whether any lane is set (a move-mask of the sign bits).
     fn any(self) -> bool;
 }
 
