@@ -759,9 +759,8 @@ mod tests {
                 ("simd sqrt rsqrt", 2.2, 0.3, 0.05, 2.0),
             ];
             for (i, l) in [2, 4, 8, 16, 32, 64].iter().enumerate() {
-                let k = i as f64;
+                let (k, label) = (i as f64, format!("hybrid:{l}"));
                 for (series, t, fall, e, levels) in hybrid {
-                    let label = format!("hybrid:{l}");
                     add(
                         &label,
                         series,
