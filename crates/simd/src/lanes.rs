@@ -84,11 +84,11 @@ pub(crate) trait Lanes:
     /// integer (as `f32`) and `m ∈ [1, 2)` — the exponent and mantissa
     /// fields, read off the bits (exact).
     fn split_exponent(self) -> (Self, Self);
-    /// `2^self` for integer-valued lanes in `[-126, 127]`, built from the
-    /// bits (exact).
-    fn pow2_int(self) -> Self;
-    /// Rounds to the nearest integer, ties to even.
-    fn round(self) -> Self;
+    /// `2^k` for lanes holding `k + 1.5·2^23` (what adding [`ROUND_MAGIC`]
+    /// to `k`'s real value leaves, `k` an integer in `[-126, 127]`), built
+    /// from the bits (exact): `k` sits in the low mantissa bits, so
+    /// `(bits + 127) << 23` is `2^k`'s biased exponent in place.
+    fn pow2_from_magic(self) -> Self;
     /// AVX-512's reciprocal square root estimate (`vrsqrt14ps`).
     #[cfg(all(
         target_arch = "x86_64",
@@ -176,14 +176,10 @@ macro_rules! impl_lanes {
                 (e, m)
             }
             #[inline(always)]
-            fn pow2_int(self) -> Self {
-                // k + 127 + 2^23 holds k + 127 in its low mantissa bits.
-                let biased = (self + <$t>::splat(8_388_608.0 + 127.0)).to_bits();
-                <$t>::from_bits(biased << 23)
-            }
-            #[inline(always)]
-            fn round(self) -> Self {
-                self.round()
+            fn pow2_from_magic(self) -> Self {
+                // The bits are 0x4B40_0000 + k; the shift drops the
+                // constant (its low 9 bits are 0), leaving k + 127.
+                <$t>::from_bits((self.to_bits() + <$u>::splat(127)) << 23)
             }
             #[cfg(all(
                 target_arch = "x86_64",
@@ -368,10 +364,11 @@ pub(crate) fn powi<V: Lanes>(b: V, mut e: u32) -> V {
 ///
 /// - `log2 b = e + log2 m` with `m ∈ [√½, √2)` from the bits, and
 ///   `log2 m = (2/ln 2)·atanh(t)`, `t = (m − 1)/(m + 1)`, `|t| ≤ 0.1716`,
-///   by its odd series to `t^9` (truncation below `1.1e-9`);
-/// - `2^y = 2^k · 2^f`, `k = round(y)`, `f ∈ [−½, ½]`, with `2^f =
-///   exp(f·ln 2)` by its Taylor series to degree 7 (truncation below
-///   `7.5e-9` relative) and `2^k` from the bits.
+///   by its odd series to `t^7` (truncation below `4.3e-8`, which moves
+///   the power by at most `3.5e-8`);
+/// - `2^y = 2^k · 2^f`, `k = round(y)` (ties to even, by [`ROUND_MAGIC`]),
+///   `f ∈ [−½, ½]`, with `2^f = exp(f·ln 2)` by its Taylor series to
+///   degree 6 (truncation below `1.7e-7` relative) and `2^k` from the bits.
 ///
 /// `y = s·log2 b` lies in `[log2 1e-7, s·2^-10·1.45]`; it is clamped to
 /// `[−100, 100]` so that no lane, masked or not, builds an exponent out of
@@ -390,38 +387,46 @@ pub(crate) fn pow_real<V: Lanes>(b: V, s: f32) -> V {
     let t = (m - c(1.0)) / (m + c(1.0));
     let t2 = t * t;
     let t4 = t2 * t2;
-    // (2/ln 2)·(t + t³/3 + t⁵/5 + t⁷/7 + t⁹/9) by Estrin's scheme in t²:
-    // (K + K/3·t²) + t⁴·((K/5 + K/7·t²) + t⁴·K/9), two FMAs deep after t⁴
-    // instead of Horner's four.
+    // (2/ln 2)·(t + t³/3 + t⁵/5 + t⁷/7) by Estrin's scheme in t²:
+    // (K + K/3·t²) + t⁴·(K/5 + K/7·t²), one FMA deep after t⁴ instead of
+    // Horner's three.
     const K: f32 = 2.0 * std::f32::consts::LOG2_E;
     let lo = t2.fma(c(K / 3.0), c(K));
-    let hi = t4.fma(c(K / 9.0), t2.fma(c(K / 7.0), c(K / 5.0)));
+    let hi = t2.fma(c(K / 7.0), c(K / 5.0));
     let p = t4.fma(hi, lo);
     let log2b = t.fma(p, e);
     let y = (log2b * c(s)).max_or(c(-100.0)).min(c(100.0));
-    let k = y.round();
+    // k = round(y), ties to even: adding 1.5·2^23 leaves it in the low
+    // mantissa bits (|y| ≤ 100), subtracting gives it back exactly, and
+    // the sum's bits give 2^k (`pow2_from_magic`).
+    let r = y + c(ROUND_MAGIC);
+    let k = r - c(ROUND_MAGIC);
     let g = (y - k) * c(std::f32::consts::LN_2);
-    // exp(g), |g| ≤ ln2/2, to g⁷/7! by Estrin's scheme: pairs
-    // (1 + g), (½ + g/6), (1/24 + g/120), (1/720 + g/5040), joined by g²
-    // and g⁴ — three FMAs deep after g⁴ instead of Horner's seven.
+    // exp(g), |g| ≤ ln2/2, to g⁶/6! by Estrin's scheme: pairs
+    // (1 + g), (½ + g/6), (1/24 + g/120), joined by g² and g⁴ with the last
+    // term 1/720·g⁶ — one FMA deep after g⁴ instead of Horner's six.
     let g2 = g * g;
     let g4 = g2 * g2;
     let a0 = g + c(1.0);
     let a1 = g.fma(c(1.0 / 6.0), c(0.5));
     let a2 = g.fma(c(1.0 / 120.0), c(1.0 / 24.0));
-    let a3 = g.fma(c(1.0 / 5040.0), c(1.0 / 720.0));
-    let q = g4.fma(g2.fma(a3, a2), g2.fma(a1, a0));
-    q * k.pow2_int()
+    let q = g4.fma(g2.fma(c(1.0 / 720.0), a2), g2.fma(a1, a0));
+    q * r.pow2_from_magic()
 }
 
-/// The largest error of the vector power (`pow_real`) against the exact `b^s`, for `s ≥ 1`
-/// and `b` in `[1e-7^(1/s), 1]`: `POW_ABS_ERR.0 + POW_ABS_ERR.1·s`, in
-/// units of the power (whose largest value is 1), derived in
-/// docs/method.md §3.6: the roundings of `log2 b` and of `s·log2 b` move
-/// `y` by at most `4.3e-7·|y|`, which moves `2^y` by `ln 2·4.3e-7·2^y·|y| ≤
-/// 1.6e-7` (as `2^y·|y| ≤ 1/(e·ln 2)`); the exponential's series and its
-/// roundings add `2.4e-7`; the logarithm's truncation `1.1e-9·s·ln 2`.
-pub const POW_ABS_ERR: (f64, f64) = (5e-7, 8e-10);
+/// `1.5·2^23`: added to a real `y` with `|y| < 2^22`, the sum is
+/// rounded to an integer (ties to even) that sits in its low mantissa bits.
+pub(crate) const ROUND_MAGIC: f32 = 12_582_912.0;
+
+/// The largest error of the vector power (`pow_real`) against the exact `b^s`, for every `s ≥ 1`
+/// and `b` in `[1e-7^(1/s), 1]`, in units of the power (whose largest
+/// value is 1), derived in docs/method.md §3.6: the roundings of `log2 b`
+/// and of `s·log2 b` move `y` by at most `4.3e-7·|y|`, which moves `2^y`
+/// by `ln 2·4.3e-7·2^y·|y| ≤ 1.6e-7` (as `2^y·|y| ≤ 1/(e·ln 2)`); the
+/// exponential's series and its roundings add `4.0e-7`; the logarithm's
+/// truncation, at most `3.5e-8` whatever `s` (it is of order `t^9`, and
+/// where `t` is large the power is small).
+pub const POW_ABS_ERR: f64 = 6e-7;
 
 /// Linear interpolation in slope form, `a + slope · t` (fused).
 #[inline(always)]
@@ -465,14 +470,16 @@ pub(crate) fn mask_bits(m: F8) -> u32 {
 
 /// 8-bit levels (in `[0, 255]` up to rounding far below half a level) to
 /// packed RGBA8, rounding to nearest-even like [`segshade_raster::quantize`]:
-/// adding 1.5·2^23 puts the rounded integer in the low mantissa bits. Values
-/// in `[-0.5, 255.5)` round into `0..=255`; callers clamp or interpolate
-/// between clamped values.
+/// one `vcvtps2dq` per channel (the current rounding mode, nearest-even),
+/// whose integers are ORed into place with no mask. Values in
+/// `[-0.5, 255.5)` round into `0..=255`; callers clamp or interpolate
+/// between clamped values. A lane outside that range gets a wrong colour
+/// (its level spills into the next channel), which only lanes that no sink
+/// stores ever hold: those past a span's last pixel, where a fill
+/// extrapolates its last segment.
 #[inline(always)]
 pub(crate) fn pack_levels(r: F8, g: F8, b: F8) -> Rgba8 {
-    let magic = F8::splat(12_582_912.0);
-    let bits =
-        |x: F8| -> u32x8 { wide::bytemuck::cast::<F8, u32x8>(x + magic) & u32x8::splat(0xff) };
+    let bits = |x: F8| -> u32x8 { wide::bytemuck::cast(x.fast_round_int()) };
     let (r, g, b) = (bits(r), bits(g), bits(b));
     Rgba8(r | (g << 8) | (b << 16) | u32x8::splat(0xff00_0000))
 }
@@ -560,7 +567,7 @@ mod tests {
         fn check<V: Lanes>() {
             for s in [1.0f32, 1.5, 2.7, 7.5, 31.7, 100.3, 1000.1, 12345.6, 65535.5] {
                 let cutoff = (1e-7f64).powf(1.0 / s as f64);
-                let bound = POW_ABS_ERR.0 + POW_ABS_ERR.1 * s as f64;
+                let bound = POW_ABS_ERR;
                 let mut bases: Vec<f32> = (0..20_000)
                     .map(|i| (cutoff.powf(1.0 - i as f64 / 20_000.0)) as f32)
                     .collect();

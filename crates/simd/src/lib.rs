@@ -245,7 +245,7 @@ pub fn twin_tolerance_sample(
 pub(crate) fn vector_power_error(lighting: &segshade_scene::Lighting) -> f64 {
     match lighting.int_shininess() {
         Some(_) => 0.0,
-        None => POW_ABS_ERR.0 + POW_ABS_ERR.1 * lighting.material().shininess as f64,
+        None => POW_ABS_ERR,
     }
 }
 
