@@ -25,7 +25,10 @@ pub struct CompareArgs {
     scene: SceneArgs,
     /// Methods, comma-separated, each optionally with a SIMD variant after
     /// `@` (tokens joined by `+`: estimate|newton|sqrt, b4|b8|b16, span|triangle;
-    /// `exact`, the former spelling of `sqrt`, is read with a note).
+    /// `exact`, the former spelling of `sqrt`, is read with a note). The
+    /// rsqrt applies to phong, hybrid, adaptive, hermite and coarse, the
+    /// batch width to phong, hybrid and adaptive, the strategy to hybrid and
+    /// adaptive; a token for a choice the method does not make is an error.
     /// `null` shades nothing: the frame's fixed cost; `floor` is its memory
     /// traffic alone (clearing plus a depth-tested write of the covered pixels).
     #[arg(long, value_delimiter = ',', value_parser = parse_variant,

@@ -148,12 +148,32 @@ impl FromStr for Variant {
             }
             _ => (m.to_string(), v.to_string()),
         };
-        Ok(Variant {
-            method: m.parse()?,
-            simd: v
-                .parse()
-                .map_err(|e: ParseOptionsError| ParseMethodError(e.0))?,
-        })
+        let method: Method = m.parse()?;
+        let simd: SimdOptions = v
+            .parse()
+            .map_err(|e: ParseOptionsError| ParseMethodError(e.0))?;
+        let d = SimdOptions::default();
+        let [rsqrt, batch, strategy] = method.variant_choices();
+        let unused = [
+            (!rsqrt && simd.rsqrt != d.rsqrt, "reciprocal square root"),
+            (!batch && simd.batch != d.batch, "batch width"),
+            (
+                !strategy && simd.strategy != d.strategy,
+                "batching strategy",
+            ),
+        ];
+        if let Some((_, what)) = unused.iter().find(|u| u.0) {
+            return Err(ParseMethodError(format!(
+                "`{s}`: {method} has no {what} to choose; its SIMD variant takes {}",
+                match method.variant_choices() {
+                    [true, true, true] => "estimate|newton|sqrt, b4|b8|b16 and span|triangle",
+                    [true, true, false] => "estimate|newton|sqrt and b4|b8|b16",
+                    [true, false, false] => "estimate|newton|sqrt only",
+                    _ => "no tokens",
+                }
+            )));
+        }
+        Ok(Variant { method, simd })
     }
 }
 
@@ -177,14 +197,42 @@ mod tests {
     }
 
     #[test]
+    fn a_choice_the_method_does_not_make_is_refused() {
+        for ok in [
+            "phong@b16",
+            "phong@b4+estimate",
+            "hybrid:8@b16+span",
+            "adaptive@span",
+            "hermite:32@sqrt",
+            "coarse:4@replicate+estimate",
+            "gouraud@b8",
+            "taylor@newton+triangle",
+        ] {
+            assert!(ok.parse::<Variant>().is_ok(), "{ok}");
+        }
+        for (bad, what) in [
+            ("phong@span", "batching strategy"),
+            ("hermite:32@b16", "batch width"),
+            ("coarse:4@replicate+b4", "batch width"),
+            ("gouraud@estimate", "reciprocal square root"),
+            ("flat@b16", "batch width"),
+            ("taylor@sqrt", "reciprocal square root"),
+            ("null@span", "batching strategy"),
+        ] {
+            let e = bad.parse::<Variant>().unwrap_err().0;
+            assert!(e.contains(what) && e.contains(bad), "{bad}: {e}");
+        }
+    }
+
+    #[test]
     fn replicate_belongs_to_the_method() {
         let v: Variant = "coarse:4@replicate".parse().unwrap();
         assert_eq!(v.method, Method::CoarseReplicate(4));
         assert!(v.is_default());
         assert_eq!(v.to_string(), "coarse:4@replicate");
-        let v: Variant = "coarse:4@b4+replicate".parse().unwrap();
+        let v: Variant = "coarse:4@estimate+replicate".parse().unwrap();
         assert_eq!(v.method, Method::CoarseReplicate(4));
-        assert_eq!(v.simd.batch, crate::Batch::Four);
+        assert_eq!(v.simd.rsqrt, crate::Rsqrt::Estimate);
         assert_eq!(v.to_string().parse::<Variant>(), Ok(v));
         assert!("hybrid:4@replicate".parse::<Variant>().is_err());
     }

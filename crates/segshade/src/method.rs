@@ -80,6 +80,29 @@ impl Method {
         }
     }
 
+    /// Which of the SIMD variant's choices the method's SIMD twin makes:
+    /// `[rsqrt, batch, strategy]` — the reciprocal square root
+    /// (`estimate|newton|sqrt|rsqrt14`) where it normalises normals, the
+    /// lanes per lighting batch (`b4|b8|b16`) and which endpoints share a
+    /// batch (`span|triangle`). A variant that sets a choice the method
+    /// does not make is refused when it is parsed ([`Variant`](crate::Variant)),
+    /// rather than printed as if it had been honoured.
+    pub fn variant_choices(self) -> [bool; 3] {
+        match self {
+            Method::Hybrid(_) | Method::Adaptive(_) => [true, true, true],
+            Method::Phong => [true, true, false],
+            Method::Hermite(_) | Method::Coarse(_) | Method::CoarseReplicate(_) => {
+                [true, false, false]
+            }
+            Method::Exact
+            | Method::Gouraud
+            | Method::Flat
+            | Method::Taylor
+            | Method::Null
+            | Method::Floor => [false, false, false],
+        }
+    }
+
     /// The interpolation budget of an adaptive method, in hundredths of an
     /// 8-bit level.
     pub fn budget(self) -> Option<u32> {

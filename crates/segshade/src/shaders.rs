@@ -93,7 +93,7 @@ pub fn with_shader<V: ShaderVisitor>(
         (Backend::Simd(_), Method::Exact) => {
             return Err(RenderError::Unsupported(method, backend));
         }
-        (Backend::Simd(o), Method::Phong) => visitor.visit(&simd::Phong::with_rsqrt(lit, o.rsqrt)),
+        (Backend::Simd(o), Method::Phong) => visitor.visit(&simd::Phong::with_options(lit, o)),
         (Backend::Simd(_), Method::Gouraud) => visitor.visit(&simd::Gouraud::new(lit)),
         (Backend::Simd(o), Method::Hybrid(l)) => {
             visitor.visit(&simd::Hybrid::with_options(lit, l as usize, o))

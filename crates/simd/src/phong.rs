@@ -1,22 +1,31 @@
 //! `phong`: classic per-pixel Phong, 8 pixels per vector. Each pixel's normal
 //! `n + dn·i` (`Span::normal_at`, unfused, in lanes) is normalised with the chosen
 //! reciprocal square root ([`Rsqrt`]) and lit — at its world position when
-//! the lighting is local (`Light::levels_at`).
+//! the lighting is local (`Light::levels_at`) — in batches of 4, 8 or 16
+//! lanes ([`Batch`]): `b8` lights each chunk of 8 pixels as it stores it;
+//! `b4` lights a chunk in two halves, `b16` two chunks at once (two ymm
+//! halves on an AVX2 build, one zmm register on an AVX-512 one, whose
+//! `wide` rsqrt is exact). The chunks after the last whole batch, and the
+//! tail, are lit 8 at a time. Each lane computes the same operations
+//! whatever the batch, so on a build without AVX-512 every batch width
+//! gives the same frame (tested).
 
 use segshade_raster::{Span, SpanShader, SpanTarget};
 use segshade_scene::Lighting;
 
-use crate::Rsqrt;
-use crate::lanes::{Estimate, F8, Newton, RsqrtMode, Sqrt, pixel_index};
+use crate::lanes::{Estimate, F4, F8, F16, Lanes, Newton, RsqrtMode, Sqrt, pixel_index};
 use crate::light::Light;
 use crate::pixels::{Chunks, Color, Kernel, Sink, for_chunks, with_sink};
 use crate::pixels::{depth, normals, screens};
+use crate::{Batch, Rsqrt, SimdOptions};
 
 /// Per-pixel Phong in `f32` lanes.
 #[derive(Clone, Copy, Debug)]
 pub struct Phong {
     lighting: Lighting,
-    rsqrt: Rsqrt,
+    /// The reciprocal square root and the batch width (the strategy does
+    /// not apply: every pixel is lit).
+    options: SimdOptions,
     /// The lanes' view of `lighting`, derived from it.
     light: Light,
 }
@@ -27,11 +36,24 @@ impl Phong {
         Phong::with_rsqrt(lighting, Rsqrt::default())
     }
 
-    /// Classic Phong for `lighting` with the given reciprocal square root.
+    /// Classic Phong for `lighting` with the given reciprocal square root
+    /// and 8 lanes per batch.
     pub fn with_rsqrt(lighting: Lighting, rsqrt: Rsqrt) -> Phong {
+        Phong::with_options(
+            lighting,
+            SimdOptions {
+                rsqrt,
+                ..SimdOptions::default()
+            },
+        )
+    }
+
+    /// Classic Phong for `lighting` with the variant's reciprocal square
+    /// root and batch width (its strategy is not used).
+    pub fn with_options(lighting: Lighting, options: SimdOptions) -> Phong {
         Phong {
             lighting,
-            rsqrt,
+            options,
             light: Light::new(&lighting),
         }
     }
@@ -43,7 +65,12 @@ impl Phong {
 
     /// How normals are normalised.
     pub fn rsqrt(&self) -> Rsqrt {
-        self.rsqrt
+        self.options.rsqrt
+    }
+
+    /// Lanes per lighting batch.
+    pub fn batch(&self) -> Batch {
+        self.options.batch
     }
 }
 
@@ -76,14 +103,68 @@ impl<R: RsqrtMode, const LOCAL: bool> Kernel for Run<'_, R, LOCAL> {
     }
 }
 
-impl Phong {
+/// One span's pixels lit `V::N` lanes at a time (`b4`, `b16`): whole
+/// batches of `max(8, V::N)` pixels, then chunks of 8 and the tail as
+/// [`Run`] lights them.
+struct Batched<'a, V, R, const LOCAL: bool>(&'a Light, &'a Span, std::marker::PhantomData<(V, R)>);
+
+impl<V: Lanes, R: RsqrtMode, const LOCAL: bool> Kernel for Batched<'_, V, R, LOCAL> {
     #[inline(always)]
-    fn shade<R: RsqrtMode>(&self, span: &Span, target: SpanTarget<'_>) {
+    fn run<S: Sink>(&self, px: &mut S) {
+        let (light, span) = (self.0, self.1);
+        let n = span.len().min(px.len());
+        let group = V::N.max(8);
+        let mut i0 = 0;
+        while i0 + group <= n {
+            let mut lv = [[0f32; 16]; 3];
+            for k in (0..group).step_by(V::N) {
+                let p = V::splat((i0 + k) as u32 as f32) + V::iota();
+                let nn = normals(span, p);
+                let l = if LOCAL {
+                    light.levels_at::<V, R>(nn, screens(span, p))
+                } else {
+                    light.levels::<V, R>(nn[0], nn[1], nn[2])
+                };
+                for (dst, v) in lv.iter_mut().zip(l) {
+                    v.store(&mut dst[k..k + V::N]);
+                }
+            }
+            for c in (0..group).step_by(8) {
+                let levels = std::array::from_fn(|ch| F8::load(&lv[ch][c..c + 8]));
+                px.put(i0 + c, depth(span, i0 + c), Color::Levels(levels));
+            }
+            i0 += group;
+        }
+        let mut rest = Run::<R, LOCAL>(light, span, std::marker::PhantomData);
+        while i0 + 8 <= n {
+            let (z, c) = rest.chunk(i0);
+            px.put(i0, z, c);
+            i0 += 8;
+        }
+        if i0 < n {
+            let (z, c) = rest.chunk(i0);
+            px.put_tail(i0, n - i0, z, c);
+        }
+    }
+}
+
+impl Phong {
+    /// `b4` and `b16`: out of line, so that the default `b8` loop stays
+    /// inlined into the loop over a triangle's spans as it was.
+    #[inline(never)]
+    fn shade_batched(&self, span: &Span, target: SpanTarget<'_>) {
+        crate::hybrid::dispatch!(self.shade(span, target))
+    }
+
+    #[inline(always)]
+    fn shade<V: Lanes, R: RsqrtMode>(&self, span: &Span, target: SpanTarget<'_>) {
         use std::marker::PhantomData as P;
-        if self.light.is_local() {
-            with_sink(target, &Run::<R, true>(&self.light, span, P));
-        } else {
-            with_sink(target, &Run::<R, false>(&self.light, span, P));
+        let light = &self.light;
+        match (V::N, light.is_local()) {
+            (8, true) => with_sink(target, &Run::<R, true>(light, span, P)),
+            (8, false) => with_sink(target, &Run::<R, false>(light, span, P)),
+            (_, true) => with_sink(target, &Batched::<V, R, true>(light, span, P)),
+            (_, false) => with_sink(target, &Batched::<V, R, false>(light, span, P)),
         }
     }
 }
@@ -93,16 +174,19 @@ impl SpanShader for Phong {
     // Inlined into the loop over a triangle's spans (as `Flat`'s).
     #[inline(always)]
     fn shade_span(&self, span: &Span, target: SpanTarget<'_>, _: &mut ()) {
-        match self.rsqrt {
-            Rsqrt::Estimate => self.shade::<Estimate>(span, target),
-            Rsqrt::Newton => self.shade::<Newton>(span, target),
-            Rsqrt::Sqrt => self.shade::<Sqrt>(span, target),
+        if self.options.batch != Batch::Eight {
+            return self.shade_batched(span, target);
+        }
+        match self.options.rsqrt {
+            Rsqrt::Estimate => self.shade::<F8, Estimate>(span, target),
+            Rsqrt::Newton => self.shade::<F8, Newton>(span, target),
+            Rsqrt::Sqrt => self.shade::<F8, Sqrt>(span, target),
             #[cfg(all(
                 target_arch = "x86_64",
                 target_feature = "avx512f",
                 target_feature = "avx512vl"
             ))]
-            Rsqrt::Rsqrt14 => self.shade::<crate::lanes::Rsqrt14>(span, target),
+            Rsqrt::Rsqrt14 => self.shade::<F8, crate::lanes::Rsqrt14>(span, target),
         }
     }
 }

@@ -33,7 +33,8 @@ use segshade_testkit::{
 enum Kind {
     Flat,
     Gouraud,
-    Phong(Rsqrt),
+    /// Its rsqrt and batch width (the strategy is not used).
+    Phong(SimdOptions),
     Hybrid(usize, SimdOptions),
     /// Checked for its paths, its range and its visibility only: no twin
     /// tolerance is derived for it.
@@ -42,12 +43,13 @@ enum Kind {
     Adaptive(u32, SimdOptions),
 }
 
-/// Every variant: the three rsqrts for Phong; all 18 combinations for hybrid.
+/// Every variant: the three rsqrts × three batch widths for Phong; all 18
+/// combinations for hybrid.
 fn kinds(l: usize) -> Vec<Kind> {
     let mut k = vec![Kind::Flat, Kind::Gouraud];
     for r in Rsqrt::all() {
-        k.push(Kind::Phong(r));
         for batch in [Batch::Four, Batch::Eight, Batch::Sixteen] {
+            k.push(phong(r, batch));
             for strategy in [Batching::Span, Batching::Triangle] {
                 let o = SimdOptions {
                     rsqrt: r,
@@ -63,11 +65,19 @@ fn kinds(l: usize) -> Vec<Kind> {
     k
 }
 
+/// SIMD Phong with the rsqrt `r` and `batch` lanes per batch.
+fn phong(r: Rsqrt, batch: Batch) -> Kind {
+    Kind::Phong(SimdOptions {
+        rsqrt: r,
+        batch,
+        ..SimdOptions::default()
+    })
+}
+
 impl Kind {
     fn rsqrt(self) -> Option<Rsqrt> {
         match self {
-            Kind::Phong(r) => Some(r),
-            Kind::Hybrid(_, o) | Kind::Adaptive(_, o) => Some(o.rsqrt),
+            Kind::Phong(o) | Kind::Hybrid(_, o) | Kind::Adaptive(_, o) => Some(o.rsqrt),
             _ => None,
         }
     }
@@ -203,7 +213,7 @@ fn run(kind: Kind, lit: Lighting, spans: &[Span], depth0: Depth0) -> Vec<Out> {
     match kind {
         Kind::Flat => paths(&Flat::new(lit), spans, depth0),
         Kind::Gouraud => paths(&Gouraud::new(lit), spans, depth0),
-        Kind::Phong(r) => paths(&Phong::with_rsqrt(lit, r), spans, depth0),
+        Kind::Phong(o) => paths(&Phong::with_options(lit, o), spans, depth0),
         Kind::Hybrid(l, o) => paths(&Hybrid::with_options(lit, l, o), spans, depth0),
         Kind::Hermite(l, r) => paths(&Hermite::with_rsqrt(lit, l, r), spans, depth0),
         Kind::Adaptive(t, o) => paths(&Adaptive::with_options(lit, t, o), spans, depth0),
@@ -325,16 +335,48 @@ fn every_simd_method_matches_its_scalar_twin_on_the_boundary_list() {
     }
 }
 
+/// Phong lights each lane with the same operations whatever its batch
+/// width, so on a build whose `f32x16` rsqrt is the estimate (no AVX-512:
+/// two ymm or four xmm halves) `b4` and `b16` give `b8`'s frame, bit for
+/// bit: spans of every width around the 8- and 16-pixel batches, integer
+/// and real exponents.
+#[cfg(not(all(target_feature = "avx512f", target_feature = "avx512vl")))]
+#[test]
+fn every_phong_batch_width_gives_the_same_frame() {
+    for shininess in [32.0, 31.7] {
+        let lit = lighting(Vec3::new(1.0, 0.4, 1.0), shininess);
+        let spans: Vec<Span> = (0..70)
+            .map(|w| {
+                span(
+                    Vec3::new(-0.4, 0.2, 0.9).normalize(),
+                    Vec3::new(0.5, 0.3, 0.8).normalize(),
+                    w,
+                    &lit,
+                )
+            })
+            .collect();
+        for r in Rsqrt::all() {
+            let want = run(phong(r, Batch::Eight), lit, &spans, masked);
+            for batch in [Batch::Four, Batch::Sixteen] {
+                let got = run(phong(r, batch), lit, &spans, masked);
+                for (k, (a, b)) in got.iter().zip(&want).enumerate() {
+                    assert_eq!(a.color, b.color, "{r:?} {batch:?} s {shininess}, span {k}");
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn flat_and_gouraud_are_bit_exact_and_newton_phong_is_within_a_level() {
     // The tolerance model's own values at the default shininess.
     let lit = lighting(Vec3::ONE, 32.0);
     assert_eq!(Kind::Flat.tolerance(&lit), 0.0);
     assert_eq!(Kind::Gouraud.tolerance(&lit), 0.0);
-    assert!(Kind::Phong(Rsqrt::Newton).tolerance(&lit) < 0.01);
-    assert!(Kind::Phong(Rsqrt::Sqrt).tolerance(&lit) < 0.01);
+    assert!(phong(Rsqrt::Newton, Batch::Eight).tolerance(&lit) < 0.01);
+    assert!(phong(Rsqrt::Sqrt, Batch::Eight).tolerance(&lit) < 0.01);
     // The raw estimate at n_s = 32: ~1.6 levels.
-    let est = Kind::Phong(Rsqrt::Estimate).tolerance(&lit);
+    let est = phong(Rsqrt::Estimate, Batch::Eight).tolerance(&lit);
     assert!(est > 1.0 && est < 2.0, "{est}");
 }
 
@@ -403,7 +445,7 @@ proptest! {
     ) {
         let lit = lighting(light, shininess);
         let s = span(a, b, w, &lit);
-        for kind in [Kind::Phong(o.rsqrt), Kind::Hybrid(l, o)] {
+        for kind in [Kind::Phong(o), Kind::Hybrid(l, o)] {
             let extra = kind.tolerance(&lit) / 255.0;
             let (exact, out) = against_exact(kind, lit, &s);
             let it = out.intensity.as_ref().unwrap();
@@ -447,7 +489,7 @@ proptest! {
     ) {
         let lit = lighting(Vec3::new(1.0, 1.0, 1.0), shininess);
         let s = Span { y: 0, x0: 0, x1: w as u32, z, dz, n, dn, c, dc, ..Span::default() };
-        for kind in [Kind::Flat, Kind::Gouraud, Kind::Phong(o.rsqrt), Kind::Hybrid(l, o), Kind::Hermite(l, o.rsqrt), Kind::Adaptive(50, o)] {
+        for kind in [Kind::Flat, Kind::Gouraud, Kind::Phong(o), Kind::Hybrid(l, o), Kind::Hermite(l, o.rsqrt), Kind::Adaptive(50, o)] {
             let simd = run(kind, lit, std::slice::from_ref(&s), masked);
             let twin = twin(kind, lit, std::slice::from_ref(&s));
             prop_assert_eq!(bits(&simd[0].depth), bits(&twin[0].depth), "{:?}: visibility", kind);
@@ -485,7 +527,7 @@ proptest! {
 /// convex combination of theirs).
 fn compare_local(kind: Kind, lit: Lighting, spans: &[Span]) -> Result<(), TestCaseError> {
     let (r, l) = match kind {
-        Kind::Phong(r) => (r, 1),
+        Kind::Phong(o) => (o.rsqrt, 1),
         Kind::Hybrid(l, o) => (o.rsqrt, l),
         _ => unreachable!("only phong and hybrid shade a local lighting"),
     };
@@ -566,7 +608,7 @@ proptest! {
             .enumerate()
             .map(|(k, &w)| placed_span(a, b, w, x0, y + k as u32, (d0, d1), &lit))
             .collect();
-        compare_local(Kind::Phong(o.rsqrt), lit, &spans)?;
+        compare_local(Kind::Phong(o), lit, &spans)?;
         compare_local(Kind::Hybrid(l, o), lit, &spans)?;
     }
 }
@@ -584,8 +626,14 @@ fn the_estimate_is_measurably_worse_than_newton_at_high_shininess() {
         &lit,
     );
     let worst = |r: Rsqrt| {
-        let a = run(Kind::Phong(r), lit, std::slice::from_ref(&s), masked).remove(0);
-        let b = twin(Kind::Phong(r), lit, std::slice::from_ref(&s)).remove(0);
+        let a = run(
+            phong(r, Batch::Eight),
+            lit,
+            std::slice::from_ref(&s),
+            masked,
+        )
+        .remove(0);
+        let b = twin(phong(r, Batch::Eight), lit, std::slice::from_ref(&s)).remove(0);
         a.color
             .iter()
             .zip(&b.color)
