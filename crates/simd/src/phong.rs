@@ -15,7 +15,7 @@ use segshade_scene::Lighting;
 
 use crate::lanes::{Estimate, F4, F8, F16, Lanes, Newton, RsqrtMode, Sqrt, pixel_index};
 use crate::light::Light;
-use crate::pixels::{Chunks, Color, Kernel, Sink, for_chunks, with_sink};
+use crate::pixels::{Chunks, Color, Kernel, Sink, for_chunks, for_chunks_from, with_sink};
 use crate::pixels::{depth, normals, screens};
 use crate::{Batch, Rsqrt, SimdOptions};
 
@@ -136,15 +136,7 @@ impl<V: Lanes, R: RsqrtMode, const LOCAL: bool> Kernel for Batched<'_, V, R, LOC
             i0 += group;
         }
         let mut rest = Run::<R, LOCAL>(light, span, std::marker::PhantomData);
-        while i0 + 8 <= n {
-            let (z, c) = rest.chunk(i0);
-            px.put(i0, z, c);
-            i0 += 8;
-        }
-        if i0 < n {
-            let (z, c) = rest.chunk(i0);
-            px.put_tail(i0, n - i0, z, c);
-        }
+        for_chunks_from(px, i0, n, &mut rest);
     }
 }
 

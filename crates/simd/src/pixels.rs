@@ -240,8 +240,16 @@ pub(crate) trait Chunks {
 /// Walks the span's `n` pixels in chunks of 8 — full lanes, then one tail.
 #[inline(always)]
 pub(crate) fn for_chunks<S: Sink, C: Chunks>(px: &mut S, n: usize, src: &mut C) {
+    for_chunks_from(px, 0, n, src);
+}
+
+/// [`for_chunks`] from pixel `from` (a multiple of 8) on, for a source
+/// whose chunks do not depend on the ones before (SIMD Phong's, after its
+/// wider batches).
+#[inline(always)]
+pub(crate) fn for_chunks_from<S: Sink, C: Chunks>(px: &mut S, from: usize, n: usize, src: &mut C) {
     let n = n.min(px.len());
-    let mut i0 = 0;
+    let mut i0 = from;
     while i0 + 8 <= n {
         let (z, c) = src.chunk(i0);
         px.put(i0, z, c);
