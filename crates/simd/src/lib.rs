@@ -295,11 +295,12 @@ pub enum Strategy {
 /// The variant of the SIMD methods: what the measurements compare.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct SimdOptions {
-    /// Reciprocal square root (Phong and Hybrid).
+    /// Reciprocal square root (Phong, Hybrid, Adaptive, Hermite, Coarse).
     pub rsqrt: Rsqrt,
-    /// Endpoint batch width (Hybrid).
+    /// Lanes per lighting batch: the endpoints' (Hybrid, Adaptive) or the
+    /// pixels' (Phong).
     pub batch: Batch,
-    /// Endpoint batching strategy (Hybrid).
+    /// Endpoint batching strategy (Hybrid, Adaptive).
     pub strategy: Strategy,
 }
 
