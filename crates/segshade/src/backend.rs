@@ -165,7 +165,7 @@ impl FromStr for Variant {
         if let Some((_, what)) = unused.iter().find(|u| u.0) {
             return Err(ParseMethodError(format!(
                 "`{s}`: {method} has no {what} to choose; its SIMD variant takes {}",
-                match method.variant_choices() {
+                match [rsqrt, batch, strategy] {
                     [true, true, true] => "estimate|newton|sqrt, b4|b8|b16 and span|triangle",
                     [true, true, false] => "estimate|newton|sqrt and b4|b8|b16",
                     [true, false, false] => "estimate|newton|sqrt only",
