@@ -4,7 +4,7 @@
 //!
 //! The case count comes from `PROPTEST_CASES` (256 by default, so that
 //! `cargo test --workspace` stays fast); the long run is
-//! `PROPTEST_CASES=10000 cargo test --release -p segshade-harness --test rigid`.
+//! `PROPTEST_CASES=10000 cargo test -p segshade-harness --test rigid`.
 
 use glam::{Mat3, Quat, Vec3};
 use proptest::prelude::*;

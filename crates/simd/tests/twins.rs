@@ -424,7 +424,7 @@ fn against_exact(kind: Kind, lit: Lighting, s: &Span) -> (Vec<DVec3>, Out) {
 }
 
 proptest! {
-    // PROPTEST_CASES=10000 in release for the long run; 256 by default.
+    // PROPTEST_CASES=10000 for the long run; 256 by default.
     #![proptest_config(ProptestConfig::with_cases(
         std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(256)))]
 
