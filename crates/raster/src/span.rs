@@ -439,6 +439,20 @@ impl<'a> Segments<'a> {
     /// number of endpoints written.
     pub fn write_soa(&self, ends: &mut [f32], inv_len: &mut [f32]) -> usize {
         let ne = self.endpoints();
+        if !self.is_uniform() {
+            // The list itself, read without a per-endpoint dispatch (the
+            // same values: `endpoint(k)` is `self.ends[k]`, and the integer
+            // difference converts to the same `f32`).
+            let e = self.ends;
+            for (d, &p) in ends[..ne].iter_mut().zip(e) {
+                *d = p as f32;
+            }
+            let inv = inv_len[..ne.saturating_sub(1)].iter_mut();
+            for ((v, &a), &b) in inv.zip(e).zip(e.iter().skip(1)) {
+                *v = 1.0 / (b - a) as f32;
+            }
+            return ne;
+        }
         for (k, e) in ends[..ne].iter_mut().enumerate() {
             *e = self.endpoint(k) as u32 as f32;
         }

@@ -18,9 +18,10 @@
 //! 2. **Pieces.** Between the kinks, a piece `[a, b]` gets the bound of
 //!    [`Placer::admissible`]: the longest `h` such that every segment of at
 //!    most `h` pixels inside the piece interpolates within `T`. If the piece
-//!    fits one segment it is one; if it needs three or more, it is halved
-//!    and each half bounded again (up to [`DEPTH`] times), so that segments
-//!    shrink only where the bound is tight; otherwise the piece is cut into
+//!    fits one segment it is one; if it needs [`MIN_SEGMENTS_HALVED`] or
+//!    more, it is halved and each half bounded again (up to [`DEPTH`]
+//!    times), so that segments shrink only where the bound is tight;
+//!    otherwise the piece is cut into
 //!    `⌈(b − a)/⌊h⌋⌉` segments of near-equal length (any length: the listed
 //!    placement has no shifts to keep).
 //! 3. **Degenerate normals.** Where `|N|` may come within `1e-6` of 0 inside
@@ -54,6 +55,13 @@ pub const DEPTH: u32 = 8;
 /// Pieces shorter than this are not halved: bounding two halves costs more
 /// than the endpoints it could save.
 pub const MIN_HALVED: usize = 16;
+
+/// Nor are pieces that need fewer segments than this: halving saves
+/// endpoints only where the bound over the whole piece is much tighter
+/// than over one of its halves, and that takes a long piece; on the
+/// figures' short spans two more bounds cost more than the few endpoints
+/// they could save, on both backends (docs/method.md §3.10).
+pub const MIN_SEGMENTS_HALVED: usize = 10;
 
 /// How many consecutive spans of a triangle share one bound
 /// ([`Placer::admissible_over`]) before each is placed: fewer bounds for
@@ -274,12 +282,14 @@ impl Placer {
     }
 
     /// [`Placer::piece`] with the piece's admissible length `h` known: one
-    /// segment if it fits, the two halves' placements if they need no more
-    /// segments than the whole (their bounds may shrink further), else `⌈(b − a)/⌊h⌋⌉` near-equal ones.
+    /// segment if it fits; for a piece of at least [`MIN_HALVED`] pixels
+    /// that needs at least [`MIN_SEGMENTS_HALVED`] segments, the two halves'
+    /// placements if they need no more segments than the whole (their
+    /// bounds may shrink further); else `⌈(b − a)/⌊h⌋⌉` near-equal ones.
     fn split(&self, shape: &Shape, a: usize, b: usize, h: f64, depth: u32, buf: &mut Vec<u32>) {
         let len = b - a;
         let n = segments_needed(len, h);
-        if n >= 3 && len >= MIN_HALVED && depth < DEPTH {
+        if n >= MIN_SEGMENTS_HALVED && len >= MIN_HALVED && depth < DEPTH {
             let mid = a + len / 2;
             let h1 = self.admissible(shape, a as f64, mid as f64);
             let h2 = self.admissible(shape, mid as f64, b as f64);
