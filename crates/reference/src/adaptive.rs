@@ -57,7 +57,7 @@ pub const DEPTH: u32 = 8;
 pub const MIN_HALVED: usize = 16;
 
 /// Nor are pieces that need fewer segments than this: halving saves
-/// endpoints only where the bound over the whole piece is much tighter
+/// endpoints only where the bound over the whole piece is much looser
 /// than over one of its halves, and that takes a long piece; on the
 /// figures' short spans two more bounds cost more than the few endpoints
 /// they could save, on both backends (docs/method.md §3.10).
