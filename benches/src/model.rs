@@ -1,16 +1,22 @@
 //! A cost model of frame time, fitted per figure and backend to the
 //! protocol's Table 1 cells of both readings (docs/report.md):
 //!
-//! `T = c₀ + c_A·A + c_T·tris + c_S·spans + c_P·P_phong + c_F·P_fill + c_E·E + c_H·spans_shaded`
+//! `T = c₀ + c_A·A + c_T·tris + c_S·spans + c_P·P_phong + c_F·P_fill + c_E·E + c_PS·spans_phong + c_HS·spans_hybrid`
 //!
 //! with `A` the image's pixels (clearing), `tris` the mesh's triangles
 //! (transform, setup), `spans` the spans drawn, `P_phong` the covered pixels
 //! of a Phong frame (each lit), `P_fill` those of a hybrid frame (each
-//! interpolated), `E` the points a hybrid frame lights and `spans_shaded`
-//! the spans again for every method but `null` (what shading a span costs
-//! beyond generating it: its set-up and last, partial vector). `null`
-//! frames (shading nothing) have only the first four terms. The fit minimises the
-//! squared *relative* error, so every cell counts alike.
+//! interpolated), `E` the points a hybrid frame lights, and `spans_phong`,
+//! `spans_hybrid` the spans again for a Phong and for a hybrid frame: what
+//! shading a span costs beyond generating it (its set-up and last, partial
+//! vector). The two methods get a per-span term each because their spans
+//! cost differently: a SIMD hybrid span collects its endpoints into the
+//! triangle's batches and sets up its segments, ~200 instructions of glue,
+//! against little for a Phong span (docs/method.md §4.3); with one shared
+//! term, fitted to the timings of revision `b38f777`, the SIMD fits'
+//! worst cells were off by 12.1–13.3 %; with two, by 8.1–9.5 %.
+//! `null` frames (shading nothing) have only the first four terms. The
+//! fit minimises the squared *relative* error, so every cell counts alike.
 //!
 //! For the SIMD backend, `P_phong` and `P_fill` count 8-pixel vectors
 //! instead of pixels ([`vectors`]: a span of `w` pixels is `⌈w/8⌉` of
@@ -31,7 +37,7 @@ use segshade::{Backend, Method};
 use crate::protocol::Group;
 
 /// Names of the model's terms, in coefficient order.
-pub const TERMS: [&str; 8] = [
+pub const TERMS: [&str; 9] = [
     "fixed",
     "per image pixel",
     "per triangle",
@@ -39,7 +45,8 @@ pub const TERMS: [&str; 8] = [
     "per Phong pixel",
     "per hybrid fill pixel",
     "per lit endpoint",
-    "per shaded span",
+    "per Phong span",
+    "per hybrid span",
 ];
 
 /// Number of terms.
@@ -111,8 +118,12 @@ pub fn samples_of(
                 x[..4].copy_from_slice(&base);
                 x[4..7].copy_from_slice(&rest);
                 // What shading a span costs beyond generating it (its
-                // set-up, its last vector): every method but `null`.
-                x[7] = if m == Method::Null { 0.0 } else { spans };
+                // set-up, its last vector), one term per method.
+                match m {
+                    Method::Phong => x[7] = spans,
+                    Method::Hybrid(_) => x[8] = spans,
+                    _ => {}
+                }
                 out.push(Sample {
                     name: format!("{}/{}/{}/{m}", g.figure, g.reading.name(), g.n),
                     x,
@@ -237,7 +248,7 @@ mod tests {
 
     #[test]
     fn a_model_that_generated_the_data_is_recovered() {
-        let truth = [0.5, 2e-7, 1e-4, 5e-5, 1.5e-5, 3e-6, 1.4e-5, 2e-5];
+        let truth = [0.5, 2e-7, 1e-4, 5e-5, 1.5e-5, 3e-6, 1.4e-5, 2e-5, 4e-5];
         let mut samples = Vec::new();
         let mut k = 0u64;
         for area in [2500.0f64, 250_000.0, 1_048_576.0] {
@@ -245,13 +256,17 @@ mod tests {
                 let spans = tris * 3.0 + area.sqrt();
                 let px = area * 0.6;
                 for kind in 0..6 {
-                    let mut x = [1.0, area, tris, spans, 0.0, 0.0, 0.0, spans];
+                    let mut x = [1.0, area, tris, spans, 0.0, 0.0, 0.0, 0.0, 0.0];
                     match kind {
-                        0 => x[7] = 0.0,
-                        1 => x[4] = px,
+                        0 => {}
+                        1 => {
+                            x[4] = px;
+                            x[7] = spans;
+                        }
                         l => {
                             x[5] = px;
                             x[6] = px / (1 << (l - 1)) as f64 + spans;
+                            x[8] = spans;
                         }
                     }
                     let ms: f64 = truth.iter().zip(&x).map(|(c, x)| c * x).sum();

@@ -1083,7 +1083,9 @@ fn model_section(md: &mut String, cfg: &Config, groups: &[Group], instr: &Instru
         "## A cost model of the frame\n\n\
          Fitted per figure and backend to every timed cell of both readings (`null`, Phong, hybrid:2…16; \
          least squares on the relative error; `benches/src/model.rs`): \
-         `T = c₀ + c_A·image pixels + c_T·triangles + c_S·spans + c_P·Phong pixels + c_F·hybrid fill pixels + c_E·lit endpoints + c_H·shaded spans` (shaded spans: the spans of every method but `null`); \
+         `T = c₀ + c_A·image pixels + c_T·triangles + c_S·spans + c_P·Phong pixels + c_F·hybrid fill pixels + c_E·lit endpoints + c_PS·Phong spans + c_HS·hybrid spans` \
+         (Phong and hybrid spans: the spans again, in a Phong and in a hybrid frame, for what shading a span costs beyond \
+         generating it; two terms, because a SIMD hybrid span's glue costs far more than a Phong span's); \
          for the SIMD backend the Phong and fill terms count 8-pixel vectors (`Σ ⌈w/8⌉` over the spans' widths `w`), \
          the unit it shades in. Coefficients in ns per unit (c₀ in µs).\n\n\
          | figure | backend | {} | worst cell | its error |\n|---|---|{}---|---|",
@@ -1100,7 +1102,7 @@ fn model_section(md: &mut String, cfg: &Config, groups: &[Group], instr: &Instru
     let _ = writeln!(
         md,
         "\n### The same model of instructions\n\n\
-         The eight terms fitted, per figure and backend, to callgrind's instructions per frame of the same \
+         The nine terms fitted, per figure and backend, to callgrind's instructions per frame of the same \
          cells (`table1-instructions.csv`; repeatable, so a misfit here is the model's, not the machine's). \
          Coefficients in instructions per unit (c₀ in thousands).\n\n\
          | figure | backend | {} | worst cell | its error |\n|---|---|{}---|---|",
