@@ -5,7 +5,7 @@ use glam::Vec3;
 use segshade::image::Rgba;
 use segshade::metrics::{Errors, compare};
 use segshade::seam::{
-    BACKGROUND, Cull, Placer, ScreenVertex, Segments, Span, SpanShader, SpanTarget,
+    BACKGROUND, Band, Cull, Placer, ScreenVertex, Segments, Span, SpanShader, SpanTarget,
 };
 use segshade::shaders::{Draw, ShaderVisitor, with_shader};
 use segshade::{Backend, Frame, Lighting, Method, RenderOptions, Scene, SimdOptions};
@@ -317,8 +317,24 @@ struct Lengths(Placer);
 impl SpanShader for Lengths {
     type Scratch = Vec<u32>;
     fn shade_span(&self, s: &Span, t: SpanTarget<'_>, buf: &mut Vec<u32>) {
+        let floor = self.0.admissible_over(std::slice::from_ref(s));
+        self.draw(s, t, floor, buf);
+    }
+    /// Groups by strip of rows, as the shaders do ([`Placer::floors`]).
+    fn shade_spans(&self, spans: &[Span], band: &mut Band<'_>, buf: &mut Vec<u32>) {
+        for (group, floor) in self.0.floors(spans) {
+            for s in group {
+                self.draw(s, band.span_target(s), floor, buf);
+            }
+        }
+    }
+}
+
+impl Lengths {
+    /// Span `s`'s segment lengths, in a group with this `floor`.
+    fn draw(&self, s: &Span, t: SpanTarget<'_>, floor: f64, buf: &mut Vec<u32>) {
         let w = s.len().min(t.color.len());
-        let segs = self.0.place(s, w, buf);
+        let segs = self.0.place_in_group(s, w, floor, buf);
         for i in 0..w {
             let z = s.depth_at(i);
             if z < t.depth[i] {

@@ -424,7 +424,10 @@ fn draw_inner<S: SpanShader>(
     let rows = if threads == 1 && small {
         height
     } else {
-        cache_rows.min(thread_rows).max(1)
+        // Whole strips: shaders that group a triangle's spans by strip
+        // (the adaptive placement's bound) see the same groups whatever
+        // the band height.
+        cache_rows.min(thread_rows).max(1).next_multiple_of(STRIP)
     };
     let mut bands = frame.bands(rows);
     let nb = bands.len();
@@ -574,6 +577,12 @@ fn pool(threads: usize) -> Option<Arc<rayon::ThreadPool>> {
 /// 1.38 ms, against 1.35–1.41 ms at 128–256 KiB and 1.72 ms as one band
 /// (one `compare` run each, the same hour).
 const BAND_BYTES: usize = 512 * 1024;
+
+/// Band heights are multiples of this many rows, so that no strip of
+/// `STRIP` rows (`y / STRIP` equal) is split between two bands: a shader
+/// that groups a triangle's spans by strip sees the same groups for every
+/// band height and thread count.
+pub const STRIP: u32 = 8;
 
 /// Stands in for a vertex index out of range: such triangles are invalid.
 const NAN_VERTEX: ScreenVertex = ScreenVertex {

@@ -28,11 +28,21 @@
 //!    a piece, its direction is noise and the piece is lit at every pixel
 //!    (`L = 1`).
 //!
-//! A shortcut that changes no endpoint: a triangle's spans are bounded
-//! [`FLOOR_GROUP`] at a time first ([`Placer::admissible_over`], the same
-//! bound on the union of their ranges, so at most each one's own); a span
-//! without a kink whose width fits one segment under that floor is one
-//! segment, with no bound of its own ([`Placer::place_into_within`]).
+//! **Groups.** That is the placement of a span on its own. In a frame, a
+//! triangle's spans are placed in groups: the spans of one [`STRIP`] of
+//! screen rows (`y / STRIP` equal; the pipeline's bands hold whole strips,
+//! so a group is the same for every band height and thread count). Each
+//! group is bounded once ([`Placer::admissible_over`]: the bound on the
+//! union of its spans' ranges, so at most each one's own, and valid for
+//! every segment of that length in any of them, kinks included through
+//! the first-order term). Under a floor of at least one pixel every span of
+//! the group takes *uniform* segments ([`Placer::step`]): one segment if it
+//! fits, else a step of `8·⌊h/8⌋` pixels (4, 2 or 1 below 8), so that the
+//! SIMD fill broadcasts one segment per vector (or spreads whole ones) as
+//! for `hybrid:L`. Only a group without such a floor (normals through zero,
+//! values that are not finite, a lighting outside the bound's domain)
+//! places its spans one by one by the rule above. A span shaded alone is a
+//! group of one ([`Placer::place_alone`]).
 
 use std::cell::Cell;
 
@@ -63,11 +73,12 @@ pub const MIN_HALVED: usize = 16;
 /// they could save, on both backends (docs/method.md §3.10).
 pub const MIN_SEGMENTS_HALVED: usize = 10;
 
-/// How many consecutive spans of a triangle share one bound
-/// ([`Placer::admissible_over`]) before each is placed: fewer bounds for
-/// more spans, tighter ones (more spans fit one segment) for fewer. Both
-/// backends' `shade_spans` use it; it changes no endpoint.
-pub const FLOOR_GROUP: usize = 8;
+/// The screen rows whose spans of one triangle share one bound and one
+/// uniform step ([`Placer::floors`]): fewer bounds for more rows, tighter
+/// ones for fewer (docs/method.md §3.10). The pipeline's bands are whole
+/// strips (`segshade_raster`'s band heights are multiples of it), so the
+/// groups do not depend on the band height or the thread count.
+pub const STRIP: u32 = segshade_raster::STRIP;
 
 /// Below this `|N|` the interpolated normal's direction is noise (as in
 /// [`crate::bounds`]); such pieces are lit at every pixel.
@@ -178,6 +189,60 @@ impl Placer {
     /// The budget `T` in intensity units.
     pub fn budget(&self) -> f64 {
         self.t
+    }
+
+    /// The placement of the first `w` pixels of `span` in a group whose
+    /// floor ([`Placer::admissible_over`] the group) is `floor`: uniform
+    /// segments of [`Placer::step`], or, without a step, the span's own
+    /// placement ([`Placer::place_within`], endpoints into `buf`).
+    pub fn place_in_group<'a>(
+        &self,
+        span: &Span,
+        w: usize,
+        floor: f64,
+        buf: &'a mut Vec<u32>,
+    ) -> Segments<'a> {
+        match self.step(w, floor) {
+            Some(l) => Segments::new(w, l),
+            None => self.place_within(span, w, floor, buf),
+        }
+    }
+
+    /// The placement of a span shaded alone: a group of one.
+    pub fn place_alone<'a>(&self, span: &Span, w: usize, buf: &'a mut Vec<u32>) -> Segments<'a> {
+        let floor = self.admissible_over(std::slice::from_ref(span));
+        self.place_in_group(span, w, floor, buf)
+    }
+
+    /// The uniform step of a span of `w` pixels in a group with this
+    /// `floor`, or `None` (a floor below one pixel, or NaN) for the span's
+    /// own placement. One segment where `w − 1 ≤ floor` (its step rounded
+    /// up to a multiple of 8, which changes nothing but lets the SIMD fill
+    /// broadcast it); else the longest multiple of 8 within the floor, or
+    /// 4, 2 or 1 below 8 — lengths the SIMD fill handles a vector at a
+    /// time. Every segment is then at most `floor` long, so within the
+    /// budget (the floor bounds every such segment of every span of the
+    /// group).
+    #[inline]
+    pub fn step(&self, w: usize, floor: f64) -> Option<usize> {
+        let h = floor * SHRINK;
+        // NaN takes the span's own placement too.
+        if h.is_nan() || h < 1.0 {
+            return None;
+        }
+        let last = w.saturating_sub(1);
+        Some(if h >= last as f64 {
+            last.next_multiple_of(8).max(8)
+        } else if h >= 8.0 {
+            // h < last < w: no overflow.
+            8 * (h / 8.0) as usize
+        } else if h >= 4.0 {
+            4
+        } else if h >= 2.0 {
+            2
+        } else {
+            1
+        })
     }
 
     /// The adaptive placement of the first `w` pixels of `span`, its
@@ -364,13 +429,14 @@ impl Placer {
         )
     }
 
-    /// `spans` in runs of [`FLOOR_GROUP`] (the last may be shorter), each
-    /// with its floor ([`Placer::admissible_over`] the run), in order: span
-    /// `i` is placed under the floor of run `i / FLOOR_GROUP`. Both
-    /// backends' `shade_spans` take their runs from here.
+    /// A triangle's `spans` (in row order, as the pipeline gives them) in
+    /// groups of one [`STRIP`] of rows each, with each group's floor
+    /// ([`Placer::admissible_over`] the group), in order. Both backends'
+    /// `shade_spans`, the bound check and the atlas take their groups from
+    /// here.
     pub fn floors<'a>(&'a self, spans: &'a [Span]) -> impl Iterator<Item = (&'a [Span], f64)> + 'a {
         spans
-            .chunks(FLOOR_GROUP)
+            .chunk_by(|a, b| a.y / STRIP == b.y / STRIP)
             .map(|g| (g, self.admissible_over(g)))
     }
 
@@ -641,10 +707,17 @@ impl Adaptive {
         &self.placer
     }
 
-    /// Shades `span` into `px` with `buf` for the endpoints, given a
-    /// `floor` on its admissible length ([`Placer::place_into_within`]).
+    /// Shades `span` into `px` as one of a group of spans whose floor
+    /// ([`Placer::admissible_over`] the group) is `floor`: what
+    /// [`SpanShader::shade_spans`] does for each span of a group.
+    pub fn shade_in_group<P: Pixels>(&self, span: &Span, px: &mut P, floor: f64) {
+        self.shade_with(span, px, floor, &mut Vec::new());
+    }
+
+    /// Shades `span` into `px` with `buf` for the endpoints, in a group
+    /// whose floor is `floor` ([`Placer::place_in_group`]).
     fn shade_with<P: Pixels>(&self, span: &Span, px: &mut P, floor: f64, buf: &mut Vec<u32>) {
-        let segs = self.placer.place_within(span, span.len(), floor, buf);
+        let segs = self.placer.place_in_group(span, span.len(), floor, buf);
         fill_segments(&self.lighting, span, &segs, px);
     }
 
@@ -661,8 +734,10 @@ impl Adaptive {
 }
 
 impl Shade for Adaptive {
+    /// A span alone: a group of one ([`Placer::place_alone`]).
     fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
-        self.shade_with(span, px, 0.0, &mut Vec::new());
+        let floor = self.placer.admissible_over(std::slice::from_ref(span));
+        self.shade_with(span, px, floor, &mut Vec::new());
     }
 }
 
@@ -684,13 +759,15 @@ impl Shade for Buffered<'_> {
 impl SpanShader for Adaptive {
     /// The endpoint buffer, reused from span to span.
     type Scratch = Vec<u32>;
+    /// A span alone: a group of one ([`Placer::place_alone`]).
     fn shade_span(&self, span: &Span, target: SpanTarget<'_>, scratch: &mut Vec<u32>) {
-        self.shade_target(span, target, 0.0, scratch);
+        let floor = self.placer.admissible_over(std::slice::from_ref(span));
+        self.shade_target(span, target, floor, scratch);
     }
 
-    /// Each run of [`FLOOR_GROUP`] spans is bounded once
-    /// ([`Placer::admissible_over`]), then each span is placed under that
-    /// floor: the same endpoints as span by span, fewer bounds.
+    /// Each group of one [`STRIP`] of rows is bounded once
+    /// ([`Placer::floors`]), then each span is placed in it
+    /// ([`Placer::place_in_group`]).
     fn shade_spans(&self, spans: &[Span], band: &mut Band<'_>, scratch: &mut Vec<u32>) {
         for (group, floor) in self.placer.floors(spans) {
             for s in group {

@@ -8,7 +8,7 @@ use glam::{DVec3, Vec3};
 use proptest::prelude::*;
 use segshade_raster::Span;
 use segshade_reference::adaptive::{DEFAULT_BUDGET, Placer, Shape};
-use segshade_reference::pixels::intensities;
+use segshade_reference::pixels::{Intensities, intensities};
 use segshade_reference::{Adaptive, Exact, bounds};
 use segshade_scene::{Lighting, Material};
 use segshade_testkit::span;
@@ -22,13 +22,38 @@ fn max_diff(a: DVec3, b: DVec3) -> f64 {
 }
 
 /// Checks every pixel of `s` against exact, segment by segment of the
-/// placement; the first violation, if any.
+/// placement; the first violation, if any. The span on its own: both its
+/// own placement (`Placer::place`, a group's fallback) and as a group of
+/// one (`Placer::place_alone`, what a lone span gets).
 fn check(lit: &Lighting, t: u32, s: &Span) -> Result<(), String> {
     let m = Adaptive::new(*lit, t);
-    let got = intensities(&m, s);
-    let want = intensities(&Exact::new(*lit), s);
     let mut buf = Vec::new();
-    let segs = m.placer().place(s, s.len(), &mut buf);
+    check_placed(lit, t, s, m.placer().place(s, s.len(), &mut buf), |px| {
+        m.shade_in_group(s, px, 0.0)
+    })?;
+    let floor = m.placer().admissible_over(std::slice::from_ref(s));
+    check_placed(
+        lit,
+        t,
+        s,
+        m.placer().place_alone(s, s.len(), &mut buf),
+        |px| m.shade_in_group(s, px, floor),
+    )
+}
+
+/// Checks every pixel of `s`, shaded by `shade`, against exact, segment
+/// by segment of `segs`; the first violation, if any.
+fn check_placed(
+    lit: &Lighting,
+    t: u32,
+    s: &Span,
+    segs: segshade_raster::Segments<'_>,
+    shade: impl FnOnce(&mut Intensities<'_>),
+) -> Result<(), String> {
+    let m = Adaptive::new(*lit, t);
+    let mut got = vec![DVec3::ZERO; s.len()];
+    shade(&mut Intensities(&mut got));
+    let want = intensities(&Exact::new(*lit), s);
     let w = s.len();
     for g in segs.iter() {
         let bound = m.placer().budget() + bounds::fill_rounding(lit, s, g.a, g.b);
@@ -142,6 +167,55 @@ proptest! {
             p.place_into_within(s, w, floor, &mut with);
             p.place_into(s, w, &mut without);
             prop_assert_eq!(with, without);
+        }
+    }
+
+    /// The bound holds for a group's placement too: spans of one normal
+    /// field in one strip of rows, each placed under the group's floor
+    /// (`Placer::place_in_group`, uniform segments of `Placer::step`), are
+    /// within `T` + the derived rounding at every pixel; and where the
+    /// floor gives a step, every segment is at most the floor long.
+    #[test]
+    fn a_groups_placement_stays_within_its_budget_of_exact(
+        (a, b) in arb_ends(),
+        dy in (-0.2f32..0.2, -0.2f32..0.2, -0.2f32..0.2),
+        light in arb_unit(),
+        shininess in prop_oneof![1u32..64, 64u32..2048],
+        real in prop::bool::ANY,
+        rows in prop::collection::vec((-40i32..40, 0usize..300), 1..12),
+        t in prop::sample::select(vec![10u32, DEFAULT_BUDGET, 400]),
+    ) {
+        let lit = lighting(light, shininess as f32 + if real { 0.5 } else { 0.0 });
+        let base = span(a, b, 64, &lit);
+        let dy = Vec3::new(dy.0, dy.1, dy.2);
+        let spans: Vec<Span> = rows
+            .iter()
+            .enumerate()
+            .map(|(r, &(x, w))| Span {
+                y: r as u32,
+                x1: w as u32,
+                n: base.n + base.dn * x as f32 + dy * r as f32,
+                ..base
+            })
+            .collect();
+        let m = Adaptive::new(lit, t);
+        let p = m.placer();
+        let groups: Vec<(&[Span], f64)> = p.floors(&spans).collect();
+        // Rows 0..7 are one strip, rows 8..11 the next.
+        prop_assert_eq!(groups.len(), spans.len().div_ceil(8));
+        for (group, floor) in groups {
+            for s in group {
+                let mut buf = Vec::new();
+                let segs = p.place_in_group(s, s.len(), floor, &mut buf);
+                if let Some(l) = p.step(s.len(), floor) {
+                    prop_assert!(l >= 1);
+                    for g in segs.iter() {
+                        prop_assert!((g.b - g.a) as f64 <= floor, "{:?} longer than {}", g, floor);
+                    }
+                }
+                let r = check_placed(&lit, t, s, segs, |px| m.shade_in_group(s, px, floor));
+                prop_assert!(r.is_ok(), "{:?}: {}", s, r.unwrap_err());
+            }
         }
     }
 

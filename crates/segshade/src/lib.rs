@@ -68,7 +68,8 @@ pub mod seam {
         BACKGROUND, Band, Cull, ScreenVertex, Segment, Segments, Span, SpanShader, SpanTarget,
         draw, quantize, render as render_with_shader,
     };
-    /// The adaptive method's placement (per span, segments as long as its
-    /// error bound allows), for code that draws where its segments lie.
+    /// The adaptive method's placement (per group of spans, segments as
+    /// long as its error bound allows), for code that draws where its
+    /// segments lie.
     pub use segshade_reference::adaptive::Placer;
 }

@@ -329,6 +329,26 @@ pub fn check_bounds(
             matches!(self.rule, Rule::Coarse(..))
         }
         fn shade_span(&self, s: &Span, _: SpanTarget<'_>, _: &mut ()) {
+            self.check(s, None);
+        }
+        /// The adaptive placement groups a triangle's spans by strip of
+        /// rows, as the shaders do ([`Placer::floors`]).
+        fn shade_spans(&self, spans: &[Span], _: &mut segshade_raster::Band<'_>, _: &mut ()) {
+            match &self.rule {
+                Rule::Adaptive(placer) => {
+                    for (group, floor) in placer.floors(spans) {
+                        group.iter().for_each(|s| self.check(s, Some(floor)));
+                    }
+                }
+                _ => spans.iter().for_each(|s| self.check(s, None)),
+            }
+        }
+    }
+    impl Checker<'_> {
+        /// Checks span `s`'s visible pixels against their bounds; `floor`
+        /// is its group's, for the adaptive placement (`None`: a group of
+        /// one).
+        fn check(&self, s: &Span, floor: Option<f64>) {
             let w = s.len();
             if w == 0 {
                 return;
@@ -401,7 +421,11 @@ pub fn check_bounds(
                 // The adaptive placement's, within the budget plus rounding.
                 Rule::Adaptive(placer) => {
                     let mut buf = Vec::new();
-                    per_segment(placer.place(s, w, &mut buf), &|p, q| {
+                    let segs = match floor {
+                        Some(f) => placer.place_in_group(s, w, f, &mut buf),
+                        None => placer.place_alone(s, w, &mut buf),
+                    };
+                    per_segment(segs, &|p, q| {
                         placer.budget() + bounds::fill_rounding(&self.lit, s, p, q)
                     })
                 }

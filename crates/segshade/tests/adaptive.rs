@@ -34,3 +34,29 @@ fn adaptive_is_within_one_level_of_exact_on_the_figures() {
     // ... and uses more than 1 of them somewhere: the 1-level check can fail.
     assert!(worst_loose > 1, "{worst_loose}");
 }
+
+/// The placement bounds a triangle's spans by strip of rows, and the
+/// pipeline's bands hold whole strips: the frame is the same for every
+/// band height (thread count, intensity capture), on both backends. At
+/// 200² with 3 threads a band would be 9 rows without the rounding to
+/// whole strips.
+#[test]
+fn adaptive_frames_do_not_depend_on_bands_or_threads() {
+    let m = Method::Adaptive(segshade::DEFAULT_BUDGET);
+    for fig in [Figure::Sphere, Figure::Teapot] {
+        let scene = Scene::new(&fig.mesh(200), 200, 32.0).unwrap();
+        for backend in Backend::ALL {
+            let one = render(&scene, m, backend, &RenderOptions::default()).unwrap();
+            for threads in [2, 3, 7] {
+                for intensity in [false, true] {
+                    let o = RenderOptions { threads, intensity };
+                    let f = render(&scene, m, backend, &o).unwrap();
+                    assert!(
+                        f.color == one.color,
+                        "{fig} {backend}: {threads} threads, intensity {intensity}"
+                    );
+                }
+            }
+        }
+    }
+}

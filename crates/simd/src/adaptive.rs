@@ -1,24 +1,26 @@
 //! `adaptive(T)` on lanes: the reference's placement
-//! ([`segshade_reference::adaptive::Placer`], computed scalar per span — one
-//! home for the rule, so both backends light the same endpoints), read
-//! through [`Segments`] in SoA form (endpoint pixels and reciprocal lengths
-//! loaded in lanes), the hybrid's lighting batches, and its fill for a listed
-//! placement (per-segment records, each lane's segment found by walking the
-//! endpoints). With [`Strategy::Triangle`] the endpoints of a triangle's
+//! ([`segshade_reference::adaptive::Placer`], computed scalar per group of
+//! spans — one home for the rule, so both backends light the same
+//! endpoints). A group with a uniform step ([`Placer::step`], nearly all of
+//! them) is lit and filled as `hybrid:L`'s spans are ([`crate::hybrid`]);
+//! a span placed on its own is read through [`Segments`] in SoA form
+//! (endpoint pixels and reciprocal lengths loaded in lanes) and filled from
+//! per-segment records, each lane's segment found by walking the
+//! endpoints. With [`Strategy::Triangle`] the endpoints of a triangle's
 //! spans are collected and lit together, as in [`crate::hybrid`].
 
 use segshade_raster::{Band, Segments, Span, SpanShader, SpanTarget};
-use segshade_reference::adaptive::{FLOOR_GROUP, Placer};
+use segshade_reference::adaptive::Placer;
 use segshade_scene::Lighting;
 
 use crate::hybrid::{
-    HybridScratch, batched_span_shader, collect_endpoints, in_groups, light_endpoints,
-    prepare_listed,
+    HybridScratch, collect_endpoints, dispatch, endpoint_pixels, in_groups, light_endpoints,
+    prepare_listed, prepare_uniform,
 };
 use crate::lanes::{Estimate, F4, F8, F16, Lanes, Newton, RsqrtMode, Sqrt};
 use crate::light::Light;
 use crate::pixels::with_sink;
-// The names `dispatch!` (in `batched_span_shader!`) spells.
+// The names `dispatch!` spells.
 use crate::{Batch, Rsqrt, SimdOptions, Strategy};
 
 /// The adaptive method with a budget of `T` levels, on lanes.
@@ -61,7 +63,8 @@ impl Adaptive {
     /// Places span `s`'s first `w` pixels given a `floor` on its admissible
     /// length ([`Placer::place_into_within`]), appending its endpoints to
     /// `sc.ends` from `e` and their SoA form to `sc.pixels`/`sc.inv` from
-    /// `o`; returns the number of endpoints.
+    /// `o`; returns the number of endpoints. For a group without a uniform
+    /// step ([`Placer::step`]).
     #[inline(always)]
     fn place(
         &self,
@@ -81,16 +84,31 @@ impl Adaptive {
         ne
     }
 
-    /// The span strategy: place, light, records, fill, for the first `w > 0`
-    /// pixels of one span.
+    /// The span strategy: place (in a group with this `floor`), light,
+    /// records, fill, for the first `w > 0` pixels of one span.
     fn span<V: Lanes, R: RsqrtMode>(
         &self,
         span: &Span,
         target: SpanTarget<'_>,
         w: usize,
+        floor: f64,
         sc: &mut HybridScratch,
     ) {
-        let ne = self.place(span, w, 0.0, sc, 0, 0);
+        if let Some(l) = self.placer.step(w, floor) {
+            let seg = Segments::new(w, l);
+            sc.reserve(seg.endpoints());
+            light_endpoints::<V, R>(
+                &self.light,
+                span,
+                seg.endpoints(),
+                |k| endpoint_pixels(&seg, k),
+                &mut sc.levels,
+                0,
+            );
+            let fill = prepare_uniform(span, seg, sc, 0);
+            return with_sink(target, &fill);
+        }
+        let ne = self.place(span, w, floor, sc, 0, 0);
         let px = &sc.pixels;
         light_endpoints::<V, R>(
             &self.light,
@@ -105,12 +123,31 @@ impl Adaptive {
         }
     }
 
+    /// The span strategy over a triangle's spans: each group's floor
+    /// ([`Placer::floors`]), then span by span.
+    fn spans<V: Lanes, R: RsqrtMode>(
+        &self,
+        spans: &[Span],
+        band: &mut Band<'_>,
+        sc: &mut HybridScratch,
+    ) {
+        for (group, floor) in self.placer.floors(spans) {
+            for s in group {
+                let target = band.span_target(s);
+                let w = target.width(s);
+                if w > 0 {
+                    self.span::<V, R>(s, target, w, floor, sc);
+                }
+            }
+        }
+    }
+
     /// The triangle strategy: place and collect the endpoint normals of up
     /// to [`BUDGET`](crate::hybrid::BUDGET) endpoints' worth of spans,
-    /// light them all, then fill each span ([`in_groups`]). Each run of
-    /// [`FLOOR_GROUP`] spans is bounded once first
-    /// ([`Placer::admissible_over`]): a span that fits one segment under
-    /// its run's bound is placed without a bound of its own.
+    /// light them all, then fill each span ([`in_groups`]). Each group of
+    /// one strip of rows is bounded once ([`Placer::floors`]); under a
+    /// uniform step ([`Placer::step`]) its spans are placed, collected and
+    /// filled as `hybrid:L`'s, else each by its own listed placement.
     fn triangle<V: Lanes, R: RsqrtMode>(
         &self,
         spans: &[Span],
@@ -118,8 +155,12 @@ impl Adaptive {
         sc: &mut HybridScratch,
     ) {
         sc.floors.clear();
-        sc.floors
-            .extend(self.placer.floors(spans).map(|(_, floor)| floor));
+        for (group, floor) in self.placer.floors(spans) {
+            sc.floors.extend(std::iter::repeat_n(floor, group.len()));
+        }
+        sc.steps.clear();
+        sc.steps.resize(spans.len(), 0);
+        let mut filled = 0;
         in_groups::<V, R, _>(
             &self.light,
             spans,
@@ -128,27 +169,86 @@ impl Adaptive {
             // Placed before the budget is checked, so that a span past it
             // is placed again, from 0, in the next group.
             |i, s, sc, at| {
-                let floor = sc.floors[i / FLOOR_GROUP];
-                (self.place(s, s.len(), floor, sc, at, at), ())
+                let (w, floor) = (s.len(), sc.floors[i]);
+                match self.placer.step(w, floor) {
+                    Some(l) => {
+                        sc.steps[i] = l as u32;
+                        let seg = Segments::new(w, l);
+                        // The listed spans after it find their endpoints
+                        // at their offsets.
+                        sc.ends.resize(at + seg.endpoints(), 0);
+                        (seg.endpoints(), Some(seg))
+                    }
+                    None => {
+                        sc.steps[i] = 0;
+                        (self.place(s, w, floor, sc, at, at), None)
+                    }
+                }
             },
-            |s, sc, at, ne, ()| {
-                let px = &sc.pixels[at..];
-                collect_endpoints::<V>(
-                    s,
-                    ne,
-                    |k| V::load(&px[k..k + V::N]),
-                    &mut sc.normals,
-                    None,
-                    at,
-                );
+            |s, sc, at, ne, seg| match seg {
+                Some(seg) => {
+                    sc.reserve(at + ne);
+                    collect_endpoints::<V>(
+                        s,
+                        ne,
+                        |k| endpoint_pixels(&seg, k),
+                        &mut sc.normals,
+                        None,
+                        at,
+                    );
+                }
+                None => {
+                    let px = &sc.pixels[at..];
+                    collect_endpoints::<V>(
+                        s,
+                        ne,
+                        |k| V::load(&px[k..k + V::N]),
+                        &mut sc.normals,
+                        None,
+                        at,
+                    );
+                }
             },
+            // Called for every span in order (`in_groups`): `filled` is
+            // the span's index.
             |s, sc, at, ne, band| {
-                if let Some(fill) = prepare_listed(s, sc, at, ne, at) {
-                    with_sink(band.span_target(s), &fill);
+                let i = filled;
+                filled += 1;
+                match sc.steps[i] {
+                    0 => {
+                        if let Some(fill) = prepare_listed(s, sc, at, ne, at) {
+                            with_sink(band.span_target(s), &fill);
+                        }
+                    }
+                    l => {
+                        let w = s.len();
+                        if w > 0 {
+                            let fill = prepare_uniform(s, Segments::new(w, l as usize), sc, at);
+                            with_sink(band.span_target(s), &fill);
+                        }
+                    }
                 }
             },
         );
     }
 }
 
-batched_span_shader!(Adaptive);
+impl SpanShader for Adaptive {
+    type Scratch = HybridScratch;
+
+    /// A span alone: a group of one ([`Placer::place_alone`]).
+    fn shade_span(&self, span: &Span, target: SpanTarget<'_>, scratch: &mut HybridScratch) {
+        let w = target.width(span);
+        if w > 0 {
+            let floor = self.placer.admissible_over(std::slice::from_ref(span));
+            dispatch!(self.span(span, target, w, floor, scratch))
+        }
+    }
+
+    fn shade_spans(&self, spans: &[Span], band: &mut Band<'_>, scratch: &mut HybridScratch) {
+        match self.options.strategy {
+            Strategy::Span => dispatch!(self.spans(spans, band, scratch)),
+            Strategy::Triangle => dispatch!(self.triangle(spans, band, scratch)),
+        }
+    }
+}

@@ -119,6 +119,9 @@ pub struct HybridScratch {
     pub(crate) floors: Vec<f64>,
     /// Endpoints every array has room for (beyond it, [`PAD`] more).
     room: usize,
+    /// Per span of an adaptive triangle: its uniform step, or 0 for a
+    /// listed placement.
+    pub(crate) steps: Vec<u32>,
 }
 
 impl HybridScratch {
@@ -149,7 +152,7 @@ impl HybridScratch {
 /// `k·L` is an integer below 2^24 wherever it is not clamped, so it is
 /// exact in `f32` and equals the endpoint's `as f32`.
 #[inline(always)]
-fn endpoint_pixels<V: Lanes>(seg: &Segments, k0: usize) -> V {
+pub(crate) fn endpoint_pixels<V: Lanes>(seg: &Segments, k0: usize) -> V {
     let last = V::splat(seg.width().saturating_sub(1) as u32 as f32);
     ((V::splat(k0 as u32 as f32) + V::iota()) * V::splat(seg.step() as u32 as f32)).min(last)
 }
@@ -657,41 +660,42 @@ impl Hybrid {
         let seg = Segments::new(w, self.l);
         sc.reserve(seg.endpoints());
         light_span::<V, R>(&self.light, span, &seg, &mut sc.levels, 0);
-        let fill = self.prepare(span, seg, sc, 0);
+        let fill = prepare_uniform(span, seg, sc, 0);
         with_sink(target, &fill);
     }
+}
 
-    /// Phase 2 (records, when the fill needs them) and the fill's view of
-    /// one span's endpoints, stored from `o` on.
-    #[inline(always)]
-    fn prepare<'a>(
-        &self,
-        span: &'a Span,
-        seg: Segments<'a>,
-        sc: &'a mut HybridScratch,
-        o: usize,
-    ) -> Fill<'a> {
-        if !seg.step().is_multiple_of(8) {
-            records(&sc.levels, &mut sc.records, o, &seg);
-        }
-        let (ne, segs) = (seg.endpoints(), seg.count());
-        let inv_last = match segs {
-            0 => 0.0,
-            _ => seg.inv_len(segs - 1),
-        };
-        let sc = &*sc;
-        Fill {
-            span,
-            w: seg.width(),
-            seg,
-            ne,
-            levels: std::array::from_fn(|c| &sc.levels[c][o..]),
-            inv: [seg.inv_step(), inv_last],
-            records: &sc.records[o..],
-            last: std::array::from_fn(|c| sc.levels[c][o + ne - 1]),
-        }
+/// Phase 2 (records, when the fill needs them) and the fill's view of
+/// one span's uniform endpoints, stored from `o` on.
+#[inline(always)]
+pub(crate) fn prepare_uniform<'a>(
+    span: &'a Span,
+    seg: Segments<'a>,
+    sc: &'a mut HybridScratch,
+    o: usize,
+) -> Fill<'a> {
+    if !seg.step().is_multiple_of(8) {
+        records(&sc.levels, &mut sc.records, o, &seg);
     }
+    let (ne, segs) = (seg.endpoints(), seg.count());
+    let inv_last = match segs {
+        0 => 0.0,
+        _ => seg.inv_len(segs - 1),
+    };
+    let sc = &*sc;
+    Fill {
+        span,
+        w: seg.width(),
+        seg,
+        ne,
+        levels: std::array::from_fn(|c| &sc.levels[c][o..]),
+        inv: [seg.inv_step(), inv_last],
+        records: &sc.records[o..],
+        last: std::array::from_fn(|c| sc.levels[c][o + ne - 1]),
+    }
+}
 
+impl Hybrid {
     /// The triangle strategy: collect the endpoint normals of up to
     /// [`BUDGET`] endpoints' worth of spans, light them all, then fill each span.
     fn triangle<V: Lanes, R: RsqrtMode>(
@@ -721,7 +725,7 @@ impl Hybrid {
                 if w == 0 {
                     return;
                 }
-                let fill = self.prepare(s, Segments::new(w, l), sc, at);
+                let fill = prepare_uniform(s, Segments::new(w, l), sc, at);
                 with_sink(band.span_target(s), &fill);
             },
         );
@@ -800,8 +804,8 @@ pub(crate) use dispatch;
 
 /// Implements [`SpanShader`] for a type with `options`, a `span` method
 /// (the span strategy) and a `triangle` method (the triangle strategy),
-/// both generic over the lanes and the rsqrt: the hybrid and the adaptive
-/// method. Like `dispatch!`, it spells the names the caller imports.
+/// both generic over the lanes and the rsqrt: the hybrid's (the adaptive
+/// method writes its own, as its span strategy bounds groups of spans).
 macro_rules! batched_span_shader {
     ($t:ty) => {
         impl SpanShader for $t {
@@ -840,7 +844,6 @@ macro_rules! batched_span_shader {
         }
     };
 }
-pub(crate) use batched_span_shader;
 
 batched_span_shader!(Hybrid);
 

@@ -184,8 +184,22 @@ fn banded<S: SpanShader>(s: &S, spans: &[Span], depth0: Depth0) -> Vec<Out> {
 }
 
 /// The shared helper: every path of one shader over `spans`; returns the
-/// captured run (colours, depths, intensities) of each span.
+/// captured run (colours, depths, intensities) of each span. The band path
+/// must equal span-by-span shading, but for a shader that places a
+/// triangle's spans by group (`adaptive`: one bound per strip of rows),
+/// whose band path [`compare`] checks against its twin's instead.
 fn paths<S: SpanShader>(s: &S, spans: &[Span], depth0: Depth0) -> Vec<Out> {
+    paths_of(s, spans, depth0, true)
+}
+
+/// [`paths`], asserting the band path equal to span-by-span shading only
+/// when `alone_is_banded`.
+fn paths_of<S: SpanShader>(
+    s: &S,
+    spans: &[Span],
+    depth0: Depth0,
+    alone_is_banded: bool,
+) -> Vec<Out> {
     let band = banded(s, spans, depth0);
     spans
         .iter()
@@ -198,10 +212,12 @@ fn paths<S: SpanShader>(s: &S, spans: &[Span], depth0: Depth0) -> Vec<Out> {
                 "capturing intensities changed the colours"
             );
             assert_eq!(bits(&plain.depth), bits(&cap.depth));
-            assert_eq!(
-                plain.color, band[k].color,
-                "shade_spans differs from shade_span"
-            );
+            if alone_is_banded {
+                assert_eq!(
+                    plain.color, band[k].color,
+                    "shade_spans differs from shade_span"
+                );
+            }
             assert_eq!(bits(&plain.depth), bits(&band[k].depth));
             cap
         })
@@ -216,8 +232,18 @@ fn run(kind: Kind, lit: Lighting, spans: &[Span], depth0: Depth0) -> Vec<Out> {
         Kind::Phong(o) => paths(&Phong::with_options(lit, o), spans, depth0),
         Kind::Hybrid(l, o) => paths(&Hybrid::with_options(lit, l, o), spans, depth0),
         Kind::Hermite(l, r) => paths(&Hermite::with_rsqrt(lit, l, r), spans, depth0),
-        Kind::Adaptive(t, o) => paths(&Adaptive::with_options(lit, t, o), spans, depth0),
+        Kind::Adaptive(t, o) => paths_of(&Adaptive::with_options(lit, t, o), spans, depth0, false),
     }
+}
+
+/// The band path of SIMD `adaptive` and of its scalar twin: each groups a
+/// triangle's spans by strip of rows, so their band colours are compared
+/// with each other (the spans alone are compared by [`compare`]).
+fn grouped(t: u32, o: SimdOptions, lit: Lighting, spans: &[Span]) -> (Vec<Out>, Vec<Out>) {
+    (
+        banded(&Adaptive::with_options(lit, t, o), spans, masked),
+        banded(&scalar::Adaptive::new(lit, t), spans, masked),
+    )
 }
 
 /// The scalar twin of `kind` on each span (captured).
@@ -250,6 +276,32 @@ fn compare(kind: Kind, lit: Lighting, spans: &[Span]) -> Result<(), TestCaseErro
     } else {
         tol.floor() as i32 + 1
     };
+    if let Kind::Adaptive(t, o) = kind {
+        let (a, b) = grouped(t, o, lit, spans);
+        for (k, (a, b)) in a.iter().zip(&b).enumerate() {
+            prop_assert_eq!(
+                bits(&a.depth),
+                bits(&b.depth),
+                "{:?} band span {}: depths",
+                kind,
+                k
+            );
+            for i in 0..a.color.len() {
+                let (x, y) = (channels(a.color[i]), channels(b.color[i]));
+                let d = (0..4).map(|c| (x[c] - y[c]).abs()).max().unwrap_or(0);
+                prop_assert!(
+                    d <= levels,
+                    "{:?} band span {} pixel {}: {:?} vs {:?} (tolerance {})",
+                    kind,
+                    k,
+                    i,
+                    x,
+                    y,
+                    levels
+                );
+            }
+        }
+    }
     for (k, (a, b)) in run(kind, lit, spans, masked)
         .iter()
         .zip(twin(kind, lit, spans))
