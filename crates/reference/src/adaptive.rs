@@ -1,13 +1,16 @@
 //! `adaptive(T)`: the hybrid method with error-bounded digital segments.
-//! Instead of one segment length `L` per frame, each span gets segments as
+//! Instead of one segment length `L` per frame, the spans get segments as
 //! long as a derived, conservative bound on the linear-interpolation error
 //! of the lit intensity allows: at most `T` 8-bit levels
 //! (docs/method.md §3.10). The endpoints are lit and the pixels between
-//! filled exactly as in [`crate::hybrid`]; only the placement differs, and
-//! it is a listed [`Segments`] built by [`Placer::place`], which the SIMD
-//! backend calls too (one home for the rule).
+//! filled exactly as in [`crate::hybrid`]; only the placement differs: a
+//! uniform [`Segments`] of a step chosen per group of spans
+//! ([`Placer::step`], *Groups* below), or a listed one built by
+//! [`Placer::place`]. The SIMD backend calls the same [`Placer`] (one home
+//! for the rule).
 //!
-//! The placement, per span of `w` pixels (`t ∈ [0, w − 1]`, `N(t) = n + dn·t`):
+//! The placement of a span on its own, of `w` pixels (`t ∈ [0, w − 1]`,
+//! `N(t) = n + dn·t`):
 //!
 //! 1. **Kinks.** `N(t)·L` is linear in `t`, so the diffuse clamp's kink
 //!    (`N̂·L` crossing 0) is at the closed-form root `t = −n·L/(dn·L)`; the
