@@ -317,7 +317,7 @@ struct Lengths(Placer);
 impl SpanShader for Lengths {
     type Scratch = Vec<u32>;
     fn shade_span(&self, s: &Span, t: SpanTarget<'_>, buf: &mut Vec<u32>) {
-        let floor = self.0.admissible_over(std::slice::from_ref(s));
+        let floor = self.0.floor_alone(s);
         self.draw(s, t, floor, buf);
     }
     /// Groups by strip of rows, as the shaders do ([`Placer::floors`]).

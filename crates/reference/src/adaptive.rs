@@ -211,10 +211,14 @@ impl Placer {
         }
     }
 
-    /// The placement of a span shaded alone: a group of one.
+    /// The floor of a span shaded alone: a group of one.
+    pub fn floor_alone(&self, span: &Span) -> f64 {
+        self.admissible_over(std::slice::from_ref(span))
+    }
+
+    /// The placement of a span shaded alone ([`Placer::floor_alone`]).
     pub fn place_alone<'a>(&self, span: &Span, w: usize, buf: &'a mut Vec<u32>) -> Segments<'a> {
-        let floor = self.admissible_over(std::slice::from_ref(span));
-        self.place_in_group(span, w, floor, buf)
+        self.place_in_group(span, w, self.floor_alone(span), buf)
     }
 
     /// The uniform step of a span of `w` pixels in a group with this
@@ -739,7 +743,7 @@ impl Adaptive {
 impl Shade for Adaptive {
     /// A span alone: a group of one ([`Placer::place_alone`]).
     fn shade<P: Pixels>(&self, span: &Span, px: &mut P) {
-        let floor = self.placer.admissible_over(std::slice::from_ref(span));
+        let floor = self.placer.floor_alone(span);
         self.shade_with(span, px, floor, &mut Vec::new());
     }
 }
@@ -764,7 +768,7 @@ impl SpanShader for Adaptive {
     type Scratch = Vec<u32>;
     /// A span alone: a group of one ([`Placer::place_alone`]).
     fn shade_span(&self, span: &Span, target: SpanTarget<'_>, scratch: &mut Vec<u32>) {
-        let floor = self.placer.admissible_over(std::slice::from_ref(span));
+        let floor = self.placer.floor_alone(span);
         self.shade_target(span, target, floor, scratch);
     }
 

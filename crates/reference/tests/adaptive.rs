@@ -31,7 +31,7 @@ fn check(lit: &Lighting, t: u32, s: &Span) -> Result<(), String> {
     check_placed(lit, t, s, m.placer().place(s, s.len(), &mut buf), |px| {
         m.shade_in_group(s, px, 0.0)
     })?;
-    let floor = m.placer().admissible_over(std::slice::from_ref(s));
+    let floor = m.placer().floor_alone(s);
     check_placed(
         lit,
         t,
@@ -78,6 +78,28 @@ fn check_placed(
         }
     }
     Ok(())
+}
+
+/// Spans of one normal field `N(x, y) = n + dn·x + dy·y` (one `dn`, from
+/// the span between the `ends`): span `r` on row `r`, from its own `x` and
+/// of its own width, as a triangle's rows are.
+fn field_spans(
+    ends: (Vec3, Vec3),
+    dy: (f32, f32, f32),
+    rows: &[(i32, usize)],
+    lit: &Lighting,
+) -> Vec<Span> {
+    let base = span(ends.0, ends.1, 64, lit);
+    let dy = Vec3::new(dy.0, dy.1, dy.2);
+    rows.iter()
+        .enumerate()
+        .map(|(r, &(x, w))| Span {
+            y: r as u32,
+            x1: w as u32,
+            n: base.n + base.dn * x as f32 + dy * r as f32,
+            ..base
+        })
+        .collect()
 }
 
 fn arb_unit() -> impl Strategy<Value = Vec3> {
@@ -144,17 +166,7 @@ proptest! {
         t in prop::sample::select(vec![10u32, DEFAULT_BUDGET, 400]),
     ) {
         let lit = lighting(light, shininess as f32 + if real { 0.5 } else { 0.0 });
-        let base = span(a, b, 64, &lit);
-        let dy = Vec3::new(dy.0, dy.1, dy.2);
-        let spans: Vec<Span> = rows
-            .iter()
-            .enumerate()
-            .map(|(r, &(x, w))| Span {
-                x1: w as u32,
-                n: base.n + base.dn * x as f32 + dy * r as f32,
-                ..base
-            })
-            .collect();
+        let spans = field_spans((a, b), dy, &rows, &lit);
         let p = Placer::new(&lit, t);
         let floor = p.admissible_over(&spans);
         for s in &spans {
@@ -186,18 +198,7 @@ proptest! {
         t in prop::sample::select(vec![10u32, DEFAULT_BUDGET, 400]),
     ) {
         let lit = lighting(light, shininess as f32 + if real { 0.5 } else { 0.0 });
-        let base = span(a, b, 64, &lit);
-        let dy = Vec3::new(dy.0, dy.1, dy.2);
-        let spans: Vec<Span> = rows
-            .iter()
-            .enumerate()
-            .map(|(r, &(x, w))| Span {
-                y: r as u32,
-                x1: w as u32,
-                n: base.n + base.dn * x as f32 + dy * r as f32,
-                ..base
-            })
-            .collect();
+        let spans = field_spans((a, b), dy, &rows, &lit);
         let m = Adaptive::new(lit, t);
         let p = m.placer();
         let groups: Vec<(&[Span], f64)> = p.floors(&spans).collect();

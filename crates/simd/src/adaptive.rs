@@ -240,7 +240,7 @@ impl SpanShader for Adaptive {
     fn shade_span(&self, span: &Span, target: SpanTarget<'_>, scratch: &mut HybridScratch) {
         let w = target.width(span);
         if w > 0 {
-            let floor = self.placer.admissible_over(std::slice::from_ref(span));
+            let floor = self.placer.floor_alone(span);
             dispatch!(self.span(span, target, w, floor, scratch))
         }
     }

@@ -267,6 +267,42 @@ fn channels(c: u32) -> [i32; 4] {
     c.to_le_bytes().map(|b| b as i32)
 }
 
+/// Identical depths and colours within `levels` per channel, for span `k`
+/// (`what` names the path in the message).
+fn same_within(
+    kind: Kind,
+    what: &str,
+    k: usize,
+    a: &Out,
+    b: &Out,
+    levels: i32,
+) -> Result<(), TestCaseError> {
+    prop_assert_eq!(
+        bits(&a.depth),
+        bits(&b.depth),
+        "{:?} {} {}: depths",
+        kind,
+        what,
+        k
+    );
+    for i in 0..a.color.len() {
+        let (x, y) = (channels(a.color[i]), channels(b.color[i]));
+        let d = (0..4).map(|c| (x[c] - y[c]).abs()).max().unwrap_or(0);
+        prop_assert!(
+            d <= levels,
+            "{:?} {} {} pixel {}: {:?} vs {:?} (tolerance {})",
+            kind,
+            what,
+            k,
+            i,
+            x,
+            y,
+            levels
+        );
+    }
+    Ok(())
+}
+
 /// SIMD against scalar: identical depths (so identical visibility), colours
 /// within `⌊tol⌋ + 1` levels (exactly equal when `tol = 0`), intensities within `tol`.
 fn compare(kind: Kind, lit: Lighting, spans: &[Span]) -> Result<(), TestCaseError> {
@@ -279,27 +315,7 @@ fn compare(kind: Kind, lit: Lighting, spans: &[Span]) -> Result<(), TestCaseErro
     if let Kind::Adaptive(t, o) = kind {
         let (a, b) = grouped(t, o, lit, spans);
         for (k, (a, b)) in a.iter().zip(&b).enumerate() {
-            prop_assert_eq!(
-                bits(&a.depth),
-                bits(&b.depth),
-                "{:?} band span {}: depths",
-                kind,
-                k
-            );
-            for i in 0..a.color.len() {
-                let (x, y) = (channels(a.color[i]), channels(b.color[i]));
-                let d = (0..4).map(|c| (x[c] - y[c]).abs()).max().unwrap_or(0);
-                prop_assert!(
-                    d <= levels,
-                    "{:?} band span {} pixel {}: {:?} vs {:?} (tolerance {})",
-                    kind,
-                    k,
-                    i,
-                    x,
-                    y,
-                    levels
-                );
-            }
+            same_within(kind, "band span", k, a, b, levels)?;
         }
     }
     for (k, (a, b)) in run(kind, lit, spans, masked)
@@ -307,26 +323,8 @@ fn compare(kind: Kind, lit: Lighting, spans: &[Span]) -> Result<(), TestCaseErro
         .zip(twin(kind, lit, spans))
         .enumerate()
     {
-        prop_assert_eq!(
-            bits(&a.depth),
-            bits(&b.depth),
-            "{:?} span {}: depths",
-            kind,
-            k
-        );
+        same_within(kind, "span", k, a, &b, levels)?;
         for i in 0..a.color.len() {
-            let (x, y) = (channels(a.color[i]), channels(b.color[i]));
-            let d = (0..4).map(|c| (x[c] - y[c]).abs()).max().unwrap_or(0);
-            prop_assert!(
-                d <= levels,
-                "{:?} span {} pixel {}: {:?} vs {:?} (tolerance {})",
-                kind,
-                k,
-                i,
-                x,
-                y,
-                levels
-            );
             let (fa, fb) = (
                 a.intensity.as_ref().unwrap()[i],
                 b.intensity.as_ref().unwrap()[i],
