@@ -46,6 +46,15 @@
 //! values that are not finite, a lighting outside the bound's domain)
 //! places its spans one by one by the rule above. A span shaded alone is a
 //! group of one ([`Placer::place_alone`]).
+//!
+//! **Costs.** Lighting every pixel of a group (steps of one pixel) is
+//! within any budget, so where that is cheaper than bounding and
+//! interpolating it is a choice of cost, which differs by backend
+//! ([`Costs`]): the scalar reference ([`Costs::SCALAR`], [`Placer::new`])
+//! bounds every group and keeps steps of 2 and 4; the SIMD backend's
+//! [`Costs::LANES`] lights narrow groups without a bound and every group
+//! whose step would be below 8 pixels. [`Adaptive::with_costs`] gives the
+//! reference frames of either.
 
 use std::cell::Cell;
 
@@ -123,12 +132,57 @@ pub struct Placer {
     /// [`Lighting::new`] accepts; a lighting built unchecked may break it,
     /// e.g. a negative exponent turns the bound's terms negative).
     monotone: bool,
+    /// Which groups are lit at every pixel rather than placed.
+    costs: Costs,
+}
+
+/// Where a backend lights every pixel of a group instead of interpolating:
+/// a choice of cost only, as a one-pixel segment interpolates nothing, so
+/// either choice holds the budget (docs/method.md §3.10). The scalar
+/// reference lights a pixel at about twice the cost of filling one, so it
+/// bounds every group and keeps steps down to 2 pixels; the SIMD backend
+/// lights 8 pixels at about the cost of bounding, lighting and filling the
+/// endpoints that would stand for them, so it lights short steps and
+/// narrow groups at every pixel (by its Phong kernel).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Costs {
+    /// A group whose spans are all at most this many pixels wide is lit
+    /// at every pixel without being bounded (its floor is
+    /// [`Placer::ONE_PIXEL`]); 0 bounds every group.
+    pub narrow: usize,
+    /// A group whose floor is below this many pixels (and at least one) is
+    /// lit at every pixel: steps of one pixel instead of 2 or 4.
+    pub pixels_below: usize,
+}
+
+impl Costs {
+    /// The scalar reference's ([`Placer::new`]): every group bounded,
+    /// steps of 2 and 4 kept.
+    pub const SCALAR: Costs = Costs {
+        narrow: 0,
+        pixels_below: 2,
+    };
+    /// The SIMD backend's (docs/method.md §3.10 gives the measurements
+    /// behind them).
+    pub const LANES: Costs = Costs {
+        narrow: 128,
+        pixels_below: 8,
+    };
 }
 
 impl Placer {
+    /// The floor of a group lit at every pixel without a bound: one pixel,
+    /// which holds for any group (a one-pixel segment interpolates nothing).
+    pub const ONE_PIXEL: f64 = 1.0;
+
     /// The placement for `lighting` with a budget of `hundredths / 100`
-    /// 8-bit levels.
+    /// 8-bit levels and the scalar reference's [`Costs::SCALAR`].
     pub fn new(lighting: &Lighting, hundredths: u32) -> Placer {
+        Placer::with_costs(lighting, hundredths, Costs::SCALAR)
+    }
+
+    /// [`Placer::new`] with a backend's `costs`.
+    pub fn with_costs(lighting: &Lighting, hundredths: u32, costs: Costs) -> Placer {
         let m = lighting.material();
         let l = lighting.l().as_dvec3().normalize();
         let h = (l + DVec3::Z).normalize();
@@ -186,7 +240,13 @@ impl Placer {
             },
             t,
             monotone,
+            costs,
         }
+    }
+
+    /// Which groups it lights at every pixel.
+    pub fn costs(&self) -> Costs {
+        self.costs
     }
 
     /// The budget `T` in intensity units.
@@ -213,7 +273,27 @@ impl Placer {
 
     /// The floor of a span shaded alone: a group of one.
     pub fn floor_alone(&self, span: &Span) -> f64 {
-        self.admissible_over(std::slice::from_ref(span))
+        self.floor_of(std::slice::from_ref(span))
+    }
+
+    /// The floor of a group of spans: [`Placer::ONE_PIXEL`] if the costs
+    /// make it narrow ([`Costs::narrow`]), else its bound
+    /// ([`Placer::admissible_over`]).
+    pub fn floor_of(&self, group: &[Span]) -> f64 {
+        let narrow = self.costs.narrow;
+        if narrow > 0 && group.iter().all(|s| s.len() <= narrow) {
+            Placer::ONE_PIXEL
+        } else {
+            self.admissible_over(group)
+        }
+    }
+
+    /// Whether a group with this `floor` is lit at every pixel (a step of
+    /// one pixel for each of its spans): a floor of at least one pixel and
+    /// below [`Costs::pixels_below`].
+    #[inline]
+    pub fn every_pixel(&self, floor: f64) -> bool {
+        floor >= 1.0 && floor * SHRINK < self.costs.pixels_below as f64
     }
 
     /// The placement of a span shaded alone ([`Placer::floor_alone`]).
@@ -223,20 +303,24 @@ impl Placer {
 
     /// The uniform step of a span of `w` pixels in a group with this
     /// `floor`, or `None` (a floor below one pixel, or NaN) for the span's
-    /// own placement. One segment where `w − 1 ≤ floor` (its step rounded
-    /// up to a multiple of 8, which changes nothing but lets the SIMD fill
-    /// broadcast it); else the longest multiple of 8 within the floor, or
-    /// 4, 2 or 1 below 8 — lengths the SIMD fill handles a vector at a
-    /// time. Every segment is then at most `floor` long, so within the
-    /// budget (the floor bounds every such segment of every span of the
-    /// group).
+    /// own placement. One pixel where the costs light every pixel
+    /// ([`Placer::every_pixel`]); else one segment where `w − 1 ≤ floor`
+    /// (its step rounded up to a multiple of 8, which changes nothing but
+    /// lets the SIMD fill broadcast it); else the longest multiple of 8
+    /// within the floor, or 4, 2 or 1 below 8 — lengths the SIMD fill
+    /// handles a vector at a time. Every segment is then one pixel or at
+    /// most `floor` long, so within the budget (the floor bounds every such
+    /// segment of every span of the group).
     #[inline]
     pub fn step(&self, w: usize, floor: f64) -> Option<usize> {
-        let h = floor * SHRINK;
         // NaN takes the span's own placement too.
-        if h.is_nan() || h < 1.0 {
+        if floor.is_nan() || floor < 1.0 {
             return None;
         }
+        if self.every_pixel(floor) {
+            return Some(1);
+        }
+        let h = floor * SHRINK;
         let last = w.saturating_sub(1);
         Some(if h >= last as f64 {
             last.next_multiple_of(8).max(8)
@@ -438,13 +522,13 @@ impl Placer {
 
     /// A triangle's `spans` (in row order, as the pipeline gives them) in
     /// groups of one [`STRIP`] of rows each, with each group's floor
-    /// ([`Placer::admissible_over`] the group), in order. Both backends'
+    /// ([`Placer::floor_of`] the group), in order. Both backends'
     /// `shade_spans`, the bound check and the atlas take their groups from
     /// here.
     pub fn floors<'a>(&'a self, spans: &'a [Span]) -> impl Iterator<Item = (&'a [Span], f64)> + 'a {
         spans
             .chunk_by(|a, b| a.y / STRIP == b.y / STRIP)
-            .map(|g| (g, self.admissible_over(g)))
+            .map(|g| (g, self.floor_of(g)))
     }
 
     /// The bound from a piece's ranges of `|N|²` and of the numerators
@@ -692,9 +776,16 @@ impl Adaptive {
     /// The adaptive method for `lighting` with an interpolation budget of
     /// `hundredths / 100` 8-bit levels ([`DEFAULT_BUDGET`]: half a level).
     pub fn new(lighting: Lighting, hundredths: u32) -> Adaptive {
+        Adaptive::with_costs(lighting, hundredths, Costs::SCALAR)
+    }
+
+    /// [`Adaptive::new`] lighting at every pixel where a backend's `costs`
+    /// do ([`Costs`]): with [`Costs::LANES`], the frames of the SIMD
+    /// backend's placement.
+    pub fn with_costs(lighting: Lighting, hundredths: u32, costs: Costs) -> Adaptive {
         Adaptive {
             lighting,
-            placer: Placer::new(&lighting, hundredths),
+            placer: Placer::with_costs(&lighting, hundredths, costs),
             hundredths,
         }
     }

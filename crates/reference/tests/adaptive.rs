@@ -7,7 +7,7 @@
 use glam::{DVec3, Vec3};
 use proptest::prelude::*;
 use segshade_raster::Span;
-use segshade_reference::adaptive::{DEFAULT_BUDGET, Placer, Shape};
+use segshade_reference::adaptive::{Costs, DEFAULT_BUDGET, Placer, Shape};
 use segshade_reference::pixels::{Intensities, intensities};
 use segshade_reference::{Adaptive, Exact, bounds};
 use segshade_scene::{Lighting, Material};
@@ -186,7 +186,9 @@ proptest! {
     /// field in one strip of rows, each placed under the group's floor
     /// (`Placer::place_in_group`, uniform segments of `Placer::step`), are
     /// within `T` + the derived rounding at every pixel; and where the
-    /// floor gives a step, every segment is at most the floor long.
+    /// floor gives a step, every segment is at most the floor long (one
+    /// pixel where the costs light every pixel). Under both backends'
+    /// costs.
     #[test]
     fn a_groups_placement_stays_within_its_budget_of_exact(
         (a, b) in arb_ends(),
@@ -196,10 +198,11 @@ proptest! {
         real in prop::bool::ANY,
         rows in prop::collection::vec((-40i32..40, 0usize..300), 1..12),
         t in prop::sample::select(vec![10u32, DEFAULT_BUDGET, 400]),
+        costs in prop::sample::select(vec![Costs::SCALAR, Costs::LANES]),
     ) {
         let lit = lighting(light, shininess as f32 + if real { 0.5 } else { 0.0 });
         let spans = field_spans((a, b), dy, &rows, &lit);
-        let m = Adaptive::new(lit, t);
+        let m = Adaptive::with_costs(lit, t, costs);
         let p = m.placer();
         let groups: Vec<(&[Span], f64)> = p.floors(&spans).collect();
         // Rows 0..7 are one strip, rows 8..11 the next.
@@ -210,6 +213,7 @@ proptest! {
                 let segs = p.place_in_group(s, s.len(), floor, &mut buf);
                 if let Some(l) = p.step(s.len(), floor) {
                     prop_assert!(l >= 1);
+                    prop_assert_eq!(l == 1, p.every_pixel(floor));
                     for g in segs.iter() {
                         prop_assert!((g.b - g.a) as f64 <= floor, "{:?} longer than {}", g, floor);
                     }
@@ -361,4 +365,53 @@ fn a_lighting_outside_the_bounds_domain_gets_no_floor() {
     // The same spans under a valid lighting do get a floor.
     let p = Placer::new(&Lighting::default(), 400);
     assert!(p.admissible_over(&spans) > 0.0);
+}
+
+/// The backends' costs: under [`Costs::LANES`] a group of spans no wider
+/// than [`Costs::narrow`] takes the one-pixel floor without a bound and is
+/// lit at every pixel, a wider one takes its bound, and a floor below
+/// [`Costs::pixels_below`] lights every pixel instead of stepping by 2 or
+/// 4; [`Costs::SCALAR`] bounds every group and keeps those steps.
+#[test]
+fn the_costs_decide_which_groups_are_lit_at_every_pixel() {
+    let lit = lighting(Vec3::ONE, 32.0);
+    // Slowly turning, away from the highlight: a loose bound.
+    let (a, b) = (
+        Vec3::new(-0.3, -0.5, 0.8).normalize(),
+        Vec3::new(-0.28, -0.5, 0.8).normalize(),
+    );
+    let lanes = Placer::with_costs(&lit, DEFAULT_BUDGET, Costs::LANES);
+    let scalar = Placer::new(&lit, DEFAULT_BUDGET);
+    assert_eq!(scalar.costs(), Costs::SCALAR);
+    let narrow = Costs::LANES.narrow;
+    let group = |w: usize| -> Vec<Span> {
+        (0..3)
+            .map(|y| Span {
+                y,
+                ..span(a, b, w, &lit)
+            })
+            .collect()
+    };
+    let thin = group(narrow);
+    assert_eq!(lanes.floor_of(&thin), Placer::ONE_PIXEL);
+    assert!(lanes.every_pixel(lanes.floor_of(&thin)));
+    assert_eq!(lanes.step(narrow, Placer::ONE_PIXEL), Some(1));
+    assert_eq!(scalar.floor_of(&thin), scalar.admissible_over(&thin));
+    let wide = group(narrow + 1);
+    assert!(lanes.admissible_over(&wide) > 1.0);
+    assert_eq!(lanes.floor_of(&wide), lanes.admissible_over(&wide));
+    // Steps of 2 and 4 under the scalar costs, every pixel under the lanes'.
+    for (floor, step) in [(2.5, 2), (5.0, 4), (9.0, 8)] {
+        assert_eq!(scalar.step(100, floor), Some(step));
+        let every = floor < Costs::LANES.pixels_below as f64;
+        assert_eq!(lanes.step(100, floor), Some(if every { 1 } else { step }));
+        assert_eq!(lanes.every_pixel(floor), every);
+        assert!(!scalar.every_pixel(floor));
+    }
+    // Below one pixel (or NaN) a group is placed span by span, whatever
+    // the costs.
+    for floor in [0.5, f64::NAN] {
+        assert_eq!(lanes.step(100, floor), None);
+        assert!(!lanes.every_pixel(floor));
+    }
 }

@@ -1,16 +1,22 @@
 //! `adaptive(T)` on lanes: the reference's placement
 //! ([`segshade_reference::adaptive::Placer`], computed scalar per group of
 //! spans — one home for the rule, so both backends light the same
-//! endpoints). A group with a uniform step ([`Placer::step`], nearly all of
-//! them) is lit and filled as `hybrid:L`'s spans are ([`crate::hybrid`]);
-//! a span placed on its own is read through [`Segments`] in SoA form
-//! (endpoint pixels and reciprocal lengths loaded in lanes) and filled from
-//! per-segment records, each lane's segment found by walking the
-//! endpoints. With [`Strategy::Triangle`] the endpoints of a triangle's
-//! spans are collected and lit together, as in [`crate::hybrid`].
+//! endpoints under the same [`Costs`]), with the lanes' costs
+//! ([`Costs::LANES`]). A group that the costs light at every pixel (narrow
+//! ones, unbounded, and those whose step would be below 8 pixels) is
+//! shaded span by span by Phong's kernel (`shade_pixels` in `phong.rs`),
+//! which lights the same normals with the same operations as the endpoint
+//! path at a step of one pixel, without the endpoint bookkeeping. A group
+//! with a longer uniform step ([`Placer::step`]) is lit and filled as
+//! `hybrid:L`'s spans are ([`crate::hybrid`]); a span placed on its own is
+//! read through [`Segments`] in SoA form (endpoint pixels and reciprocal
+//! lengths loaded in lanes) and filled from per-segment records, each
+//! lane's segment found by walking the endpoints. With
+//! [`Strategy::Triangle`] the endpoints of a run of placed groups' spans
+//! are collected and lit together, as in [`crate::hybrid`].
 
 use segshade_raster::{Band, Segments, Span, SpanShader, SpanTarget};
-use segshade_reference::adaptive::Placer;
+use segshade_reference::adaptive::{Costs, Placer};
 use segshade_scene::Lighting;
 
 use crate::hybrid::{
@@ -19,6 +25,7 @@ use crate::hybrid::{
 };
 use crate::lanes::{Estimate, F4, F8, F16, Lanes, Newton, RsqrtMode, Sqrt};
 use crate::light::Light;
+use crate::phong::shade_pixels;
 use crate::pixels::with_sink;
 // The names `dispatch!` spells.
 use crate::{Batch, Rsqrt, SimdOptions, Strategy};
@@ -41,10 +48,23 @@ pub struct Adaptive {
 impl Adaptive {
     /// The adaptive method for `lighting` with a budget of `hundredths / 100`
     /// levels and the given variant.
+    ///
+    /// It lights every pixel of a group where [`Costs::LANES`] does.
     pub fn with_options(lighting: Lighting, hundredths: u32, options: SimdOptions) -> Adaptive {
+        Adaptive::with_costs(lighting, hundredths, options, Costs::LANES)
+    }
+
+    /// [`Adaptive::with_options`] with other `costs` (for experiments, and
+    /// for tests of the placed paths: [`Costs::SCALAR`] places every group).
+    pub fn with_costs(
+        lighting: Lighting,
+        hundredths: u32,
+        options: SimdOptions,
+        costs: Costs,
+    ) -> Adaptive {
         Adaptive {
             lighting,
-            placer: Placer::new(&lighting, hundredths),
+            placer: Placer::with_costs(&lighting, hundredths, costs),
             options,
             light: Light::directional(&lighting),
         }
@@ -95,6 +115,9 @@ impl Adaptive {
         sc: &mut HybridScratch,
     ) {
         if let Some(l) = self.placer.step(w, floor) {
+            if l == 1 {
+                return shade_pixels::<V, R>(&self.light, span, target);
+            }
             let seg = Segments::new(w, l);
             sc.reserve(seg.endpoints());
             light_endpoints::<V, R>(
@@ -132,6 +155,12 @@ impl Adaptive {
         sc: &mut HybridScratch,
     ) {
         for (group, floor) in self.placer.floors(spans) {
+            if self.placer.every_pixel(floor) {
+                for s in group {
+                    shade_pixels::<V, R>(&self.light, s, band.span_target(s));
+                }
+                continue;
+            }
             for s in group {
                 let target = band.span_target(s);
                 let w = target.width(s);
@@ -142,12 +171,10 @@ impl Adaptive {
         }
     }
 
-    /// The triangle strategy: place and collect the endpoint normals of up
-    /// to [`BUDGET`](crate::hybrid::BUDGET) endpoints' worth of spans,
-    /// light them all, then fill each span ([`in_groups`]). Each group of
-    /// one strip of rows is bounded once ([`Placer::floors`]); under a
-    /// uniform step ([`Placer::step`]) its spans are placed, collected and
-    /// filled as `hybrid:L`'s, else each by its own listed placement.
+    /// The triangle strategy. Each group of one strip of rows is bounded
+    /// once ([`Placer::floors`]); the runs of groups lit at every pixel
+    /// ([`Placer::every_pixel`]) are shaded by Phong's kernel, the runs of
+    /// placed ones by [`Adaptive::placed`].
     fn triangle<V: Lanes, R: RsqrtMode>(
         &self,
         spans: &[Span],
@@ -158,6 +185,41 @@ impl Adaptive {
         for (group, floor) in self.placer.floors(spans) {
             sc.floors.extend(std::iter::repeat_n(floor, group.len()));
         }
+        // Runs of whole groups lit at every pixel, by Phong's kernel
+        // span by span, and runs of placed ones.
+        let mut i = 0;
+        while i < spans.len() {
+            let every = self.placer.every_pixel(sc.floors[i]);
+            let n = sc.floors[i..]
+                .iter()
+                .position(|&f| self.placer.every_pixel(f) != every)
+                .unwrap_or(spans.len() - i);
+            let run = &spans[i..i + n];
+            if every {
+                for s in run {
+                    shade_pixels::<V, R>(&self.light, s, band.span_target(s));
+                }
+            } else {
+                self.placed::<V, R>(run, i, band, sc);
+            }
+            i += n;
+        }
+    }
+
+    /// The triangle strategy for a run of `spans` from groups that are
+    /// placed, the first being span `first` of the triangle (its floor in
+    /// `sc.floors[first]`): place and collect the endpoint normals of up
+    /// to [`BUDGET`](crate::hybrid::BUDGET) endpoints' worth of spans,
+    /// light them all, then fill each span ([`in_groups`]). Under a
+    /// uniform step ([`Placer::step`]) a span is placed, collected and
+    /// filled as `hybrid:L`'s, else by its own listed placement.
+    fn placed<V: Lanes, R: RsqrtMode>(
+        &self,
+        spans: &[Span],
+        first: usize,
+        band: &mut Band<'_>,
+        sc: &mut HybridScratch,
+    ) {
         sc.steps.clear();
         sc.steps.resize(spans.len(), 0);
         let mut filled = 0;
@@ -169,24 +231,33 @@ impl Adaptive {
             // Placed before the budget is checked, so that a span past it
             // is placed again, from 0, in the next group.
             |i, s, sc, at| {
-                let (w, floor) = (s.len(), sc.floors[i]);
+                let (w, floor) = (s.len(), sc.floors[first + i]);
                 match self.placer.step(w, floor) {
+                    // Every pixel an endpoint: lit at the fill, by Phong's
+                    // kernel, so nothing to collect.
+                    Some(1) => {
+                        sc.steps[i] = 1;
+                        sc.ends.truncate(at);
+                        (0, Placed::Pixels)
+                    }
                     Some(l) => {
                         sc.steps[i] = l as u32;
                         let seg = Segments::new(w, l);
                         // The listed spans after it find their endpoints
                         // at their offsets.
                         sc.ends.resize(at + seg.endpoints(), 0);
-                        (seg.endpoints(), Some(seg))
+                        (seg.endpoints(), Placed::Uniform(seg))
                     }
                     None => {
                         sc.steps[i] = 0;
-                        (self.place(s, w, floor, sc, at, at), None)
+                        (self.place(s, w, floor, sc, at, at), Placed::Listed)
                     }
                 }
             },
-            |s, sc, at, ne, seg| match seg {
-                Some(seg) => {
+            |s, sc, at, ne, placed| match placed {
+                // Lighting reads whole vectors from `at`, even of none.
+                Placed::Pixels => sc.reserve(at),
+                Placed::Uniform(seg) => {
                     sc.reserve(at + ne);
                     collect_endpoints::<V>(
                         s,
@@ -197,7 +268,7 @@ impl Adaptive {
                         at,
                     );
                 }
-                None => {
+                Placed::Listed => {
                     let px = &sc.pixels[at..];
                     collect_endpoints::<V>(
                         s,
@@ -215,6 +286,7 @@ impl Adaptive {
                 let i = filled;
                 filled += 1;
                 match sc.steps[i] {
+                    1 => shade_pixels::<V, R>(&self.light, s, band.span_target(s)),
                     0 => {
                         if let Some(fill) = prepare_listed(s, sc, at, ne, at) {
                             with_sink(band.span_target(s), &fill);
@@ -231,6 +303,16 @@ impl Adaptive {
             },
         );
     }
+}
+
+/// How the triangle strategy placed a span.
+enum Placed<'a> {
+    /// Uniform segments of a step above one pixel.
+    Uniform(Segments<'a>),
+    /// Its own listed placement, endpoints in the scratch.
+    Listed,
+    /// A step of one pixel: shaded as Phong, nothing collected.
+    Pixels,
 }
 
 impl SpanShader for Adaptive {

@@ -119,8 +119,8 @@ pub struct HybridScratch {
     pub(crate) floors: Vec<f64>,
     /// Endpoints every array has room for (beyond it, [`PAD`] more).
     room: usize,
-    /// Per span of an adaptive triangle: its uniform step, or 0 for a
-    /// listed placement.
+    /// Per span of an adaptive triangle: its uniform step (1: shaded as
+    /// Phong, [`crate::phong::shade_pixels`]), or 0 for a listed placement.
     pub(crate) steps: Vec<u32>,
 }
 

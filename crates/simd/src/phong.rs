@@ -150,14 +150,26 @@ impl Phong {
 
     #[inline(always)]
     fn shade<V: Lanes, R: RsqrtMode>(&self, span: &Span, target: SpanTarget<'_>) {
-        use std::marker::PhantomData as P;
-        let light = &self.light;
-        match (V::N, light.is_local()) {
-            (8, true) => with_sink(target, &Run::<R, true>(light, span, P)),
-            (8, false) => with_sink(target, &Run::<R, false>(light, span, P)),
-            (_, true) => with_sink(target, &Batched::<V, R, true>(light, span, P)),
-            (_, false) => with_sink(target, &Batched::<V, R, false>(light, span, P)),
-        }
+        shade_pixels::<V, R>(&self.light, span, target)
+    }
+}
+
+/// Per-pixel Phong of one span into `target`, lit `V::N` lanes per batch:
+/// [`Phong`]'s kernel, also taken by `adaptive` for the spans whose step is
+/// one pixel (there every pixel is an endpoint, and this lights the same
+/// normals with the same operations, without the endpoint bookkeeping).
+#[inline(always)]
+pub(crate) fn shade_pixels<V: Lanes, R: RsqrtMode>(
+    light: &Light,
+    span: &Span,
+    target: SpanTarget<'_>,
+) {
+    use std::marker::PhantomData as P;
+    match (V::N, light.is_local()) {
+        (8, true) => with_sink(target, &Run::<R, true>(light, span, P)),
+        (8, false) => with_sink(target, &Run::<R, false>(light, span, P)),
+        (_, true) => with_sink(target, &Batched::<V, R, true>(light, span, P)),
+        (_, false) => with_sink(target, &Batched::<V, R, false>(light, span, P)),
     }
 }
 

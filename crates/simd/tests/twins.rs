@@ -17,6 +17,7 @@ use glam::{DVec3, Vec3};
 use proptest::prelude::*;
 use segshade_raster::{Band, Span, SpanShader, quantize_rgb_f64};
 use segshade_reference as scalar;
+use segshade_reference::adaptive::Costs;
 use segshade_reference::bounds;
 use segshade_reference::pixels::intensities;
 use segshade_scene::{Light, Lighting, Material, Viewer};
@@ -39,8 +40,10 @@ enum Kind {
     /// Checked for its paths, its range and its visibility only: no twin
     /// tolerance is derived for it.
     Hermite(usize, Rsqrt),
-    /// A budget in hundredths of a level.
-    Adaptive(u32, SimdOptions),
+    /// A budget in hundredths of a level, and which groups are lit at every
+    /// pixel ([`Costs::SCALAR`] places every group, so it reaches the
+    /// placed paths on spans that [`Costs::LANES`] lights at every pixel).
+    Adaptive(u32, SimdOptions, Costs),
 }
 
 /// Every variant: the three rsqrts × three batch widths for Phong; all 18
@@ -58,7 +61,9 @@ fn kinds(l: usize) -> Vec<Kind> {
                 };
                 k.push(Kind::Hybrid(l, o));
                 // Adaptive has no L: its budgets ride along the lengths.
-                k.push(Kind::Adaptive([10, 50, 400, 1600][l % 4], o));
+                for c in [Costs::LANES, Costs::SCALAR] {
+                    k.push(Kind::Adaptive([10, 50, 400, 1600][l % 4], o, c));
+                }
             }
         }
     }
@@ -77,7 +82,7 @@ fn phong(r: Rsqrt, batch: Batch) -> Kind {
 impl Kind {
     fn rsqrt(self) -> Option<Rsqrt> {
         match self {
-            Kind::Phong(o) | Kind::Hybrid(_, o) | Kind::Adaptive(_, o) => Some(o.rsqrt),
+            Kind::Phong(o) | Kind::Hybrid(_, o) | Kind::Adaptive(_, o, _) => Some(o.rsqrt),
             _ => None,
         }
     }
@@ -232,17 +237,25 @@ fn run(kind: Kind, lit: Lighting, spans: &[Span], depth0: Depth0) -> Vec<Out> {
         Kind::Phong(o) => paths(&Phong::with_options(lit, o), spans, depth0),
         Kind::Hybrid(l, o) => paths(&Hybrid::with_options(lit, l, o), spans, depth0),
         Kind::Hermite(l, r) => paths(&Hermite::with_rsqrt(lit, l, r), spans, depth0),
-        Kind::Adaptive(t, o) => paths_of(&Adaptive::with_options(lit, t, o), spans, depth0, false),
+        Kind::Adaptive(t, o, c) => {
+            paths_of(&Adaptive::with_costs(lit, t, o, c), spans, depth0, false)
+        }
     }
 }
 
 /// The band path of SIMD `adaptive` and of its scalar twin: each groups a
 /// triangle's spans by strip of rows, so their band colours are compared
 /// with each other (the spans alone are compared by [`compare`]).
-fn grouped(t: u32, o: SimdOptions, lit: Lighting, spans: &[Span]) -> (Vec<Out>, Vec<Out>) {
+fn grouped(
+    t: u32,
+    o: SimdOptions,
+    c: Costs,
+    lit: Lighting,
+    spans: &[Span],
+) -> (Vec<Out>, Vec<Out>) {
     (
-        banded(&Adaptive::with_options(lit, t, o), spans, masked),
-        banded(&scalar::Adaptive::new(lit, t), spans, masked),
+        banded(&Adaptive::with_costs(lit, t, o, c), spans, masked),
+        banded(&scalar::Adaptive::with_costs(lit, t, c), spans, masked),
     )
 }
 
@@ -254,7 +267,9 @@ fn twin(kind: Kind, lit: Lighting, spans: &[Span]) -> Vec<Out> {
         Kind::Phong(_) => direct(&scalar::Phong::new(lit), s, k, true, masked),
         Kind::Hybrid(l, _) => direct(&scalar::Hybrid::new(lit, l), s, k, true, masked),
         Kind::Hermite(l, _) => direct(&scalar::Hermite::new(lit, l), s, k, true, masked),
-        Kind::Adaptive(t, _) => direct(&scalar::Adaptive::new(lit, t), s, k, true, masked),
+        Kind::Adaptive(t, _, c) => {
+            direct(&scalar::Adaptive::with_costs(lit, t, c), s, k, true, masked)
+        }
     };
     spans.iter().enumerate().map(|(k, s)| go(k, s)).collect()
 }
@@ -312,8 +327,8 @@ fn compare(kind: Kind, lit: Lighting, spans: &[Span]) -> Result<(), TestCaseErro
     } else {
         tol.floor() as i32 + 1
     };
-    if let Kind::Adaptive(t, o) = kind {
-        let (a, b) = grouped(t, o, lit, spans);
+    if let Kind::Adaptive(t, o, c) = kind {
+        let (a, b) = grouped(t, o, c, lit, spans);
         for (k, (a, b)) in a.iter().zip(&b).enumerate() {
             same_within(kind, "band span", k, a, b, levels)?;
         }
@@ -539,7 +554,7 @@ proptest! {
     ) {
         let lit = lighting(Vec3::new(1.0, 1.0, 1.0), shininess);
         let s = Span { y: 0, x0: 0, x1: w as u32, z, dz, n, dn, c, dc, ..Span::default() };
-        for kind in [Kind::Flat, Kind::Gouraud, Kind::Phong(o), Kind::Hybrid(l, o), Kind::Hermite(l, o.rsqrt), Kind::Adaptive(50, o)] {
+        for kind in [Kind::Flat, Kind::Gouraud, Kind::Phong(o), Kind::Hybrid(l, o), Kind::Hermite(l, o.rsqrt), Kind::Adaptive(50, o, Costs::LANES), Kind::Adaptive(50, o, Costs::SCALAR)] {
             let simd = run(kind, lit, std::slice::from_ref(&s), masked);
             let twin = twin(kind, lit, std::slice::from_ref(&s));
             prop_assert_eq!(bits(&simd[0].depth), bits(&twin[0].depth), "{:?}: visibility", kind);
@@ -566,7 +581,9 @@ proptest! {
         for (a, b) in her.iter().zip(&twin(Kind::Hermite(l32, o.rsqrt), lit, &spans)) {
             prop_assert_eq!(bits(&a.depth), bits(&b.depth));
         }
-        compare(Kind::Adaptive(50 * l as u32, o), lit, &spans)?;
+        for c in [Costs::LANES, Costs::SCALAR] {
+            compare(Kind::Adaptive(50 * l as u32, o, c), lit, &spans)?;
+        }
     }
 }
 
