@@ -477,7 +477,7 @@ impl ShaderVisitor for ShadeSpan<'_> {
 /// a finite intensity in `[0, 1]` matching it); that
 /// capture does not change the colours; that scalar `hybrid:1` equals
 /// `phong`; and that every other backend matches the scalar one
-/// ([`backend_tolerance`]) where the span is tame. Each input shades the
+/// ([`span_tolerance`]) where the span is tame. Each input shades the
 /// method its hash picks on every backend that has it (and `phong` beside
 /// `hybrid:1`); one in [`FULL_CHECK_EVERY`] shades every method.
 pub fn span(data: &[u8]) {
@@ -573,7 +573,7 @@ pub fn span(data: &[u8]) {
     if tame(&span) {
         for (method, backend, row) in &rows {
             let (Some(tol), Some(scalar)) = (
-                backend_tolerance(*method, *backend, &simd, &lit),
+                span_tolerance(*method, *backend, &simd, &lit, &span),
                 find(*method, Backend::Scalar),
             ) else {
                 continue;
@@ -618,6 +618,38 @@ fn tame(span: &Span) -> bool {
     ok && (0..span.len()).all(|i| span.normal_at(i).length_squared() > 1e-4)
 }
 
+/// [`backend_tolerance`] on `span`, which for `adaptive:T` adds what the
+/// backends' placements may differ by: the SIMD backend lights a narrow
+/// group at every pixel (and a step below 8 by Phong's kernel) where the
+/// scalar one places segments (`Costs::LANES` against `Costs::SCALAR`,
+/// `docs/method.md` §3.10), so at such a pixel one side is Phong and the
+/// other an interpolation. The scalar pixel is within `T` plus its fill's
+/// rounding of exact, exact within the scalar Phong's rounding of scalar
+/// Phong, and that within the twin tolerance of the SIMD Phong; both
+/// roundings are bounded here over the whole span, which contains every
+/// segment of it. Where both place alike, the twin tolerance alone holds,
+/// as the SIMD twin tests check with matched costs.
+pub fn span_tolerance(
+    method: Method,
+    backend: Backend,
+    variant: &SimdOptions,
+    lighting: &Lighting,
+    span: &Span,
+) -> Option<f64> {
+    let tol = backend_tolerance(method, backend, variant, lighting)?;
+    let Method::Adaptive(t) = method else {
+        return Some(tol);
+    };
+    let Some(last) = span.len().checked_sub(1) else {
+        return Some(tol);
+    };
+    let phong = (0..span.len())
+        .map(|i| segshade_reference::bounds::phong(lighting, span, i))
+        .fold(0.0, f64::max);
+    let fill = segshade_reference::bounds::fill_rounding(lighting, span, 0, last);
+    Some(tol + t as f64 / 100.0 + 255.0 * (phong + fill))
+}
+
 /// How far `backend`'s float intensity may be from the scalar one for
 /// `method` on a tame span, in 8-bit levels, or `None` when not compared
 /// (the scalar backend itself; lightings outside the derivation's range).
@@ -653,8 +685,9 @@ pub fn backend_tolerance(
                 | Method::Hermite(_)
                 | Method::Coarse(_)
                 | Method::CoarseReplicate(_) => None,
-                // Adaptive: both backends place alike (one placement code)
-                // and light and fill as the hybrid does.
+                // Adaptive: where both backends place alike (one placement
+                // code) they light and fill as the hybrid does; where they
+                // do not, `span_tolerance` adds the budget.
                 Method::Phong | Method::Hybrid(_) | Method::Adaptive(_) => {
                     Some(segshade::twin_tolerance(variant.rsqrt, lighting))
                 }
