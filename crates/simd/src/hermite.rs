@@ -7,15 +7,17 @@
 //!    (`Light::levels_and_slopes`: the dot products' derivatives are a few
 //!    more FMAs per lane than the hybrid's lighting).
 //! 2. **Coefficients** of each segment's cubic, 8 segments per vector:
-//!    `c2 = (3δ − 2m_a − m_b)/h`, `c3 = (m_a + m_b − 2δ)/h²`, per channel.
+//!    `c2 = (3δ − 2m_a − m_b)/h`, `c3 = (m_a + m_b − 2δ)/h²`, per channel,
+//!    stored as one 12-float record a segment.
 //! 3. **Fill** 8 pixels per vector by Horner's rule,
 //!    `c0 + t·(c1 + t·(c2 + t·c3))` (three FMAs per channel — fewer than
 //!    forward differences of a cubic, which need three additions per
 //!    channel plus the carried state, and do not round the same in every
-//!    lane), clamped to `[0, 255]`. With `L` a multiple of 8 a chunk lies in
-//!    one segment, whose coefficients are broadcast, and the span's last
-//!    pixel takes its endpoint's own value by a select; otherwise each lane
-//!    finds its segment by counting.
+//!    lane), clamped to `[0, 255]`. With `L` a multiple of 8 the fill walks
+//!    the segments once: each one's record is broadcast once and `t` is
+//!    stepped by 8 along its chunks, and the span's last pixel takes its
+//!    endpoint's own value by a select. Otherwise each lane finds its
+//!    segment by counting.
 
 use segshade_raster::{Band, Segments, Span, SpanShader, SpanTarget};
 use segshade_scene::Lighting;
@@ -83,8 +85,10 @@ pub struct HermiteScratch {
     normals: [Vec<f32>; 6],
     /// Endpoint levels and slopes (R, G, B each).
     lit: [Vec<f32>; 6],
-    /// Segment coefficients `c0..c3` per channel (`coef[4·c + q]`).
-    coef: [Vec<f32>; 12],
+    /// Segment records: coefficients `c0..c3` per channel (`coef[k][4·c +
+    /// q]` for segment `k`), one record a segment, so that the fill reads
+    /// a segment's 12 with one lookup.
+    coef: Vec<[f32; 12]>,
     offsets: Vec<usize>,
     room: usize,
 }
@@ -101,9 +105,10 @@ impl HermiteScratch {
     fn grow(&mut self, n: usize) {
         let n = n.max(2 * self.room).max(BUDGET);
         let all = self.normals.iter_mut().chain(&mut self.lit);
-        for v in all.chain(&mut self.coef) {
+        for v in all {
             v.resize(n + PAD, 0.0);
         }
+        self.coef.resize(n + PAD, [0.0; 12]);
         self.room = n;
     }
 }
@@ -152,9 +157,14 @@ fn coefficients(sc: &mut HermiteScratch, o: usize, seg: &Segments) {
     let inv_l = F8::splat(seg.inv_step());
     let last = F8::splat(segs.saturating_sub(1) as u32 as f32);
     let inv_last = F8::splat(if segs > 0 { seg.inv_len(segs - 1) } else { 0.0 });
+    // Cut once: segments `k .. k + 8` of every batch are within `ne + 8`.
+    let recs = &mut sc.coef[o..o + ne + 8];
     let mut k = 0;
     while k < segs {
         let inv = pixel_index(k).eq(last).select(inv_last, inv_l);
+        // Only the batch's real segments are stored (most spans have one
+        // or two).
+        let real = (segs - k).min(8);
         for c in 0..3 {
             let at = |v: &Vec<f32>, d: usize| F8::load(&v[o + k + d..o + k + d + 8]);
             let (ia, ib) = (at(&sc.lit[c], 0), at(&sc.lit[c], 1));
@@ -163,16 +173,17 @@ fn coefficients(sc: &mut HermiteScratch, o: usize, seg: &Segments) {
             let c2 = (delta * F8::splat(3.0) - ma * F8::splat(2.0) - mb) * inv;
             let c3 = (ma + mb - delta * F8::splat(2.0)) * (inv * inv);
             for (q, v) in [ia, ma, c2, c3].into_iter().enumerate() {
-                v.store(&mut sc.coef[4 * c + q][o + k..o + k + 8]);
+                for (r, x) in recs[k..k + real].iter_mut().zip(v.to_array()) {
+                    r[4 * c + q] = x;
+                }
             }
         }
         k += 8;
     }
+    let end = &mut sc.coef[o + ne - 1];
+    *end = [0.0; 12];
     for c in 0..3 {
-        sc.coef[4 * c][o + ne - 1] = sc.lit[c][o + ne - 1];
-        for q in 1..4 {
-            sc.coef[4 * c + q][o + ne - 1] = 0.0;
-        }
+        end[4 * c] = sc.lit[c][o + ne - 1];
     }
 }
 
@@ -180,8 +191,8 @@ fn coefficients(sc: &mut HermiteScratch, o: usize, seg: &Segments) {
 struct Fill<'a> {
     span: &'a Span,
     seg: Segments<'a>,
-    /// The span's coefficient arrays, from its first segment on.
-    coef: [&'a [f32]; 12],
+    /// The span's segment records, from its first segment on.
+    coef: &'a [[f32; 12]],
 }
 
 impl Fill<'_> {
@@ -207,10 +218,10 @@ impl Chunks for Fill<'_> {
             let at_last = <F8 as Lanes>::iota().eq(F8::splat((w - 1 - i0) as u32 as f32));
             std::array::from_fn(|c| {
                 let v = Fill::horner(
-                    std::array::from_fn(|q| F8::splat(self.coef[4 * c + q][k])),
+                    std::array::from_fn(|q| F8::splat(self.coef[k][4 * c + q])),
                     t,
                 );
-                at_last.select(F8::splat(self.coef[4 * c][end]), v)
+                at_last.select(F8::splat(self.coef[end][4 * c]), v)
             })
         } else {
             let last = self.seg.count();
@@ -227,7 +238,7 @@ impl Chunks for Fill<'_> {
             }
             let t = f8(tt);
             std::array::from_fn(|c| {
-                let cf = std::array::from_fn(|q| f8(kk.map(|k| self.coef[4 * c + q][k])));
+                let cf = std::array::from_fn(|q| f8(kk.map(|k| self.coef[k][4 * c + q])));
                 Fill::horner(cf, t)
             })
         };
@@ -235,9 +246,75 @@ impl Chunks for Fill<'_> {
     }
 }
 
+impl Fill<'_> {
+    /// `L` a multiple of 8: walks the segments once, each one's 12
+    /// coefficients broadcast once and `t` stepped by 8 along its chunks
+    /// (the same `t`, exact integers, as [`Chunks::chunk`] finds by
+    /// [`Segments::locate`], so the same bits). Stores every chunk before
+    /// the one holding the span's last pixel (`plain` of them) and returns
+    /// that one's levels, for [`Fill::finish`].
+    #[inline(always)]
+    fn wide<S: Sink>(&self, px: &mut S, plain: usize) -> [F8; 3] {
+        let per = self.seg.step() / 8;
+        let segs = self.seg.count();
+        // Cut once: the records of segments `0 .. segs`, and after them the
+        // constant "segment" of the span's last pixel.
+        let (coef, end) = self.coef[..=segs].split_at(segs);
+        let mut c = 0;
+        for r in coef {
+            // Plain loops, not `array::from_fn`: these run once a segment,
+            // and nested `from_fn` closures were left as calls.
+            let mut cf = [[F8::splat(0.0); 4]; 3];
+            for (ch, row) in cf.iter_mut().enumerate() {
+                for (q, v) in row.iter_mut().enumerate() {
+                    *v = F8::splat(r[4 * ch + q]);
+                }
+            }
+            let mut t = <F8 as Lanes>::iota();
+            for _ in 0..per {
+                let out = [0, 1, 2].map(|ch| Fill::horner(cf[ch], t));
+                if c == plain {
+                    return out;
+                }
+                px.put(8 * c, depth(self.span, 8 * c), Color::Levels(out));
+                t += F8::splat(8.0);
+                c += 1;
+            }
+        }
+        // The last chunk holds only the span's last pixel.
+        [0, 1, 2].map(|ch| F8::splat(end[0][4 * ch]))
+    }
+
+    /// The chunk holding the span's last pixel: that pixel takes its
+    /// endpoint's own value; then the store, full or tail.
+    #[inline(always)]
+    fn finish<S: Sink>(&self, px: &mut S, w: usize, i0: usize, mut lv: [F8; 3]) {
+        let end = self.seg.count();
+        let at_last = <F8 as Lanes>::iota().eq(F8::splat((w - 1 - i0) as u32 as f32));
+        for (ch, v) in lv.iter_mut().enumerate() {
+            *v = at_last.select(F8::splat(self.coef[end][4 * ch]), *v);
+        }
+        let (z, c) = (depth(self.span, i0), Color::Levels(lv));
+        match w - i0 {
+            8 => px.put(i0, z, c),
+            rem => px.put_tail(i0, rem, z, c),
+        }
+    }
+}
+
 impl Kernel for Fill<'_> {
     #[inline(always)]
     fn run<S: Sink>(&self, px: &mut S) {
+        let w = self.seg.width().min(px.len());
+        if w == 0 {
+            return;
+        }
+        if self.seg.step().is_multiple_of(8) && w == self.seg.width() {
+            // Every chunk before the one holding the last pixel is full.
+            let plain = (w - 1) / 8;
+            let lv = self.wide(px, plain);
+            return self.finish(px, w, 8 * plain, lv);
+        }
         let mut me = Fill { ..*self };
         for_chunks(px, self.seg.width(), &mut me);
     }
@@ -272,7 +349,7 @@ impl Hermite {
                 let fill = Fill {
                     span: s,
                     seg,
-                    coef: std::array::from_fn(|q| &sc.coef[q][o..]),
+                    coef: &sc.coef[o..],
                 };
                 crate::pixels::with_sink(band.span_target(s), &fill);
             }
@@ -293,7 +370,7 @@ impl Hermite {
         let fill = Fill {
             span,
             seg,
-            coef: std::array::from_fn(|q| &sc.coef[q][..]),
+            coef: &sc.coef[..],
         };
         crate::pixels::with_sink(target, &fill);
     }
