@@ -387,3 +387,81 @@ impl SpanShader for Hermite {
         by_rsqrt!(self.triangle(spans, band, scratch))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    /// The chunk-by-chunk fill ([`Chunks::chunk`], each chunk locating its
+    /// segment), the form [`Fill::wide`] replaces for `L` a multiple of 8.
+    struct PerChunk<'a>(Fill<'a>);
+
+    impl Kernel for PerChunk<'_> {
+        fn run<S: Sink>(&self, px: &mut S) {
+            let mut me = Fill { ..self.0 };
+            for_chunks(px, self.0.seg.width(), &mut me);
+        }
+    }
+
+    /// Colours and captured intensities of one span by the given fill.
+    fn shade(span: &Span, l: usize, per_chunk: bool) -> (Vec<u32>, Vec<Vec3>) {
+        let w = span.len();
+        let (mut color, mut depth, mut lit) = (vec![0u32; w], vec![1.0f32; w], vec![Vec3::ZERO; w]);
+        let hermite = Hermite::new(Lighting::default(), l);
+        let seg = Segments::new(w, l);
+        let mut sc = HermiteScratch::default();
+        sc.reserve(seg.endpoints());
+        collect(span, &seg, &mut sc.normals, 0);
+        light_all::<crate::lanes::Newton>(&hermite.light, &mut sc, seg.endpoints());
+        coefficients(&mut sc, 0, &seg);
+        let fill = Fill {
+            span,
+            seg,
+            coef: &sc.coef[..],
+        };
+        let target = SpanTarget {
+            color: &mut color,
+            depth: &mut depth,
+            intensity: Some(&mut lit),
+        };
+        if per_chunk {
+            crate::pixels::with_sink(target, &PerChunk(fill));
+        } else {
+            crate::pixels::with_sink(target, &fill);
+        }
+        (color, lit)
+    }
+
+    /// The segment-walking fill gives the chunk-by-chunk fill's pixels bit
+    /// for bit, for every multiple-of-8 `L` and every span width up to
+    /// several segments (the last chunk full, partial, or holding only the
+    /// last pixel).
+    #[test]
+    fn walking_the_segments_gives_the_per_chunk_fill_bit_for_bit() {
+        for l in [8, 16, 32, 64] {
+            for w in (1..=300).chain([517, 1031]) {
+                let span = Span {
+                    x1: w as u32,
+                    z: 0.5,
+                    dz: -1e-4,
+                    n: Vec3::new(-0.8, 0.3, 0.5),
+                    dn: Vec3::new(1.6 / w as f32, -0.2 / w as f32, 0.4 / w as f32),
+                    ..Span::default()
+                };
+                let (c0, i0) = shade(&span, l, true);
+                let (c1, i1) = shade(&span, l, false);
+                assert_eq!(c0, c1, "colours, L {l}, w {w}");
+                for (a, b) in i0.iter().zip(&i1) {
+                    for c in 0..3 {
+                        assert_eq!(a[c].to_bits(), b[c].to_bits(), "intensities, L {l}, w {w}");
+                    }
+                }
+                assert!(
+                    c1.iter().all(|&p| p != 0),
+                    "every pixel drawn, L {l}, w {w}"
+                );
+            }
+        }
+    }
+}
