@@ -2,7 +2,10 @@
 //! the endpoints of the hybrid's digital segments.
 //!
 //! The segments are the hybrid's ([`Segments`], uniform `L`, the same
-//! placement), and each endpoint is lit by Phong as in [`crate::Hybrid`].
+//! placement), except where a segment meets a highlight too narrow for
+//! it or holds the diffuse kink: that segment is cut into pieces of
+//! [`FINE`] pixels ([`Splits`]). Each endpoint is lit by Phong as in
+//! [`crate::Hybrid`].
 //! Each endpoint also gets the intensity's analytic derivative along the
 //! span, `dI/dx` ([`light_with_slope`]), so that between two endpoints a
 //! cubic can match both values and both slopes (a C¹ fill instead of the
@@ -17,11 +20,14 @@
 //!
 //! and 0 for a channel that the clamp to `[0, 1]` holds at 1: on the
 //! clamped side of each kink the derivative is that of the clamped branch,
-//! 0. A kink *inside* a segment is not looked for: the cubic keeps the
-//! one-sided slopes of its two endpoints, which still match the values and
-//! slopes there, and its error is then first order (`K·h`, with `K` the
-//! intensity's Lipschitz constant; docs/method.md §3.7) instead of the
-//! smooth case's `h⁴/384·max|I''''|`.
+//! 0. Across a kink inside a segment the cubic keeps the one-sided slopes
+//! of its two endpoints, which still match the values and slopes there,
+//! and its error is then first order (`K·h`, with `K` the intensity's
+//! Lipschitz constant; docs/method.md §3.7) instead of the smooth case's
+//! `h⁴/384·max|I''''|`: so the diffuse kink's segment is cut to [`FINE`]
+//! pixels (the other kinks, the clamp at 1 and the specular cutoff, lie
+//! in or at the edge of the highlight, whose segments are cut too when it
+//! is narrow).
 //!
 //! On segment `[a, b]` (`h = b − a`, `δ = (I_b − I_a)/h`), pixel `a + t` gets
 //!
@@ -36,7 +42,7 @@
 //! intensity, itself in that range. The span's last pixel gets its
 //! endpoint's own value, and `hermite(1)` equals `phong`.
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 use segshade_raster::{Segments, Span};
 use segshade_scene::{Lighting, normalize_or_zero};
 
@@ -54,6 +60,8 @@ pub struct Hermite {
     /// Light, material and segment length: the hybrid's, whose endpoints
     /// these are.
     hybrid: Hybrid,
+    /// Where segments are split (the highlight and the diffuse kink).
+    splits: Splits,
 }
 
 impl Hermite {
@@ -62,7 +70,13 @@ impl Hermite {
     pub fn new(lighting: Lighting, segment: usize) -> Hermite {
         Hermite {
             hybrid: Hybrid::new(lighting, segment),
+            splits: Splits::new(&lighting),
         }
+    }
+
+    /// Where this method splits its segments ([`Splits`]).
+    pub fn splits(&self) -> &Splits {
+        &self.splits
     }
 
     /// Light and material.
@@ -120,6 +134,233 @@ pub fn light_with_slope(lit: &Lighting, n: Vec3, dn: Vec3) -> (Vec3, Vec3) {
     (value, slope)
 }
 
+/// Sub-segment length of a split segment, in pixels: one vector of the
+/// SIMD fill, and the hybrid's `L = 8`.
+pub const FINE: usize = 8;
+
+/// The specular term below which the highlight's window ends, in
+/// intensity units (one 8-bit level).
+pub const HIGHLIGHT_FLOOR: f64 = 1.0 / 255.0;
+
+/// The error, in 8-bit levels, that the highlight's model allows a cubic
+/// before its segment is split ([`Splits`]).
+pub const HIGHLIGHT_BUDGET: f64 = 0.5;
+
+/// Where `hermite(L)` splits the hybrid's segments into pieces of [`FINE`]
+/// pixels (docs/method.md §3.7): the two places along a span where the
+/// cubic of a long segment cannot follow the intensity, both found from
+/// the span's `n` and `dn` alone, in closed form.
+///
+/// 1. **The highlight.** A segment is split where the specular term
+///    `ks·(N̂·H)^s` is above [`HIGHLIGHT_FLOOR`] somewhere on it, that is
+///    where `x(t) = N̂(t)·H` exceeds `x_ε = (HIGHLIGHT_FLOOR/ks)^(1/s)`.
+///    A highlight narrower than a segment is otherwise invisible to its
+///    endpoints: values and slopes small at both ends, the peak between.
+///    `N(t) = n + dn·t` runs on a line, so `N̂(t)` runs on half a great
+///    circle, monotonically in angle, and `x` is a cosine of that angle:
+///    it has at most one critical point on the line, at the root of
+///    `(x²)' `, `t* = (a·d − b·c)/(b·d − a·e)` with `a = n·H`, `b = dn·H`,
+///    `c = n·n`, `d = n·dn`, `e = dn·dn`. So `x` exceeds `x_ε` somewhere
+///    on `[p, q]` exactly when it does at `p`, at `q`, or at `t*` if
+///    `t* ∈ (p, q)`; each test is `a + b·t > 0` and
+///    `(a + b·t)² > x_ε²·(c + 2d·t + e·t²)`, without a square root.
+/// 2. **The diffuse kink.** `N·L` is linear in `t`: the segment holding
+///    its root `t = −n·L/(dn·L)` is split, so the kink's first-order error
+///    is that of a segment of [`FINE`] pixels, not of `L`.
+///
+/// The placement is computed in `f64` from the span alone, so both
+/// backends place the same segments. With `L ≤ FINE` nothing is split.
+#[derive(Clone, Copy, Debug)]
+pub struct Splits {
+    /// Unit light and halfway vectors.
+    l: DVec3,
+    h: DVec3,
+    /// `x_ε²`, with `x_ε = (HIGHLIGHT_FLOOR/ks)^(1/s)` (∞ without a
+    /// specular term that can reach the floor).
+    x_eps2: f64,
+    /// `Ω²`: a segment of `h` pixels is too long for the highlight where
+    /// `h·ω > Ω`.
+    rate2: f64,
+    /// Whether the diffuse term is not 0 (a kink to split at).
+    diffuse: bool,
+}
+
+/// `N̂·H` along a span: the numerator `a + b·t` and the squared length
+/// `c + 2d·t + e·t²` of `N(t)` ([`Splits`]).
+#[derive(Clone, Copy, Debug)]
+struct Line {
+    a: f64,
+    b: f64,
+    c: f64,
+    d: f64,
+    e: f64,
+}
+
+impl Line {
+    /// Whether a segment of `h` pixels is too long for a highlight on
+    /// this line: `h·ω > Ω`, with `ω² = e/ρ²` (`ρ² = c − d²/e`) the
+    /// fastest turn of `N̂` on it and `rate2 = Ω²`.
+    #[inline]
+    fn steep(&self, rate2: f64, h: f64) -> bool {
+        self.e * self.e * h * h > rate2 * (self.c * self.e - self.d * self.d)
+    }
+}
+
+/// The features of one span that [`Splits::place`] cuts at
+/// ([`Splits::features`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Features {
+    /// Some segment meets a highlight too narrow for it.
+    pub shiny: bool,
+    /// The diffuse kink, strictly inside the span.
+    pub kink: Option<f64>,
+}
+
+impl Splits {
+    /// The splits of `lit`.
+    pub fn new(lit: &Lighting) -> Splits {
+        let m = lit.material();
+        let (ks, s) = (m.ks as f64, m.shininess as f64);
+        let x_eps = (HIGHLIGHT_FLOOR / ks).powf(1.0 / s);
+        Splits {
+            l: lit.l().as_dvec3(),
+            h: lit.h().as_dvec3(),
+            // NaN (no specular term) and x_ε ≥ 1 (a floor the term never
+            // reaches) split nothing.
+            x_eps2: if x_eps < 1.0 {
+                x_eps * x_eps
+            } else {
+                f64::INFINITY
+            },
+            rate2: (128.0 * HIGHLIGHT_BUDGET / (255.0 * ks)).sqrt() / s,
+            diffuse: lit.diffuse().max_element() > 0.0,
+        }
+    }
+
+    #[inline(always)]
+    fn line(&self, n: Vec3, dn: Vec3) -> Line {
+        let (n, dn) = (n.as_dvec3(), dn.as_dvec3());
+        Line {
+            a: n.dot(self.h),
+            b: dn.dot(self.h),
+            c: n.dot(n),
+            d: n.dot(dn),
+            e: dn.dot(dn),
+        }
+    }
+
+    /// Whether `N̂(t)·H > x_ε`.
+    #[inline]
+    fn above(&self, g: &Line, t: f64) -> bool {
+        let f = g.a + g.b * t;
+        f > 0.0 && f * f > self.x_eps2 * (g.c + (2.0 * g.d + g.e * t) * t)
+    }
+
+    /// Whether the specular term is above the floor somewhere on `[p, q]`.
+    #[inline]
+    fn highlight_on(&self, g: &Line, p: f64, q: f64) -> bool {
+        if self.above(g, p) || self.above(g, q) {
+            return true;
+        }
+        let t = (g.a * g.d - g.b * g.c) / (g.b * g.d - g.a * g.e);
+        t > p && t < q && self.above(g, t)
+    }
+
+    /// Whether the specular term of `N(t) = n + dn·t` is above
+    /// [`HIGHLIGHT_FLOOR`] somewhere on `t ∈ [p, q]`.
+    pub fn highlight(&self, n: Vec3, dn: Vec3, p: f64, q: f64) -> bool {
+        self.x_eps2.is_finite() && self.highlight_on(&self.line(n, dn), p, q)
+    }
+
+    /// The root of `N(t)·L` (the diffuse kink), if `N·L` changes along the
+    /// span and the diffuse term is not 0.
+    pub fn kink(&self, n: Vec3, dn: Vec3) -> Option<f64> {
+        let (a, b) = (n.as_dvec3().dot(self.l), dn.as_dvec3().dot(self.l));
+        let t = -a / b;
+        (self.diffuse && t.is_finite()).then_some(t)
+    }
+
+    /// The placement of `hermite(l)` on the first `w` pixels of `span`: the
+    /// hybrid's uniform [`Segments`], or, where a segment meets the
+    /// highlight or holds the diffuse kink, a listed placement in `buf`
+    /// with those segments cut into pieces of [`FINE`] pixels.
+    pub fn place<'b>(
+        &self,
+        span: &Span,
+        w: usize,
+        l: usize,
+        buf: &'b mut Vec<u32>,
+    ) -> Segments<'b> {
+        let uniform = Segments::new(w, l);
+        let Some(features) = self.features(span, w, l) else {
+            return uniform;
+        };
+        self.cut(span, w, l, features, buf).unwrap_or(uniform)
+    }
+
+    /// What [`Splits::place`] would cut on the first `w` pixels of `span`:
+    /// `None` where it keeps the uniform placement without looking
+    /// further (nothing to cut), else whether the span is shiny (a
+    /// highlight too narrow for some segment) and where its kink is.
+    #[inline]
+    pub fn features(&self, span: &Span, w: usize, l: usize) -> Option<Features> {
+        if l <= FINE || w <= FINE + 1 {
+            return None;
+        }
+        let last = (w - 1) as f64;
+        let kink = self.kink(span.n, span.dn).filter(|&t| t > 0.0 && t < last);
+        let shiny = self.x_eps2.is_finite() && {
+            // The steepness first: it needs only the normal's own terms,
+            // and rejects most spans.
+            let line = self.line(span.n, span.dn);
+            line.steep(self.rate2, l as f64) && self.highlight_on(&line, 0.0, last)
+        };
+        (shiny || kink.is_some()).then_some(Features { shiny, kink })
+    }
+
+    /// Whether [`Splits::place`] cuts a segment from pixel `p` to pixel
+    /// `q` of a span from `n` by `dn` a pixel: it meets a highlight too
+    /// narrow for it, or holds the diffuse kink strictly inside.
+    pub fn cuts(&self, n: Vec3, dn: Vec3, p: usize, q: usize) -> bool {
+        let kink = self.kink(n, dn);
+        self.cuts_on(&self.line(n, dn), self.x_eps2.is_finite(), kink, p, q)
+    }
+
+    #[inline]
+    fn cuts_on(&self, line: &Line, shiny: bool, kink: Option<f64>, p: usize, q: usize) -> bool {
+        let (p, q) = (p as f64, q as f64);
+        (shiny && line.steep(self.rate2, q - p) && self.highlight_on(line, p, q))
+            || kink.is_some_and(|t| p < t && t < q)
+    }
+
+    /// The listed placement of [`Splits::place`] for `features`, or `None`
+    /// if nothing was cut after all (the features fell on endpoints).
+    #[cold]
+    fn cut<'b>(
+        &self,
+        span: &Span,
+        w: usize,
+        l: usize,
+        f: Features,
+        buf: &'b mut Vec<u32>,
+    ) -> Option<Segments<'b>> {
+        let (line, kink, shiny) = (self.line(span.n, span.dn), f.kink, f.shiny);
+        let uniform = Segments::new(w, l);
+        buf.clear();
+        for g in uniform.iter() {
+            buf.push(g.a as u32);
+            if g.b - g.a > FINE && self.cuts_on(&line, shiny, kink, g.a, g.b) {
+                buf.extend((g.a + FINE..g.b).step_by(FINE).map(|e| e as u32));
+            }
+        }
+        if buf.len() == uniform.count() {
+            return None;
+        }
+        buf.push((w - 1) as u32);
+        Segments::listed(buf)
+    }
+}
+
 /// The cubic of one segment in the offset `t` from its first pixel:
 /// `p(t) = c0 + t·(c1 + t·(c2 + t·c3))` per channel, in levels.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -165,7 +406,9 @@ impl Shade for Hermite {
         let lit = self.lighting();
         let ends = |i: usize| light_with_slope(lit, span.normal_at(i), span.dn);
         let (mut ia, mut ma) = ends(0);
-        for seg in Segments::new(w, self.segment()).iter() {
+        let mut buf = Vec::new();
+        let segments = self.splits.place(span, w, self.segment(), &mut buf);
+        for seg in segments.iter() {
             let (ib, mb) = ends(seg.b);
             let cubic = Cubic::new(ia, ma, ib, mb, seg.inv_len);
             for (t, i) in (seg.a..seg.b).enumerate() {

@@ -6,7 +6,7 @@
 use glam::{DVec3, Vec3};
 use proptest::prelude::*;
 use segshade_raster::{BACKGROUND, Span, SpanShader, SpanTarget};
-use segshade_reference::hermite::{Cubic, light_with_slope};
+use segshade_reference::hermite::{Cubic, FINE, HIGHLIGHT_FLOOR, light_with_slope};
 use segshade_reference::pixels::intensities;
 use segshade_reference::{Exact, Flat, Gouraud, Hermite, Hybrid, Phong, bounds};
 use segshade_scene::{Lighting, Material};
@@ -186,8 +186,11 @@ proptest! {
         let lit = Lighting::new(light, Material::with_shininess(shininess as f32)).expect("a valid lighting");
         let s = span(a, b, w, &lit);
         let exact = intensities(&Exact::new(lit), &s);
-        let her = intensities(&Hermite::new(lit, l), &s);
-        for (p, q) in segments(w, l) {
+        let hermite = Hermite::new(lit, l);
+        let her = intensities(&hermite, &s);
+        let mut buf = Vec::new();
+        let placed: Vec<_> = hermite.splits().place(&s, w, l, &mut buf).iter().map(|g| (g.a, g.b)).collect();
+        for (p, q) in placed {
             let bound = bounds::hermite_segment(&lit, &s, p, q);
             for i in p..=q {
                 let e = max_diff(her[i], exact[i]);
@@ -195,6 +198,116 @@ proptest! {
             }
         }
     }
+}
+
+proptest! {
+    /// hermite(L)'s placement ([`Splits`], docs/method.md §3.7): it tiles
+    /// the span with the hybrid's endpoints and more; every segment it
+    /// keeps longer than `FINE` is one its rule does not cut, and holds no
+    /// sign change of `N·L`; and the rule's highlight test misses no
+    /// highlight: wherever a dense sampling of `[p, q]` finds the
+    /// specular term above the floor, it says so.
+    #[test]
+    fn hermite_places_its_cuts_where_its_rule_says(
+        a in arb_unit(), b in arb_unit(), light in arb_unit(),
+        shininess in 1u32..1024, w in 1usize..2048, l in prop::sample::select(vec![8usize, 16, 32, 64]),
+        p in 0.0f64..1.0, q in 0.0f64..1.0,
+    ) {
+        let lit = Lighting::new(light, Material::with_shininess(shininess as f32)).expect("a valid lighting");
+        let s = span(a, b, w, &lit);
+        let hermite = Hermite::new(lit, l);
+        let splits = hermite.splits();
+        let mut buf = Vec::new();
+        let placed = splits.place(&s, w, l, &mut buf);
+        let ends: Vec<usize> = (0..placed.endpoints()).map(|k| placed.endpoint(k)).collect();
+        prop_assert_eq!(ends.first().copied(), Some(0));
+        prop_assert_eq!(ends.last().copied(), Some(w - 1));
+        for (p, q) in segments(w, l) {
+            prop_assert!(ends.contains(&p) && ends.contains(&q), "hybrid endpoint {}..{} kept", p, q);
+        }
+        let nl = |t: usize| s.normal_at(t).as_dvec3().dot(lit.l().as_dvec3());
+        for g in placed.iter() {
+            prop_assert!(g.b - g.a <= l);
+            if g.b - g.a > FINE {
+                prop_assert!(!splits.cuts(s.n, s.dn, g.a, g.b), "segment {}..{} left uncut", g.a, g.b);
+                prop_assert!(nl(g.a) * nl(g.b) >= 0.0, "kink inside {}..{}", g.a, g.b);
+            }
+        }
+        // The highlight test against 4097 samples of [p, q].
+        let (p, q) = {
+            let (x, y) = (p.min(q) * w as f64, p.max(q) * w as f64);
+            (x, y)
+        };
+        let m = lit.material();
+        let spec = |t: f64| {
+            let n = s.n.as_dvec3() + s.dn.as_dvec3() * t;
+            let x = n.normalize_or_zero().dot(lit.h().as_dvec3());
+            m.ks as f64 * x.max(0.0).powf(m.shininess as f64)
+        };
+        let above = (0..=4096).any(|k| spec(p + (q - p) * k as f64 / 4096.0) > HIGHLIGHT_FLOOR * (1.0 + 1e-6));
+        if above {
+            prop_assert!(splits.highlight(s.n, s.dn, p, q), "highlight on {}..{} missed", p, q);
+        }
+    }
+}
+
+/// A span of `w` pixels whose normals turn through `H` by `±θ`: its
+/// highlight peaks at the middle pixel.
+fn through_the_highlight(lit: &Lighting, theta: f32, w: usize) -> Span {
+    let h = lit.h();
+    let axis = h.cross(Vec3::X).normalize();
+    let turn = |a: f32| glam::Quat::from_axis_angle(axis, a) * h;
+    span(turn(-theta), turn(theta), w, lit)
+}
+
+#[test]
+fn hermite_cuts_a_highlight_narrower_than_its_segment() {
+    // n_s = 256 and 0.2 rad either side over 33 pixels: the highlight is
+    // about 10 pixels wide, the ends see under a level of it. Uncut, the
+    // one cubic of hermite:32 misses it; cut into pieces of 8, it follows.
+    let lit = lighting(256.0);
+    let s = through_the_highlight(&lit, 0.2, 33);
+    let exact = intensities(&Exact::new(lit), &s);
+    let hermite = Hermite::new(lit, 32);
+    let mut buf = Vec::new();
+    let placed = hermite.splits().place(&s, 33, 32, &mut buf);
+    let ends: Vec<usize> = (0..placed.endpoints())
+        .map(|k| placed.endpoint(k))
+        .collect();
+    assert_eq!(ends, [0, 8, 16, 24, 32]);
+    let cut = intensities(&hermite, &s);
+    let ends = |i: usize| light_with_slope(&lit, s.normal_at(i), s.dn);
+    let ((ia, ma), (ib, mb)) = (ends(0), ends(32));
+    let one = Cubic::new(ia, ma, ib, mb, 1.0 / 32.0);
+    let worst = |f: &dyn Fn(usize) -> DVec3| {
+        (0..33)
+            .map(|t| max_diff(f(t), exact[t]) * 255.0)
+            .fold(0.0, f64::max)
+    };
+    let uncut = worst(&|t| one.at(t as f32).as_dvec3() / 255.0);
+    let cut = worst(&|t| cut[t]);
+    assert!(uncut > 60.0, "{uncut}");
+    assert!(cut < uncut / 4.0, "{cut} against {uncut}");
+}
+
+#[test]
+fn hermite_cuts_the_segment_that_holds_the_diffuse_kink() {
+    // N·L crosses 0 at pixel 20 of 41: the segment 0..32 of hermite:32 is
+    // cut, the segment 32..40 is not.
+    let lit = lighting(8.0);
+    let l = lit.l();
+    let side = l.cross(Vec3::Z).normalize();
+    let (a, b) = ((side - l * 0.5).normalize(), (side + l * 0.5).normalize());
+    let s = span(a, b, 41, &lit);
+    let hermite = Hermite::new(lit, 32);
+    let t = hermite.splits().kink(s.n, s.dn).expect("a kink");
+    assert!((t - 20.0).abs() < 0.5, "{t}");
+    let mut buf = Vec::new();
+    let placed = hermite.splits().place(&s, 41, 32, &mut buf);
+    let ends: Vec<usize> = (0..placed.endpoints())
+        .map(|k| placed.endpoint(k))
+        .collect();
+    assert_eq!(ends, [0, 8, 16, 24, 32, 40]);
 }
 
 #[test]

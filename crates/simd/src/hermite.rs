@@ -1,6 +1,8 @@
 //! `hermite(L)` on lanes: the reference's cubic Hermite fill
-//! (`segshade_reference::hermite`) with the hybrid's endpoint placement
-//! ([`Segments`]).
+//! (`segshade_reference::hermite`) with its placement: the hybrid's
+//! uniform [`Segments`], or the listed one where the reference's
+//! [`Splits`] cuts a segment (one home for the rule; most spans have
+//! nothing to cut and keep the uniform path).
 //!
 //! 1. **Light** the endpoints of all spans of a triangle (up to
 //!    [`BUDGET`] endpoints) in batches of 8 lanes, value and slope at once
@@ -13,13 +15,15 @@
 //!    `c0 + t·(c1 + t·(c2 + t·c3))` (three FMAs per channel — fewer than
 //!    forward differences of a cubic, which need three additions per
 //!    channel plus the carried state, and do not round the same in every
-//!    lane), clamped to `[0, 255]`. With `L` a multiple of 8 the fill walks
+//!    lane), clamped to `[0, 255]`. With `L` a multiple of 8 (and so every
+//!    cut piece, [`FINE`](segshade_reference::hermite::FINE)) the fill walks
 //!    the segments once: each one's record is broadcast once and `t` is
 //!    stepped by 8 along its chunks, and the span's last pixel takes its
 //!    endpoint's own value by a select. Otherwise each lane finds its
 //!    segment by counting.
 
 use segshade_raster::{Band, Segments, Span, SpanShader, SpanTarget};
+use segshade_reference::hermite::Splits;
 use segshade_scene::Lighting;
 
 use crate::Rsqrt;
@@ -40,6 +44,8 @@ pub struct Hermite {
     l: usize,
     rsqrt: Rsqrt,
     light: Light,
+    /// The reference's placement rule (one home for it).
+    splits: Splits,
 }
 
 /// Most endpoints collected before lighting: the hybrid's budget (a span
@@ -64,6 +70,7 @@ impl Hermite {
             l: segment.max(1),
             rsqrt,
             light: Light::directional(&lighting),
+            splits: Splits::new(&lighting),
         }
     }
 
@@ -89,7 +96,14 @@ pub struct HermiteScratch {
     /// q]` for segment `k`), one record a segment, so that the fill reads
     /// a segment's 12 with one lookup.
     coef: Vec<[f32; 12]>,
-    offsets: Vec<usize>,
+    /// Endpoint pixels of the spans placed as a list (a split segment),
+    /// at the same offsets as their endpoints.
+    ends: Vec<u32>,
+    /// The last placement ([`Splits::place`]).
+    place: Vec<u32>,
+    /// Each span's first endpoint, and its endpoint count if its placement
+    /// is listed (0 if uniform).
+    offsets: Vec<(usize, usize)>,
     room: usize,
 }
 
@@ -109,6 +123,7 @@ impl HermiteScratch {
             v.resize(n + PAD, 0.0);
         }
         self.coef.resize(n + PAD, [0.0; 12]);
+        self.ends.resize(n + PAD, 0);
         self.room = n;
     }
 }
@@ -134,15 +149,20 @@ fn collect(span: &Span, seg: &Segments, out: &mut [Vec<f32>; 6], o: usize) {
 
 /// Lights `total` collected endpoints: levels and slopes.
 #[inline(always)]
-fn light_all<R: RsqrtMode>(light: &Light, sc: &mut HermiteScratch, total: usize) {
+fn light_all<R: RsqrtMode>(
+    light: &Light,
+    normals: &[Vec<f32>; 6],
+    lit: &mut [Vec<f32>; 6],
+    total: usize,
+) {
     let mut k = 0;
     while k < total {
-        let n: [F8; 3] = std::array::from_fn(|c| F8::load(&sc.normals[c][k..k + 8]));
-        let dn: [F8; 3] = std::array::from_fn(|c| F8::load(&sc.normals[3 + c][k..k + 8]));
+        let n: [F8; 3] = std::array::from_fn(|c| F8::load(&normals[c][k..k + 8]));
+        let dn: [F8; 3] = std::array::from_fn(|c| F8::load(&normals[3 + c][k..k + 8]));
         let (lv, sl) = light.levels_and_slopes::<F8, R>(n, dn);
         for c in 0..3 {
-            lv[c].store(&mut sc.lit[c][k..k + 8]);
-            sl[c].store(&mut sc.lit[3 + c][k..k + 8]);
+            lv[c].store(&mut lit[c][k..k + 8]);
+            sl[c].store(&mut lit[3 + c][k..k + 8]);
         }
         k += 8;
     }
@@ -152,23 +172,43 @@ fn light_all<R: RsqrtMode>(light: &Light, sc: &mut HermiteScratch, total: usize)
 /// per vector, and after the last one the constant "segment" of the last
 /// endpoint (the span's last pixel).
 #[inline(always)]
-fn coefficients(sc: &mut HermiteScratch, o: usize, seg: &Segments) {
+fn coefficients(lit: &[Vec<f32>; 6], coef: &mut [[f32; 12]], o: usize, seg: &Segments) {
+    // Two copies: the uniform placement's lengths are one splat, a listed
+    // one's are read segment by segment.
+    if seg.is_uniform() {
+        coefficients_of::<true>(lit, coef, o, seg)
+    } else {
+        coefficients_of::<false>(lit, coef, o, seg)
+    }
+}
+
+#[inline(always)]
+fn coefficients_of<const UNIFORM: bool>(
+    lit: &[Vec<f32>; 6],
+    coef: &mut [[f32; 12]],
+    o: usize,
+    seg: &Segments,
+) {
     let (ne, segs) = (seg.endpoints(), seg.count());
     let inv_l = F8::splat(seg.inv_step());
     let last = F8::splat(segs.saturating_sub(1) as u32 as f32);
     let inv_last = F8::splat(if segs > 0 { seg.inv_len(segs - 1) } else { 0.0 });
     // Cut once: segments `k .. k + 8` of every batch are within `ne + 8`.
-    let recs = &mut sc.coef[o..o + ne + 8];
+    let recs = &mut coef[o..o + ne + 8];
     let mut k = 0;
     while k < segs {
-        let inv = pixel_index(k).eq(last).select(inv_last, inv_l);
+        let inv = if UNIFORM {
+            pixel_index(k).eq(last).select(inv_last, inv_l)
+        } else {
+            f8(std::array::from_fn(|j| seg.inv_len((k + j).min(segs - 1))))
+        };
         // Only the batch's real segments are stored (most spans have one
         // or two).
         let real = (segs - k).min(8);
         for c in 0..3 {
             let at = |v: &Vec<f32>, d: usize| F8::load(&v[o + k + d..o + k + d + 8]);
-            let (ia, ib) = (at(&sc.lit[c], 0), at(&sc.lit[c], 1));
-            let (ma, mb) = (at(&sc.lit[3 + c], 0), at(&sc.lit[3 + c], 1));
+            let (ia, ib) = (at(&lit[c], 0), at(&lit[c], 1));
+            let (ma, mb) = (at(&lit[3 + c], 0), at(&lit[3 + c], 1));
             let delta = (ib - ia) * inv;
             let c2 = (delta * F8::splat(3.0) - ma * F8::splat(2.0) - mb) * inv;
             let c3 = (ma + mb - delta * F8::splat(2.0)) * (inv * inv);
@@ -180,10 +220,10 @@ fn coefficients(sc: &mut HermiteScratch, o: usize, seg: &Segments) {
         }
         k += 8;
     }
-    let end = &mut sc.coef[o + ne - 1];
+    let end = &mut coef[o + ne - 1];
     *end = [0.0; 12];
     for c in 0..3 {
-        end[4 * c] = sc.lit[c][o + ne - 1];
+        end[4 * c] = lit[c][o + ne - 1];
     }
 }
 
@@ -191,6 +231,10 @@ fn coefficients(sc: &mut HermiteScratch, o: usize, seg: &Segments) {
 struct Fill<'a> {
     span: &'a Span,
     seg: Segments<'a>,
+    /// Every segment but the last is a whole number of chunks (`L` a
+    /// multiple of 8, and so are the pieces of a split one): the fill
+    /// walks the segments ([`Fill::wide`]).
+    walk: bool,
     /// The span's segment records, from its first segment on.
     coef: &'a [[f32; 12]],
 }
@@ -206,8 +250,7 @@ impl Chunks for Fill<'_> {
     #[inline(always)]
     fn chunk(&mut self, i0: usize) -> (F8, Color) {
         let w = self.seg.width();
-        let l = self.seg.step();
-        let lv = if l.is_multiple_of(8) {
+        let lv = if self.walk {
             // The chunk lies in one segment (the one of its first pixel,
             // or the last segment for the chunk that ends on the span's
             // last pixel), whose coefficients are broadcast; the span's
@@ -247,21 +290,38 @@ impl Chunks for Fill<'_> {
 }
 
 impl Fill<'_> {
-    /// `L` a multiple of 8: walks the segments once, each one's 12
-    /// coefficients broadcast once and `t` stepped by 8 along its chunks
-    /// (the same `t`, exact integers, as [`Chunks::chunk`] finds by
-    /// [`Segments::locate`], so the same bits). Stores every chunk before
-    /// the one holding the span's last pixel (`plain` of them) and returns
-    /// that one's levels, for [`Fill::finish`].
+    /// Every segment a whole number of chunks ([`Fill::walk`]): walks the
+    /// segments once, each one's 12 coefficients broadcast once and `t`
+    /// stepped by 8 along its chunks (the same `t`, exact integers, as
+    /// [`Chunks::chunk`] finds by [`Segments::locate`], so the same bits).
+    /// Stores every chunk before the one holding the span's last pixel
+    /// (`plain` of them) and returns that one's levels, for
+    /// [`Fill::finish`].
     #[inline(always)]
     fn wide<S: Sink>(&self, px: &mut S, plain: usize) -> [F8; 3] {
-        let per = self.seg.step() / 8;
+        if self.seg.is_uniform() {
+            self.wide_of::<S, true>(px, plain)
+        } else {
+            self.wide_of::<S, false>(px, plain)
+        }
+    }
+
+    #[inline(always)]
+    fn wide_of<S: Sink, const UNIFORM: bool>(&self, px: &mut S, plain: usize) -> [F8; 3] {
+        let step = self.seg.step() / 8;
         let segs = self.seg.count();
         // Cut once: the records of segments `0 .. segs`, and after them the
         // constant "segment" of the span's last pixel.
-        let (coef, end) = self.coef[..=segs].split_at(segs);
+        let (coef, end) = self.coef[..segs + 1].split_at(segs);
         let mut c = 0;
-        for r in coef {
+        for (k, r) in coef.iter().enumerate() {
+            // Chunks of this segment; the last segment may be shorter,
+            // and its walk ends at chunk `plain`.
+            let per = if UNIFORM {
+                step
+            } else {
+                (self.seg.endpoint(k + 1) - self.seg.endpoint(k)).div_ceil(8)
+            };
             // Plain loops, not `array::from_fn`: these run once a segment,
             // and nested `from_fn` closures were left as calls.
             let mut cf = [[F8::splat(0.0); 4]; 3];
@@ -309,7 +369,7 @@ impl Kernel for Fill<'_> {
         if w == 0 {
             return;
         }
-        if self.seg.step().is_multiple_of(8) && w == self.seg.width() {
+        if self.walk && w == self.seg.width() {
             // Every chunk before the one holding the last pixel is full.
             let plain = (w - 1) / 8;
             let lv = self.wide(px, plain);
@@ -327,28 +387,48 @@ impl Hermite {
             sc.offsets.clear();
             let mut total = 0;
             for s in rest {
-                let seg = Segments::new(s.len(), self.l);
-                let ne = seg.endpoints();
+                let uniform = Segments::new(s.len(), self.l);
+                // Most spans have nothing to cut: the uniform placement,
+                // as the hybrid's, without a list.
+                let (ne, listed) = match self.splits.features(s, s.len(), self.l) {
+                    None => (uniform.endpoints(), false),
+                    Some(_) => {
+                        let seg = self.splits.place(s, s.len(), self.l, &mut sc.place);
+                        (seg.endpoints(), !seg.is_uniform())
+                    }
+                };
                 if !sc.offsets.is_empty() && total + ne > BUDGET {
                     break;
                 }
                 sc.reserve(total + ne);
+                let seg = if listed {
+                    let ends = &mut sc.ends[total..total + ne];
+                    ends.copy_from_slice(&sc.place);
+                    Segments::listed(ends).unwrap_or(uniform)
+                } else {
+                    uniform
+                };
                 collect(s, &seg, &mut sc.normals, total);
-                sc.offsets.push(total);
+                sc.offsets.push((total, if listed { ne } else { 0 }));
                 total += ne;
             }
-            light_all::<R>(&self.light, sc, total);
+            light_all::<R>(&self.light, &sc.normals, &mut sc.lit, total);
             let taken = sc.offsets.len();
             for (j, s) in rest[..taken].iter().enumerate() {
-                let o = sc.offsets[j];
+                let (o, listed) = sc.offsets[j];
                 if s.is_empty() {
                     continue;
                 }
-                let seg = Segments::new(s.len(), self.l);
-                coefficients(sc, o, &seg);
+                let uniform = Segments::new(s.len(), self.l);
+                let seg = match listed {
+                    0 => uniform,
+                    ne => Segments::listed(&sc.ends[o..o + ne]).unwrap_or(uniform),
+                };
+                coefficients(&sc.lit, &mut sc.coef, o, &seg);
                 let fill = Fill {
                     span: s,
                     seg,
+                    walk: self.l.is_multiple_of(8),
                     coef: &sc.coef[o..],
                 };
                 crate::pixels::with_sink(band.span_target(s), &fill);
@@ -362,14 +442,19 @@ impl Hermite {
         if w == 0 {
             return;
         }
-        let seg = Segments::new(w, self.l);
-        sc.reserve(seg.endpoints());
+        let ne = self
+            .splits
+            .place(span, w, self.l, &mut sc.place)
+            .endpoints();
+        sc.reserve(ne);
+        let seg = self.splits.place(span, w, self.l, &mut sc.place);
         collect(span, &seg, &mut sc.normals, 0);
-        light_all::<R>(&self.light, sc, seg.endpoints());
-        coefficients(sc, 0, &seg);
+        light_all::<R>(&self.light, &sc.normals, &mut sc.lit, ne);
+        coefficients(&sc.lit, &mut sc.coef, 0, &seg);
         let fill = Fill {
             span,
             seg,
+            walk: self.l.is_multiple_of(8),
             coef: &sc.coef[..],
         };
         crate::pixels::with_sink(target, &fill);
@@ -404,20 +489,29 @@ mod tests {
         }
     }
 
-    /// Colours and captured intensities of one span by the given fill.
-    fn shade(span: &Span, l: usize, per_chunk: bool) -> (Vec<u32>, Vec<Vec3>) {
+    /// Colours and captured intensities of one span by the given fill, and
+    /// whether its placement was listed (a segment cut).
+    fn shade(span: &Span, l: usize, per_chunk: bool) -> (Vec<u32>, Vec<Vec3>, bool) {
         let w = span.len();
         let (mut color, mut depth, mut lit) = (vec![0u32; w], vec![1.0f32; w], vec![Vec3::ZERO; w]);
         let hermite = Hermite::new(Lighting::default(), l);
-        let seg = Segments::new(w, l);
         let mut sc = HermiteScratch::default();
+        let mut place = Vec::new();
+        let seg = hermite.splits.place(span, w, l, &mut place);
+        let listed = !seg.is_uniform();
         sc.reserve(seg.endpoints());
         collect(span, &seg, &mut sc.normals, 0);
-        light_all::<crate::lanes::Newton>(&hermite.light, &mut sc, seg.endpoints());
-        coefficients(&mut sc, 0, &seg);
+        light_all::<crate::lanes::Newton>(
+            &hermite.light,
+            &sc.normals,
+            &mut sc.lit,
+            seg.endpoints(),
+        );
+        coefficients(&sc.lit, &mut sc.coef, 0, &seg);
         let fill = Fill {
             span,
             seg,
+            walk: true,
             coef: &sc.coef[..],
         };
         let target = SpanTarget {
@@ -430,15 +524,17 @@ mod tests {
         } else {
             crate::pixels::with_sink(target, &fill);
         }
-        (color, lit)
+        (color, lit, listed)
     }
 
     /// The segment-walking fill gives the chunk-by-chunk fill's pixels bit
     /// for bit, for every multiple-of-8 `L` and every span width up to
     /// several segments (the last chunk full, partial, or holding only the
-    /// last pixel).
+    /// last pixel), uniform and cut placements (the span crosses the
+    /// highlight).
     #[test]
     fn walking_the_segments_gives_the_per_chunk_fill_bit_for_bit() {
+        let mut cut = 0;
         for l in [8, 16, 32, 64] {
             for w in (1..=300).chain([517, 1031]) {
                 let span = Span {
@@ -449,8 +545,9 @@ mod tests {
                     dn: Vec3::new(1.6 / w as f32, -0.2 / w as f32, 0.4 / w as f32),
                     ..Span::default()
                 };
-                let (c0, i0) = shade(&span, l, true);
-                let (c1, i1) = shade(&span, l, false);
+                let (c0, i0, listed) = shade(&span, l, true);
+                let (c1, i1, _) = shade(&span, l, false);
+                cut += listed as usize;
                 assert_eq!(c0, c1, "colours, L {l}, w {w}");
                 for (a, b) in i0.iter().zip(&i1) {
                     for c in 0..3 {
@@ -463,5 +560,6 @@ mod tests {
                 );
             }
         }
+        assert!(cut > 100, "{cut} cut placements");
     }
 }
