@@ -153,9 +153,16 @@ pub const HIGHLIGHT_BUDGET: f64 = 0.5;
 ///
 /// 1. **The highlight.** A segment is split where the specular term
 ///    `ks·(N̂·H)^s` is above [`HIGHLIGHT_FLOOR`] somewhere on it, that is
-///    where `x(t) = N̂(t)·H` exceeds `x_ε = (HIGHLIGHT_FLOOR/ks)^(1/s)`.
-///    A highlight narrower than a segment is otherwise invisible to its
-///    endpoints: values and slopes small at both ends, the peak between.
+///    where `x(t) = N̂(t)·H` exceeds `x_ε = (HIGHLIGHT_FLOOR/ks)^(1/s)`,
+///    and the highlight is too narrow for the segment. A highlight
+///    narrower than a segment is otherwise invisible to its endpoints:
+///    values and slopes small at both ends, the peak between. "Too
+///    narrow" is a model, not a bound: the bump `ks·cos^s(Δφ)` is about
+///    a Gaussian of width `σ = 1/(ω√s)` pixels where `N̂` turns by `ω` a
+///    pixel, on which a cubic of `h` pixels errs by about
+///    `A·(hω√s)⁴/128` for an amplitude `A ≤ 255·ks` levels; with `ω` the
+///    fastest turn on the span's line, `|dn|/ρ`, a segment is too long
+///    where that exceeds [`HIGHLIGHT_BUDGET`].
 ///    `N(t) = n + dn·t` runs on a line, so `N̂(t)` runs on half a great
 ///    circle, monotonically in angle, and `x` is a cosine of that angle:
 ///    it has at most one critical point on the line, at the root of
