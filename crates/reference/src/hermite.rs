@@ -465,6 +465,65 @@ mod tests {
         assert_eq!(v, lit.ambient() * 255.0);
     }
 
+    /// Degenerate and non-finite normals get a valid placement (the
+    /// segments tile the span, in order, none longer than `L`) and finite
+    /// levels: the rule's comparisons are false on NaN, and a line through
+    /// 0 counts as turning fast.
+    #[test]
+    fn degenerate_spans_get_a_valid_placement() {
+        let lit = Lighting::default();
+        let splits = Splits::new(&lit);
+        let nan = Vec3::splat(f32::NAN);
+        let big = Vec3::splat(f32::MAX);
+        let h = lit.h();
+        let cases = [
+            (Vec3::ZERO, Vec3::ZERO),
+            (nan, Vec3::X),
+            (Vec3::Z, nan),
+            (big, big),
+            (Vec3::Z, Vec3::splat(f32::INFINITY)),
+            // Through 0 (the line's closest point is the origin).
+            (-h * 20.0, h),
+            (h, Vec3::ZERO),
+            (h * 1e-30, h * 1e-32),
+        ];
+        let mut cut = 0;
+        for (n, dn) in cases {
+            for w in [1usize, 2, 9, 10, 33, 100, 1031] {
+                for l in [8usize, 16, 32, 64] {
+                    let span = Span {
+                        x1: w as u32,
+                        n,
+                        dn,
+                        ..Span::default()
+                    };
+                    let mut buf = Vec::new();
+                    let seg = splits.place(&span, w, l, &mut buf);
+                    cut += !seg.is_uniform() as usize;
+                    assert_eq!(seg.width(), w, "{n} {dn} w {w} L {l}");
+                    let mut at = 0;
+                    for g in seg.iter() {
+                        assert!(
+                            g.a == at && g.b > g.a && g.b - g.a <= l,
+                            "{n} {dn} w {w} L {l}"
+                        );
+                        at = g.b;
+                    }
+                    assert_eq!(at, w.saturating_sub(1), "{n} {dn} w {w} L {l}");
+                }
+            }
+            let span = Span {
+                x1: 100,
+                n,
+                dn,
+                ..Span::default()
+            };
+            let levels = crate::pixels::intensities(&Hermite::new(lit, 32), &span);
+            assert!(levels.iter().all(|v| v.is_finite()), "{n} {dn}");
+        }
+        assert!(cut > 0, "the line through 0 is cut");
+    }
+
     /// The cubic matches both values and both slopes.
     #[test]
     fn the_cubic_interpolates_values_and_slopes() {
