@@ -195,7 +195,7 @@ pub struct Splits {
 /// `N̂·H` along a span: the numerator `a + b·t` and the squared length
 /// `c + 2d·t + e·t²` of `N(t)` ([`Splits`]).
 #[derive(Clone, Copy, Debug)]
-struct Line {
+struct Halfway {
     a: f64,
     b: f64,
     c: f64,
@@ -203,7 +203,7 @@ struct Line {
     e: f64,
 }
 
-impl Line {
+impl Halfway {
     /// Whether a segment of `h` pixels is too long for a highlight on
     /// this line: `h·ω > Ω`, with `ω² = e/ρ²` (`ρ² = c − d²/e`) the
     /// fastest turn of `N̂` on it and `rate2 = Ω²`.
@@ -245,9 +245,9 @@ impl Splits {
     }
 
     #[inline(always)]
-    fn line(&self, n: Vec3, dn: Vec3) -> Line {
+    fn line(&self, n: Vec3, dn: Vec3) -> Halfway {
         let (n, dn) = (n.as_dvec3(), dn.as_dvec3());
-        Line {
+        Halfway {
             a: n.dot(self.h),
             b: dn.dot(self.h),
             c: n.dot(n),
@@ -258,14 +258,14 @@ impl Splits {
 
     /// Whether `N̂(t)·H > x_ε`.
     #[inline]
-    fn above(&self, g: &Line, t: f64) -> bool {
+    fn above(&self, g: &Halfway, t: f64) -> bool {
         let f = g.a + g.b * t;
         f > 0.0 && f * f > self.x_eps2 * (g.c + (2.0 * g.d + g.e * t) * t)
     }
 
     /// Whether the specular term is above the floor somewhere on `[p, q]`.
     #[inline]
-    fn highlight_on(&self, g: &Line, p: f64, q: f64) -> bool {
+    fn highlight_on(&self, g: &Halfway, p: f64, q: f64) -> bool {
         if self.above(g, p) || self.above(g, q) {
             return true;
         }
@@ -334,7 +334,7 @@ impl Splits {
     }
 
     #[inline]
-    fn cuts_on(&self, line: &Line, shiny: bool, kink: Option<f64>, p: usize, q: usize) -> bool {
+    fn cuts_on(&self, line: &Halfway, shiny: bool, kink: Option<f64>, p: usize, q: usize) -> bool {
         let (p, q) = (p as f64, q as f64);
         (shiny && line.steep(self.rate2, q - p) && self.highlight_on(line, p, q))
             || kink.is_some_and(|t| p < t && t < q)

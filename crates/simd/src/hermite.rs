@@ -442,12 +442,19 @@ impl Hermite {
         if w == 0 {
             return;
         }
-        let ne = self
-            .splits
-            .place(span, w, self.l, &mut sc.place)
-            .endpoints();
+        let uniform = Segments::new(w, self.l);
+        let (ne, listed) = {
+            let seg = self.splits.place(span, w, self.l, &mut sc.place);
+            (seg.endpoints(), !seg.is_uniform())
+        };
         sc.reserve(ne);
-        let seg = self.splits.place(span, w, self.l, &mut sc.place);
+        // The placement is placed once; a listed one is read back from
+        // `sc.place`, which `reserve` does not touch.
+        let seg = if listed {
+            Segments::listed(&sc.place).unwrap_or(uniform)
+        } else {
+            uniform
+        };
         collect(span, &seg, &mut sc.normals, 0);
         light_all::<R>(&self.light, &sc.normals, &mut sc.lit, ne);
         coefficients(&sc.lit, &mut sc.coef, 0, &seg);
