@@ -309,7 +309,7 @@ impl Splits {
     /// `None` where it keeps the uniform placement without looking
     /// further (nothing to cut), else whether the span is shiny (a
     /// highlight too narrow for some segment) and where its kink is.
-    #[inline]
+    #[inline(always)]
     pub fn features(&self, span: &Span, w: usize, l: usize) -> Option<Features> {
         if l <= FINE || w <= FINE + 1 {
             return None;

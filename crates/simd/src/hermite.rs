@@ -8,9 +8,13 @@
 //!    [`BUDGET`] endpoints) in batches of 8 lanes, value and slope at once
 //!    (`Light::levels_and_slopes`: the dot products' derivatives are a few
 //!    more FMAs per lane than the hybrid's lighting).
-//! 2. **Coefficients** of each segment's cubic, 8 segments per vector:
+//! 2. **Coefficients** of every segment of the group in one pass, 8
+//!    endpoints per vector across its spans (the group's endpoints are
+//!    contiguous, each with the reciprocal length of the segment from it):
 //!    `c2 = (3δ − 2m_a − m_b)/h`, `c3 = (m_a + m_b − 2δ)/h²`, per channel,
-//!    stored as one 12-float record a segment.
+//!    transposed into one 16-float record an endpoint with its level `c0`
+//!    and slope `c1`. A span's last endpoint's record is junk but for its
+//!    level (its "segment" runs into the next span).
 //! 3. **Fill** 8 pixels per vector by Horner's rule,
 //!    `c0 + t·(c1 + t·(c2 + t·c3))` (three FMAs per channel — fewer than
 //!    forward differences of a cubic, which need three additions per
@@ -27,7 +31,8 @@ use segshade_reference::hermite::Splits;
 use segshade_scene::Lighting;
 
 use crate::Rsqrt;
-use crate::lanes::{F8, Lanes, RsqrtMode, clamp0, f8, pixel_index};
+use crate::hybrid::endpoint_pixels;
+use crate::lanes::{F8, Lanes, RsqrtMode, clamp0, f8, pixel_index, transpose8};
 use crate::light::Light;
 use crate::pixels::{Chunks, Color, Kernel, Sink, depth, for_chunks, normals};
 
@@ -85,17 +90,25 @@ impl Hermite {
     }
 }
 
-/// Per-band buffers (grown on demand, never shrunk), SoA by channel.
+/// Per-band buffers (grown on demand, never shrunk), SoA by channel, one
+/// entry an endpoint of the group's spans in order.
 #[derive(Debug, Default)]
 pub struct HermiteScratch {
     /// Endpoint normals and their spans' `dn`.
     normals: [Vec<f32>; 6],
-    /// Endpoint levels and slopes (R, G, B each).
+    /// Endpoint levels and slopes (R, G, B each): the cubics' `c0` and
+    /// `c1` of the segment from each endpoint.
     lit: [Vec<f32>; 6],
-    /// Segment records: coefficients `c0..c3` per channel (`coef[k][4·c +
-    /// q]` for segment `k`), one record a segment, so that the fill reads
-    /// a segment's 12 with one lookup.
-    coef: Vec<[f32; 12]>,
+    /// `1/len` of the segment from each endpoint (finite junk after a
+    /// span's last one).
+    inv: Vec<f32>,
+    /// One record an endpoint: the cubic of the segment from it,
+    /// `[c0 (R, G, B), c1, c2, c3, 0, 0, 0, 0]` (`c0` its level, `c1` its
+    /// slope), computed for the whole group in one pass, so that the fill
+    /// reads a segment's 12 coefficients with one lookup. At a span's last
+    /// endpoint only `c0` is meant (the rest is finite junk: its
+    /// "segment" runs into the next span).
+    coef: Vec<[f32; 16]>,
     /// Endpoint pixels of the spans placed as a list (a split segment),
     /// at the same offsets as their endpoints.
     ends: Vec<u32>,
@@ -119,111 +132,132 @@ impl HermiteScratch {
     fn grow(&mut self, n: usize) {
         let n = n.max(2 * self.room).max(BUDGET);
         let all = self.normals.iter_mut().chain(&mut self.lit);
-        for v in all {
+        for v in all.chain([&mut self.inv]) {
             v.resize(n + PAD, 0.0);
         }
-        self.coef.resize(n + PAD, [0.0; 12]);
+        self.coef.resize(n + PAD, [0.0; 16]);
         self.ends.resize(n + PAD, 0);
         self.room = n;
     }
 }
 
-/// Stores the endpoint normals of `span` (and its `dn`) from `o` on.
+/// Stores the endpoint normals of `span` (and its `dn`) from `o` on, and
+/// the reciprocal lengths of its segments. A uniform placement's pixels
+/// and lengths are computed in lanes ([`endpoint_pixels`]: the same
+/// values as [`Segments::endpoint`] and [`Segments::inv_len`]); a listed
+/// one's are read from its list.
 #[inline(always)]
-fn collect(span: &Span, seg: &Segments, out: &mut [Vec<f32>; 6], o: usize) {
+fn collect(span: &Span, seg: &Segments, sc: &mut HermiteScratch, o: usize) {
     let ne = seg.endpoints();
+    if ne == 0 {
+        return;
+    }
     let dn = span.dn.to_array();
+    let segs = ne - 1;
+    let m = ne + 8;
+    let inv = &mut sc.inv[o..o + m];
+    // Cut once, without closures (an `each_mut().map` was left as a call).
+    let [n0, n1, n2, d0, d1, d2] = &mut sc.normals;
+    let r = o..o + m;
+    let out = [
+        &mut n0[r.clone()],
+        &mut n1[r.clone()],
+        &mut n2[r.clone()],
+        &mut d0[r.clone()],
+        &mut d1[r.clone()],
+        &mut d2[r],
+    ];
+    let uniform = seg.is_uniform();
+    let inv_l = seg.inv_step();
+    let inv_last = if segs > 0 { seg.inv_len(segs - 1) } else { 0.0 };
+    let last = F8::splat(segs.saturating_sub(1) as u32 as f32);
     let mut k = 0;
     while k < ne {
-        let p = f8(std::array::from_fn(|j| {
-            seg.endpoint((k + j).min(ne - 1)) as u32 as f32
-        }));
+        let (p, r) = if uniform {
+            let r = pixel_index(k)
+                .eq(last)
+                .select(F8::splat(inv_last), F8::splat(inv_l));
+            (endpoint_pixels::<F8>(seg, k), r)
+        } else {
+            let at = |j: usize| seg.endpoint((k + j).min(segs));
+            let p = f8(std::array::from_fn(|j| at(j) as u32 as f32));
+            let r = f8(std::array::from_fn(|j| match k + j < segs {
+                true => seg.inv_len(k + j),
+                false => 0.0,
+            }));
+            (p, r)
+        };
         let n = normals(span, p);
         for c in 0..3 {
-            n[c].store(&mut out[c][o + k..o + k + 8]);
-            F8::splat(dn[c]).store(&mut out[3 + c][o + k..o + k + 8]);
+            n[c].store(&mut out[c][k..k + 8]);
+            F8::splat(dn[c]).store(&mut out[3 + c][k..k + 8]);
         }
+        r.store(&mut inv[k..k + 8]);
         k += 8;
     }
 }
 
 /// Lights `total` collected endpoints: levels and slopes.
 #[inline(always)]
-fn light_all<R: RsqrtMode>(
-    light: &Light,
-    normals: &[Vec<f32>; 6],
-    lit: &mut [Vec<f32>; 6],
-    total: usize,
-) {
+fn light_all<R: RsqrtMode>(light: &Light, sc: &mut HermiteScratch, total: usize) {
+    let m = total + 8;
+    let src: [&[f32]; 6] = std::array::from_fn(|c| &sc.normals[c][..m]);
+    let [l0, l1, l2, s0, s1, s2] = &mut sc.lit;
+    let out = [
+        &mut l0[..m],
+        &mut l1[..m],
+        &mut l2[..m],
+        &mut s0[..m],
+        &mut s1[..m],
+        &mut s2[..m],
+    ];
     let mut k = 0;
     while k < total {
-        let n: [F8; 3] = std::array::from_fn(|c| F8::load(&normals[c][k..k + 8]));
-        let dn: [F8; 3] = std::array::from_fn(|c| F8::load(&normals[3 + c][k..k + 8]));
+        let n: [F8; 3] = std::array::from_fn(|c| F8::load(&src[c][k..k + 8]));
+        let dn: [F8; 3] = std::array::from_fn(|c| F8::load(&src[3 + c][k..k + 8]));
         let (lv, sl) = light.levels_and_slopes::<F8, R>(n, dn);
         for c in 0..3 {
-            lv[c].store(&mut lit[c][k..k + 8]);
-            sl[c].store(&mut lit[3 + c][k..k + 8]);
+            lv[c].store(&mut out[c][k..k + 8]);
+            sl[c].store(&mut out[3 + c][k..k + 8]);
         }
         k += 8;
     }
 }
 
-/// The cubics of one span's segments (endpoints from `o` on), 8 segments
-/// per vector, and after the last one the constant "segment" of the last
-/// endpoint (the span's last pixel).
+/// The cubics of the segments from the `total` endpoints of a group, 8 at
+/// a time across its spans: `c2 = (3δ − 2m_a − m_b)/h`,
+/// `c3 = (m_a + m_b − 2δ)/h²` per channel, with `δ = (I_b − I_a)/h`,
+/// transposed into one record an endpoint ([`HermiteScratch::coef`]).
 #[inline(always)]
-fn coefficients(lit: &[Vec<f32>; 6], coef: &mut [[f32; 12]], o: usize, seg: &Segments) {
-    // Two copies: the uniform placement's lengths are one splat, a listed
-    // one's are read segment by segment.
-    if seg.is_uniform() {
-        coefficients_of::<true>(lit, coef, o, seg)
-    } else {
-        coefficients_of::<false>(lit, coef, o, seg)
-    }
-}
-
-#[inline(always)]
-fn coefficients_of<const UNIFORM: bool>(
-    lit: &[Vec<f32>; 6],
-    coef: &mut [[f32; 12]],
-    o: usize,
-    seg: &Segments,
-) {
-    let (ne, segs) = (seg.endpoints(), seg.count());
-    let inv_l = F8::splat(seg.inv_step());
-    let last = F8::splat(segs.saturating_sub(1) as u32 as f32);
-    let inv_last = F8::splat(if segs > 0 { seg.inv_len(segs - 1) } else { 0.0 });
-    // Cut once: segments `k .. k + 8` of every batch are within `ne + 8`.
-    let recs = &mut coef[o..o + ne + 8];
+fn coefficients(sc: &mut HermiteScratch, total: usize) {
+    let m = total + 9;
+    let lit: [&[f32]; 6] = std::array::from_fn(|c| &sc.lit[c][..m]);
+    let inv = &sc.inv[..m];
+    let recs = &mut sc.coef[..m];
+    let (zero, two, three) = (F8::splat(0.0), F8::splat(2.0), F8::splat(3.0));
     let mut k = 0;
-    while k < segs {
-        let inv = if UNIFORM {
-            pixel_index(k).eq(last).select(inv_last, inv_l)
-        } else {
-            f8(std::array::from_fn(|j| seg.inv_len((k + j).min(segs - 1))))
-        };
-        // Only the batch's real segments are stored (most spans have one
-        // or two).
-        let real = (segs - k).min(8);
+    while k < total {
+        let inv = F8::load(&inv[k..k + 8]);
+        let mut cf = [[zero; 3]; 4];
         for c in 0..3 {
-            let at = |v: &Vec<f32>, d: usize| F8::load(&v[o + k + d..o + k + d + 8]);
-            let (ia, ib) = (at(&lit[c], 0), at(&lit[c], 1));
-            let (ma, mb) = (at(&lit[3 + c], 0), at(&lit[3 + c], 1));
+            let at = |v: &[f32], d: usize| F8::load(&v[k + d..k + d + 8]);
+            let (ia, ib) = (at(lit[c], 0), at(lit[c], 1));
+            let (ma, mb) = (at(lit[3 + c], 0), at(lit[3 + c], 1));
             let delta = (ib - ia) * inv;
-            let c2 = (delta * F8::splat(3.0) - ma * F8::splat(2.0) - mb) * inv;
-            let c3 = (ma + mb - delta * F8::splat(2.0)) * (inv * inv);
-            for (q, v) in [ia, ma, c2, c3].into_iter().enumerate() {
-                for (r, x) in recs[k..k + real].iter_mut().zip(v.to_array()) {
-                    r[4 * c + q] = x;
-                }
-            }
+            cf[0][c] = ia;
+            cf[1][c] = ma;
+            cf[2][c] = (delta * three - ma * two - mb) * inv;
+            cf[3][c] = (ma + mb - delta * two) * (inv * inv);
+        }
+        let [a, b, c, d] = cf;
+        let lo = transpose8([a[0], a[1], a[2], b[0], b[1], b[2], c[0], c[1]]);
+        let hi = transpose8([c[2], d[0], d[1], d[2], zero, zero, zero, zero]);
+        for (r, (lo, hi)) in recs[k..k + 8].iter_mut().zip(lo.into_iter().zip(hi)) {
+            let (r0, r1) = r.split_at_mut(8);
+            lo.store(r0);
+            hi.store(r1);
         }
         k += 8;
-    }
-    let end = &mut coef[o + ne - 1];
-    *end = [0.0; 12];
-    for c in 0..3 {
-        end[4 * c] = lit[c][o + ne - 1];
     }
 }
 
@@ -235,14 +269,54 @@ struct Fill<'a> {
     /// multiple of 8, and so are the pieces of a split one): the fill
     /// walks the segments ([`Fill::wide`]).
     walk: bool,
-    /// The span's segment records, from its first segment on.
-    coef: &'a [[f32; 12]],
+    /// The span's records from its first endpoint on
+    /// ([`HermiteScratch::coef`]): coefficient `q` of channel `c` of
+    /// segment `k` is `coef[k][3·q + c]`.
+    coef: &'a [[f32; 16]],
 }
 
-impl Fill<'_> {
+impl<'a> Fill<'a> {
+    /// The fill of `span` placed as `seg`, whose endpoints start at `o`.
+    #[inline(always)]
+    fn new(
+        span: &'a Span,
+        seg: Segments<'a>,
+        walk: bool,
+        sc: &'a HermiteScratch,
+        o: usize,
+    ) -> Self {
+        Fill {
+            span,
+            seg,
+            walk,
+            coef: &sc.coef[o..],
+        }
+    }
+
+    /// The 12 coefficients of segment `k`, broadcast: `[channel][q]`.
+    #[inline(always)]
+    fn broadcast(r: &[f32; 16]) -> [[F8; 4]; 3] {
+        // Plain loops, not `array::from_fn`: nested `from_fn` closures
+        // were left as calls.
+        let mut cf = [[F8::splat(0.0); 4]; 3];
+        for (ch, row) in cf.iter_mut().enumerate() {
+            for (q, v) in row.iter_mut().enumerate() {
+                *v = F8::splat(r[3 * q + ch]);
+            }
+        }
+        cf
+    }
+
     #[inline(always)]
     fn horner(c: [F8; 4], t: F8) -> F8 {
         clamp0(c[3].fma(t, c[2]).fma(t, c[1]).fma(t, c[0]), 255.0)
+    }
+
+    /// The span's last pixel's levels: its endpoint's own.
+    #[inline(always)]
+    fn end(&self) -> [f32; 3] {
+        let r = &self.coef[self.seg.count()];
+        [r[0], r[1], r[2]]
     }
 }
 
@@ -250,6 +324,8 @@ impl Chunks for Fill<'_> {
     #[inline(always)]
     fn chunk(&mut self, i0: usize) -> (F8, Color) {
         let w = self.seg.width();
+        let end = self.end();
+        let at_last = <F8 as Lanes>::iota().eq(F8::splat((w - 1 - i0) as u32 as f32));
         let lv = if self.walk {
             // The chunk lies in one segment (the one of its first pixel,
             // or the last segment for the chunk that ends on the span's
@@ -257,16 +333,16 @@ impl Chunks for Fill<'_> {
             // last pixel takes its endpoint's own value.
             let (k, t0) = self.seg.locate(i0.min(w.saturating_sub(2)));
             let t = pixel_index(t0 + i0 - i0.min(w.saturating_sub(2)));
-            let end = self.seg.count();
-            let at_last = <F8 as Lanes>::iota().eq(F8::splat((w - 1 - i0) as u32 as f32));
             std::array::from_fn(|c| {
                 let v = Fill::horner(
-                    std::array::from_fn(|q| F8::splat(self.coef[k][4 * c + q])),
+                    std::array::from_fn(|q| F8::splat(self.coef[4 * c + q][k])),
                     t,
                 );
-                at_last.select(F8::splat(self.coef[end][4 * c]), v)
+                at_last.select(F8::splat(end[c]), v)
             })
         } else {
+            // Each lane's segment by counting; the lanes from the span's
+            // last pixel on take the last endpoint as a constant cubic.
             let last = self.seg.count();
             let mut tt = [0f32; 8];
             let mut kk = [0usize; 8];
@@ -281,7 +357,12 @@ impl Chunks for Fill<'_> {
             }
             let t = f8(tt);
             std::array::from_fn(|c| {
-                let cf = std::array::from_fn(|q| f8(kk.map(|k| self.coef[k][4 * c + q])));
+                let cf = std::array::from_fn(|q| {
+                    f8(kk.map(|k| match q > 0 && k == last {
+                        true => 0.0,
+                        false => self.coef[k][3 * q + c],
+                    }))
+                });
                 Fill::horner(cf, t)
             })
         };
@@ -310,11 +391,9 @@ impl Fill<'_> {
     fn wide_of<S: Sink, const UNIFORM: bool>(&self, px: &mut S, plain: usize) -> [F8; 3] {
         let step = self.seg.step() / 8;
         let segs = self.seg.count();
-        // Cut once: the records of segments `0 .. segs`, and after them the
-        // constant "segment" of the span's last pixel.
-        let (coef, end) = self.coef[..segs + 1].split_at(segs);
+        // Cut once: the records of segments `0 .. segs`.
         let mut c = 0;
-        for (k, r) in coef.iter().enumerate() {
+        for (k, r) in self.coef[..segs].iter().enumerate() {
             // Chunks of this segment; the last segment may be shorter,
             // and its walk ends at chunk `plain`.
             let per = if UNIFORM {
@@ -322,14 +401,7 @@ impl Fill<'_> {
             } else {
                 (self.seg.endpoint(k + 1) - self.seg.endpoint(k)).div_ceil(8)
             };
-            // Plain loops, not `array::from_fn`: these run once a segment,
-            // and nested `from_fn` closures were left as calls.
-            let mut cf = [[F8::splat(0.0); 4]; 3];
-            for (ch, row) in cf.iter_mut().enumerate() {
-                for (q, v) in row.iter_mut().enumerate() {
-                    *v = F8::splat(r[4 * ch + q]);
-                }
-            }
+            let cf = Fill::broadcast(r);
             let mut t = <F8 as Lanes>::iota();
             for _ in 0..per {
                 let out = [0, 1, 2].map(|ch| Fill::horner(cf[ch], t));
@@ -342,17 +414,16 @@ impl Fill<'_> {
             }
         }
         // The last chunk holds only the span's last pixel.
-        [0, 1, 2].map(|ch| F8::splat(end[0][4 * ch]))
+        self.end().map(F8::splat)
     }
 
     /// The chunk holding the span's last pixel: that pixel takes its
     /// endpoint's own value; then the store, full or tail.
     #[inline(always)]
     fn finish<S: Sink>(&self, px: &mut S, w: usize, i0: usize, mut lv: [F8; 3]) {
-        let end = self.seg.count();
         let at_last = <F8 as Lanes>::iota().eq(F8::splat((w - 1 - i0) as u32 as f32));
-        for (ch, v) in lv.iter_mut().enumerate() {
-            *v = at_last.select(F8::splat(self.coef[end][4 * ch]), *v);
+        for (v, e) in lv.iter_mut().zip(self.end()) {
+            *v = at_last.select(F8::splat(e), *v);
         }
         let (z, c) = (depth(self.span, i0), Color::Levels(lv));
         match w - i0 {
@@ -382,6 +453,9 @@ impl Kernel for Fill<'_> {
 
 impl Hermite {
     fn triangle<R: RsqrtMode>(&self, spans: &[Span], band: &mut Band<'_>, sc: &mut HermiteScratch) {
+        let walk = self.l.is_multiple_of(8);
+        // Out of the scratch while the group is collected into it.
+        let mut place = std::mem::take(&mut sc.place);
         let mut rest = spans;
         while !rest.is_empty() {
             sc.offsets.clear();
@@ -393,7 +467,7 @@ impl Hermite {
                 let (ne, listed) = match self.splits.features(s, s.len(), self.l) {
                     None => (uniform.endpoints(), false),
                     Some(_) => {
-                        let seg = self.splits.place(s, s.len(), self.l, &mut sc.place);
+                        let seg = self.splits.place(s, s.len(), self.l, &mut place);
                         (seg.endpoints(), !seg.is_uniform())
                     }
                 };
@@ -401,40 +475,35 @@ impl Hermite {
                     break;
                 }
                 sc.reserve(total + ne);
-                let seg = if listed {
-                    let ends = &mut sc.ends[total..total + ne];
-                    ends.copy_from_slice(&sc.place);
-                    Segments::listed(ends).unwrap_or(uniform)
+                if listed {
+                    sc.ends[total..total + ne].copy_from_slice(&place);
+                    let seg = Segments::listed(&place).unwrap_or(uniform);
+                    collect(s, &seg, sc, total);
                 } else {
-                    uniform
-                };
-                collect(s, &seg, &mut sc.normals, total);
+                    collect(s, &uniform, sc, total);
+                }
                 sc.offsets.push((total, if listed { ne } else { 0 }));
                 total += ne;
             }
-            light_all::<R>(&self.light, &sc.normals, &mut sc.lit, total);
+            light_all::<R>(&self.light, sc, total);
+            coefficients(sc, total);
             let taken = sc.offsets.len();
             for (j, s) in rest[..taken].iter().enumerate() {
                 let (o, listed) = sc.offsets[j];
                 if s.is_empty() {
                     continue;
                 }
-                let uniform = Segments::new(s.len(), self.l);
                 let seg = match listed {
-                    0 => uniform,
-                    ne => Segments::listed(&sc.ends[o..o + ne]).unwrap_or(uniform),
+                    0 => Segments::new(s.len(), self.l),
+                    ne => Segments::listed(&sc.ends[o..o + ne])
+                        .unwrap_or(Segments::new(s.len(), self.l)),
                 };
-                coefficients(&sc.lit, &mut sc.coef, o, &seg);
-                let fill = Fill {
-                    span: s,
-                    seg,
-                    walk: self.l.is_multiple_of(8),
-                    coef: &sc.coef[o..],
-                };
+                let fill = Fill::new(s, seg, walk, sc, o);
                 crate::pixels::with_sink(band.span_target(s), &fill);
             }
             rest = &rest[taken..];
         }
+        sc.place = place;
     }
 
     fn span<R: RsqrtMode>(&self, span: &Span, target: SpanTarget<'_>, sc: &mut HermiteScratch) {
@@ -450,21 +519,18 @@ impl Hermite {
         sc.reserve(ne);
         // The placement is placed once; a listed one is read back from
         // `sc.place`, which `reserve` does not touch.
+        let place = std::mem::take(&mut sc.place);
         let seg = if listed {
-            Segments::listed(&sc.place).unwrap_or(uniform)
+            Segments::listed(&place).unwrap_or(uniform)
         } else {
             uniform
         };
-        collect(span, &seg, &mut sc.normals, 0);
-        light_all::<R>(&self.light, &sc.normals, &mut sc.lit, ne);
-        coefficients(&sc.lit, &mut sc.coef, 0, &seg);
-        let fill = Fill {
-            span,
-            seg,
-            walk: self.l.is_multiple_of(8),
-            coef: &sc.coef[..],
-        };
+        collect(span, &seg, sc, 0);
+        light_all::<R>(&self.light, sc, ne);
+        coefficients(sc, ne);
+        let fill = Fill::new(span, seg, self.l.is_multiple_of(8), sc, 0);
         crate::pixels::with_sink(target, &fill);
+        sc.place = place;
     }
 }
 
@@ -507,20 +573,10 @@ mod tests {
         let seg = hermite.splits.place(span, w, l, &mut place);
         let listed = !seg.is_uniform();
         sc.reserve(seg.endpoints());
-        collect(span, &seg, &mut sc.normals, 0);
-        light_all::<crate::lanes::Newton>(
-            &hermite.light,
-            &sc.normals,
-            &mut sc.lit,
-            seg.endpoints(),
-        );
-        coefficients(&sc.lit, &mut sc.coef, 0, &seg);
-        let fill = Fill {
-            span,
-            seg,
-            walk: true,
-            coef: &sc.coef[..],
-        };
+        collect(span, &seg, &mut sc, 0);
+        light_all::<crate::lanes::Newton>(&hermite.light, &mut sc, seg.endpoints());
+        coefficients(&mut sc, seg.endpoints());
+        let fill = Fill::new(span, seg, true, &sc, 0);
         let target = SpanTarget {
             color: &mut color,
             depth: &mut depth,
