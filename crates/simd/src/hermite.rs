@@ -333,13 +333,8 @@ impl Chunks for Fill<'_> {
             // last pixel takes its endpoint's own value.
             let (k, t0) = self.seg.locate(i0.min(w.saturating_sub(2)));
             let t = pixel_index(t0 + i0 - i0.min(w.saturating_sub(2)));
-            std::array::from_fn(|c| {
-                let v = Fill::horner(
-                    std::array::from_fn(|q| F8::splat(self.coef[4 * c + q][k])),
-                    t,
-                );
-                at_last.select(F8::splat(end[c]), v)
-            })
+            let cf = Fill::broadcast(&self.coef[k]);
+            std::array::from_fn(|c| at_last.select(F8::splat(end[c]), Fill::horner(cf[c], t)))
         } else {
             // Each lane's segment by counting; the lanes from the span's
             // last pixel on take the last endpoint as a constant cubic.
