@@ -32,13 +32,30 @@ use segshade::{
 };
 
 /// Every method, `hybrid` at the segment lengths 1 (equal to `phong`), 2,
-/// 3 (not a power of two), 4, 8 and 16.
+/// 3 (not a power of two), 4, 8 and 16; `hermite` at 8 (nothing cut),
+/// 12 (not a multiple of 8: the fill counts each lane's segment) and 32
+/// (cut segments, the fill walking them); `adaptive` at its default budget;
+/// `coarse` at 4, bilinear and replicated.
 fn methods() -> Vec<Method> {
     use Method::*;
     let hybrids = [1, 2, 3, 4, 8, 16].map(Hybrid);
     let others = [Exact, Phong, Gouraud, Flat, Null, Taylor, Floor];
-    others.into_iter().chain(hybrids).collect()
+    let beyond = [
+        Hermite(8),
+        Hermite(12),
+        Hermite(32),
+        Adaptive(segshade::DEFAULT_BUDGET),
+        Coarse(4),
+        CoarseReplicate(4),
+    ];
+    others.into_iter().chain(hybrids).chain(beyond).collect()
 }
+
+/// What a pin file holds in place of a line's checksums where they were
+/// not recorded on its CPU: frames that start from `vrsqrtps`
+/// ([`uses_rsqrt_estimate`]) of methods pinned after the file was
+/// recorded on that CPU. Such a line is compared by its name only.
+const UNRECORDED: &str = "unrecorded";
 
 fn fnv(words: impl Iterator<Item = u64>) -> u64 {
     words.fold(0xcbf2_9ce4_8422_2325u64, |h, w| {
@@ -148,14 +165,30 @@ fn rsqrt_fingerprint() -> String {
     format!("{:016x}", fnv(bits))
 }
 
-/// Whether a line's frame starts from `vrsqrtps`: SIMD Phong or hybrid
-/// with the `estimate` or `newton` square root.
+/// Whether a line's frame starts from `vrsqrtps`: SIMD Phong, hybrid,
+/// hermite, adaptive or coarse with the `estimate` or `newton` square
+/// root.
 fn uses_rsqrt_estimate(line: &str) -> bool {
     let mut w = line.split(' ');
     let (m, b) = (w.nth(2).unwrap_or(""), w.next().unwrap_or(""));
-    (m == "phong" || m.starts_with("hybrid:"))
+    let lit = ["hybrid:", "hermite:", "adaptive", "coarse"];
+    (m == "phong" || lit.iter().any(|p| m.starts_with(p)))
         && b.starts_with("simd@")
         && (b.ends_with("+estimate") || b.ends_with("+newton"))
+}
+
+/// A line's name: figure, culling, method and backend.
+fn name(line: &str) -> String {
+    line.split(' ').take(4).collect::<Vec<_>>().join(" ")
+}
+
+/// Whether the pinned line `want` holds for `now`: equal, or
+/// [`UNRECORDED`] under the same name.
+fn holds(want: &str, now: &str) -> bool {
+    want == now
+        || want
+            .strip_suffix(UNRECORDED)
+            .is_some_and(|w| w.trim_end() == name(now))
 }
 
 /// A pin file: its header's fields and its lines.
@@ -196,7 +229,7 @@ fn differences<'a>(want: &'a [String], now: &'a [&'a str]) -> Vec<(&'a str, &'a 
     want.iter()
         .map(String::as_str)
         .zip(now.iter().copied())
-        .filter(|(a, b)| a != b)
+        .filter(|(a, b)| !holds(a, b))
         .take(10)
         .collect()
 }
@@ -295,4 +328,31 @@ fn the_estimate_dependent_lines_are_told_apart() {
         "teapot None gouraud simd@b8+triangle+newton t1"
     ));
     assert!(!uses_rsqrt_estimate("teapot None hybrid:8 scalar t1"));
+    for m in ["hermite:32", "adaptive", "coarse:4", "coarse:4@replicate"] {
+        assert!(uses_rsqrt_estimate(&format!(
+            "robot Back {m} simd@b8+triangle+estimate t1"
+        )));
+        assert!(!uses_rsqrt_estimate(&format!(
+            "robot Back {m} simd@b8+triangle+sqrt t1"
+        )));
+        assert!(!uses_rsqrt_estimate(&format!("robot Back {m} scalar t1")));
+    }
+}
+
+#[test]
+fn an_unrecorded_line_holds_for_its_name_only() {
+    let now = "sphere Back hermite:32 simd@b8+triangle+newton t1 1 2 3 t2 4 5 6 i 7";
+    assert!(holds(now, now));
+    assert!(holds(
+        "sphere Back hermite:32 simd@b8+triangle+newton unrecorded",
+        now
+    ));
+    assert!(!holds(
+        "sphere Back hermite:32 simd@b8+triangle+estimate unrecorded",
+        now
+    ));
+    assert!(!holds(
+        "sphere Back hermite:32 simd@b8+triangle+newton t1 1 2 3 t2 4 5 6 i 8",
+        now
+    ));
 }
