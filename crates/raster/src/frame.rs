@@ -278,12 +278,20 @@ impl<'a> Band<'a> {
     /// rasterizer, which clips them to it, so that would be a bug.
     #[inline]
     pub fn span_target(&mut self, s: &Span) -> SpanTarget<'_> {
-        let row = (s.y - self.y0) as usize * self.width;
-        let (a, b) = (row + s.x0 as usize, row + (s.x1.max(s.x0) as usize));
+        self.target(s.y, s.x0, s.x1)
+    }
+
+    /// The pixels `x0..x1` of row `y` (empty if `x1 ≤ x0`).
+    ///
+    /// Panics if they are not inside the band, as [`Band::span_target`].
+    #[inline]
+    pub fn target(&mut self, y: u32, x0: u32, x1: u32) -> SpanTarget<'_> {
+        let row = (y - self.y0) as usize * self.width;
+        let (a, b) = (row + x0 as usize, row + (x1.max(x0) as usize));
         // A span past the band's last row fails the slicing below; one past
         // the row's end would spill into the next row, so it is checked here.
         assert!(
-            s.x1 as usize <= self.width && s.y >= self.y0,
+            x1 as usize <= self.width && y >= self.y0,
             "span outside its band"
         );
         SpanTarget {

@@ -36,7 +36,7 @@ pub use frame::{
     BACKGROUND, Band, Frame, RenderStats, pack_rgba, quantize, quantize_levels, quantize_rgb,
     quantize_rgb_f64,
 };
-pub use pipeline::{Cull, RenderOptions, STRIP, draw, render, render_into};
+pub use pipeline::{Cull, RenderOptions, STRIP, clear_and_draw_bands, draw, render, render_into};
 pub use span::{ScreenVertex, Segment, Segments, Span, SpanTarget};
 
 use glam::Vec3;

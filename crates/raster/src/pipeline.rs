@@ -408,13 +408,6 @@ fn draw_inner<S: SpanShader>(
     // stay in a core's L2 cache between its clear and its drawing
     // (BAND_BYTES), and with more threads at least 8 bands per thread, so
     // that the workers even out the load.
-    let bytes_per_row = width as usize * if options.intensity { 20 } else { 8 };
-    let cache_rows = (BAND_BYTES / bytes_per_row.max(1)).max(1) as u32;
-    let thread_rows = if threads == 1 {
-        height
-    } else {
-        height.div_ceil(threads as u32 * 8)
-    };
     // Many small triangles (under 128 pixels per submitted triangle, about
     // 64 per drawn one with half of them facing away): the frame's time
     // is per triangle, not per pixel, and binning them costs more than
@@ -424,10 +417,7 @@ fn draw_inner<S: SpanShader>(
     let rows = if threads == 1 && small {
         height
     } else {
-        // Whole strips: shaders that group a triangle's spans by strip
-        // (the adaptive placement's bound) see the same groups whatever
-        // the band height.
-        cache_rows.min(thread_rows).max(1).next_multiple_of(STRIP)
+        band_rows(width, height, options.intensity, threads)
     };
     let mut bands = frame.bands(rows);
     let nb = bands.len();
@@ -548,6 +538,57 @@ fn draw_inner<S: SpanShader>(
     }
     drop(bands);
     frame.stats = stats;
+}
+
+/// The height of the pipeline's bands of a `width × height` frame drawn
+/// by `threads` threads (the frame's buffers, with the intensities if
+/// captured): a band's buffers within [`BAND_BYTES`], at least 8 bands a
+/// thread with several, in whole strips ([`STRIP`]: shaders that group a
+/// triangle's spans by strip, the adaptive placement's bound, see the same
+/// groups whatever the band height).
+fn band_rows(width: u32, height: u32, intensity: bool, threads: usize) -> u32 {
+    let bytes_per_row = width as usize * if intensity { 20 } else { 8 };
+    let cache_rows = (BAND_BYTES / bytes_per_row.max(1)).max(1) as u32;
+    let thread_rows = if threads <= 1 {
+        height
+    } else {
+        height.div_ceil(threads as u32 * 8)
+    };
+    cache_rows.min(thread_rows).max(1).next_multiple_of(STRIP)
+}
+
+/// A frame's memory traffic as the pipeline makes it, without triangles:
+/// `frame` sized for `width × height` (not cleared as a whole), then each
+/// band of the pipeline's height ([`band_rows`]) cleared and handed to
+/// `draw` while its rows are in the cache, the bands shared by
+/// `options.threads` threads. The floor under every frame
+/// ([`render_into`] clears its bands the same way, and draws triangles
+/// where `draw` writes whatever the caller writes). The frame's statistics
+/// are left at zero.
+pub fn clear_and_draw_bands(
+    frame: &mut Frame,
+    width: u32,
+    height: u32,
+    options: &RenderOptions,
+    draw: impl Fn(&mut Band<'_>) + Sync,
+) {
+    frame.resize_for_bands(width, height, options.intensity);
+    frame.stats = RenderStats::default();
+    if width == 0 || height == 0 {
+        return;
+    }
+    let threads = options.threads.max(1);
+    let rows = band_rows(width, height, options.intensity, threads);
+    let mut bands = frame.bands(rows);
+    let one = |band: &mut Band<'_>| {
+        band.clear();
+        draw(band);
+    };
+    if threads > 1 && bands.len() > 1 {
+        in_pool(threads, || bands.par_iter_mut().for_each(one));
+    } else {
+        bands.iter_mut().for_each(one);
+    }
 }
 
 /// A thread pool of `threads` threads, made once per count and kept, so that

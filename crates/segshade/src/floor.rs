@@ -2,28 +2,31 @@
 //!
 //! Every method's frame clears the colour and depth buffers and writes the
 //! pixels its triangles cover, each behind a depth test. The floor does
-//! exactly that and nothing else: it clears what the pipeline clears
-//! ([`Frame::reset`]), then writes a constant colour and depth, depth-tested,
-//! to every pixel the scene covers — its coverage found once, untimed, by a
-//! flat render, and kept as runs of covered pixels. No transform, no setup,
-//! no spans, no shading: what is left of a frame's time above the floor is
-//! what the pipeline and the shader add.
+//! exactly that and nothing else, in the pipeline's own order
+//! ([`segshade_raster::clear_and_draw_bands`]): band by band, each band of
+//! the pipeline's height cleared while its rows are in the cache, then a
+//! constant colour and depth written, depth-tested, to every pixel of the
+//! band the scene covers — its coverage found once, untimed, by a flat
+//! render, and kept as runs of covered pixels — with the bands shared by
+//! the render's threads as the pipeline shares them. No transform, no
+//! setup, no spans, no shading: what is left of a frame's time above the
+//! floor is what the pipeline and the shader add.
 
 use crate::{Backend, Frame, Method, RenderOptions, Scene};
-use segshade_raster::RenderStats;
+use segshade_raster::{RenderStats, clear_and_draw_bands};
 
 /// The floor's colour (opaque mid grey).
 pub const FLOOR_COLOR: u32 = 0xff80_8080;
 /// The floor's depth, in the depth buffer's `[0, 1]` range.
 pub const FLOOR_DEPTH: f32 = 0.5;
 
-/// A scene's covered pixels as runs `(start, len)` of row-major indices,
-/// with the frame's size.
+/// A scene's covered pixels as runs `(y, x0, x1)` (pixels `x0..x1` of row
+/// `y`), in row-major order, with the frame's size.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Coverage {
     width: u32,
     height: u32,
-    runs: Vec<(usize, usize)>,
+    runs: Vec<(u32, u32, u32)>,
     stats: RenderStats,
 }
 
@@ -40,7 +43,7 @@ impl Coverage {
                     while x < row.len() && row[x] != f32::INFINITY {
                         x += 1;
                     }
-                    runs.push((y * w + start, x - start));
+                    runs.push((y as u32, start as u32, x as u32));
                 } else {
                     x += 1;
                 }
@@ -74,7 +77,7 @@ impl Coverage {
 
     /// Covered pixels.
     pub fn pixels(&self) -> usize {
-        self.runs.iter().map(|r| r.1).sum()
+        self.runs.iter().map(|r| (r.2 - r.1) as usize).sum()
     }
 
     /// Runs of covered pixels.
@@ -82,24 +85,30 @@ impl Coverage {
         self.runs.len()
     }
 
-    /// The floor's frame: `frame` cleared to this coverage's size, then
-    /// [`FLOOR_COLOR`] and [`FLOOR_DEPTH`] written, depth-tested, to every
-    /// covered pixel. The frame's statistics are those of the render the
-    /// coverage came from. `frame` must have room for the size
+    /// The floor's frame: `frame` sized to this coverage's size and, band
+    /// by band as the pipeline does, cleared and then [`FLOOR_COLOR`] and
+    /// [`FLOOR_DEPTH`] written, depth-tested, to every covered pixel, with
+    /// `options.threads` threads (and the intensities cleared if
+    /// `options.intensity`). The frame's statistics are those of the render
+    /// the coverage came from. `frame` must have room for the size
     /// ([`Frame::try_reserve_for`]) if the caller wants no allocation here.
-    pub fn draw(&self, frame: &mut Frame, intensity: bool) {
-        frame.reset(self.width, self.height, intensity);
-        let (color, depth) = (&mut frame.color, &mut frame.depth);
-        for &(start, len) in &self.runs {
-            let c = &mut color[start..start + len];
-            let d = &mut depth[start..start + len];
-            for (c, d) in c.iter_mut().zip(d.iter_mut()) {
-                if FLOOR_DEPTH < *d {
-                    *d = FLOOR_DEPTH;
-                    *c = FLOOR_COLOR;
+    pub fn draw(&self, frame: &mut Frame, options: &RenderOptions) {
+        let runs = &self.runs[..];
+        clear_and_draw_bands(frame, self.width, self.height, options, |band| {
+            let (y0, y1) = (band.y0(), band.y1());
+            let first = runs.partition_point(|r| r.0 < y0);
+            let mine = runs[first..].iter().take_while(|r| r.0 < y1);
+            for &(y, x0, x1) in mine {
+                let t = band.target(y, x0, x1);
+                // The test and the store as selects, not a branch, so
+                // that the loop runs in vectors.
+                for (c, d) in t.color.iter_mut().zip(t.depth.iter_mut()) {
+                    let keep = FLOOR_DEPTH < *d;
+                    *d = if keep { FLOOR_DEPTH } else { *d };
+                    *c = if keep { FLOOR_COLOR } else { *c };
                 }
             }
-        }
+        });
         frame.stats = self.stats;
     }
 }
@@ -114,7 +123,7 @@ mod tests {
         let scene = Scene::new(&Figure::Teapot.mesh(300), 96, 32.0).unwrap();
         let cov = Coverage::of_scene(&scene).unwrap();
         let mut floor = Frame::new(0, 0);
-        cov.draw(&mut floor, false);
+        cov.draw(&mut floor, &RenderOptions::default());
         let phong = crate::render(
             &scene,
             Method::Phong,
@@ -135,9 +144,20 @@ mod tests {
         }
         assert!(covered > 1000 && covered == cov.pixels(), "{covered}");
         assert!(cov.runs() >= 50, "{}", cov.runs());
-        // A second draw into the same frame gives the same frame.
+        // A second draw into the same frame gives the same frame, and so
+        // does a draw by two threads into a frame that held another.
         let first = floor.checksum();
-        cov.draw(&mut floor, false);
+        cov.draw(&mut floor, &RenderOptions::default());
         assert_eq!(floor.checksum(), first);
+        let mut two = phong;
+        let both = RenderOptions {
+            threads: 2,
+            intensity: true,
+        };
+        cov.draw(&mut two, &both);
+        assert_eq!((two.color, two.depth), (floor.color, floor.depth));
+        assert_eq!(two.stats, floor.stats);
+        let it = two.intensity.expect("captured");
+        assert!(it.len() == 96 * 96 && it.iter().all(|&v| v == glam::Vec3::ZERO));
     }
 }

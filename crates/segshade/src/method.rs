@@ -43,7 +43,8 @@ pub enum Method {
     Null,
     /// No pipeline at all: the frame's memory traffic alone — clearing what
     /// the pipeline clears plus a depth-tested constant write of the pixels
-    /// the scene covers (coverage found once, untimed; [`crate::floor`]).
+    /// the scene covers, band by band in the pipeline's order and with its
+    /// threads (coverage found once, untimed; [`crate::floor`]).
     /// The floor every frame is set against; it has no error either.
     Floor,
 }

@@ -166,7 +166,7 @@ fn draw_floor(
             height: h,
             bytes: Frame::bytes_for(w as u64 * h as u64, options.intensity),
         })?;
-    coverage.draw(frame, options.intensity);
+    coverage.draw(frame, options);
     Ok(())
 }
 
