@@ -34,7 +34,7 @@ use crate::Rsqrt;
 use crate::hybrid::endpoint_pixels;
 use crate::lanes::{F8, Lanes, RsqrtMode, clamp0, f8, pixel_index, transpose8};
 use crate::light::Light;
-use crate::pixels::{Chunks, Color, Kernel, Sink, depth, for_chunks, normals};
+use crate::pixels::{Chunks, Color, Kernel, Sink, depth, finish_last, for_chunks, normals};
 
 /// Cubic Hermite interpolation between the ends of segments of `segment`
 /// pixels, on lanes.
@@ -102,6 +102,9 @@ pub struct HermiteScratch {
     /// `1/len` of the segment from each endpoint (finite junk after a
     /// span's last one).
     inv: Vec<f32>,
+    /// Endpoint pixels of the spans placed as a list, as `f32`
+    /// ([`Segments::write_soa`]).
+    at: Vec<f32>,
     /// One record an endpoint: the cubic of the segment from it,
     /// `[c0 (R, G, B), c1, c2, c3, 0, 0, 0, 0]` (`c0` its level, `c1` its
     /// slope), computed for the whole group in one pass, so that the fill
@@ -132,7 +135,7 @@ impl HermiteScratch {
     fn grow(&mut self, n: usize) {
         let n = n.max(2 * self.room).max(BUDGET);
         let all = self.normals.iter_mut().chain(&mut self.lit);
-        for v in all.chain([&mut self.inv]) {
+        for v in all.chain([&mut self.inv, &mut self.at]) {
             v.resize(n + PAD, 0.0);
         }
         self.coef.resize(n + PAD, [0.0; 16]);
@@ -145,7 +148,7 @@ impl HermiteScratch {
 /// the reciprocal lengths of its segments. A uniform placement's pixels
 /// and lengths are computed in lanes ([`endpoint_pixels`]: the same
 /// values as [`Segments::endpoint`] and [`Segments::inv_len`]); a listed
-/// one's are read from its list.
+/// one's are written from its list by [`Segments::write_soa`].
 #[inline(always)]
 fn collect(span: &Span, seg: &Segments, sc: &mut HermiteScratch, o: usize) {
     let ne = seg.endpoints();
@@ -155,6 +158,12 @@ fn collect(span: &Span, seg: &Segments, sc: &mut HermiteScratch, o: usize) {
     let dn = span.dn.to_array();
     let segs = ne - 1;
     let m = ne + 8;
+    let uniform = seg.is_uniform();
+    if !uniform {
+        // A listed placement's pixels and lengths, from its list.
+        seg.write_soa(&mut sc.at[o..o + m], &mut sc.inv[o..o + m]);
+    }
+    let at = &sc.at[o..o + m];
     let inv = &mut sc.inv[o..o + m];
     // Cut once, without closures (an `each_mut().map` was left as a call).
     let [n0, n1, n2, d0, d1, d2] = &mut sc.normals;
@@ -167,32 +176,27 @@ fn collect(span: &Span, seg: &Segments, sc: &mut HermiteScratch, o: usize) {
         &mut d1[r.clone()],
         &mut d2[r],
     ];
-    let uniform = seg.is_uniform();
     let inv_l = seg.inv_step();
     let inv_last = if segs > 0 { seg.inv_len(segs - 1) } else { 0.0 };
     let last = F8::splat(segs.saturating_sub(1) as u32 as f32);
     let mut k = 0;
     while k < ne {
-        let (p, r) = if uniform {
+        // Lanes past the span's last endpoint hold finite junk (a pixel of
+        // an earlier span's list, or 0: a normal on this span's line).
+        let p = if uniform {
             let r = pixel_index(k)
                 .eq(last)
                 .select(F8::splat(inv_last), F8::splat(inv_l));
-            (endpoint_pixels::<F8>(seg, k), r)
+            r.store(&mut inv[k..k + 8]);
+            endpoint_pixels::<F8>(seg, k)
         } else {
-            let at = |j: usize| seg.endpoint((k + j).min(segs));
-            let p = f8(std::array::from_fn(|j| at(j) as u32 as f32));
-            let r = f8(std::array::from_fn(|j| match k + j < segs {
-                true => seg.inv_len(k + j),
-                false => 0.0,
-            }));
-            (p, r)
+            F8::load(&at[k..k + 8])
         };
         let n = normals(span, p);
         for c in 0..3 {
             n[c].store(&mut out[c][k..k + 8]);
             F8::splat(dn[c]).store(&mut out[3 + c][k..k + 8]);
         }
-        r.store(&mut inv[k..k + 8]);
         k += 8;
     }
 }
@@ -415,16 +419,8 @@ impl Fill<'_> {
     /// The chunk holding the span's last pixel: that pixel takes its
     /// endpoint's own value; then the store, full or tail.
     #[inline(always)]
-    fn finish<S: Sink>(&self, px: &mut S, w: usize, i0: usize, mut lv: [F8; 3]) {
-        let at_last = <F8 as Lanes>::iota().eq(F8::splat((w - 1 - i0) as u32 as f32));
-        for (v, e) in lv.iter_mut().zip(self.end()) {
-            *v = at_last.select(F8::splat(e), *v);
-        }
-        let (z, c) = (depth(self.span, i0), Color::Levels(lv));
-        match w - i0 {
-            8 => px.put(i0, z, c),
-            rem => px.put_tail(i0, rem, z, c),
-        }
+    fn finish<S: Sink>(&self, px: &mut S, w: usize, i0: usize, lv: [F8; 3]) {
+        finish_last(px, self.span, w, i0, lv, self.end())
     }
 }
 

@@ -43,7 +43,7 @@ use crate::lanes::{
     Estimate, F4, F8, F16, Lanes, Newton, RsqrtMode, Sqrt, f8, lerp, pixel_index, transpose8,
 };
 use crate::light::Light;
-use crate::pixels::{Color, Kernel, Sink, depth, normals, screens, with_sink};
+use crate::pixels::{Color, Kernel, Sink, depth, finish_last, normals, screens, with_sink};
 use crate::{Batch, Rsqrt, SimdOptions, Strategy};
 
 /// The hybrid method with segments of `segment` pixels, on lanes.
@@ -599,16 +599,8 @@ impl Fill<'_> {
     /// The chunk holding the span's last pixel: that pixel takes its
     /// endpoint's own level, as in the reference; then the store, full or tail.
     #[inline(always)]
-    fn finish<S: Sink>(&self, px: &mut S, w: usize, i0: usize, mut lv: [F8; 3]) {
-        let at_last = <F8 as Lanes>::iota().eq(F8::splat((w - 1 - i0) as u32 as f32));
-        for (v, &e) in lv.iter_mut().zip(&self.last) {
-            *v = at_last.select(F8::splat(e), *v);
-        }
-        let (z, c) = (depth(self.span, i0), Color::Levels(lv));
-        match w - i0 {
-            8 => px.put(i0, z, c),
-            rem => px.put_tail(i0, rem, z, c),
-        }
+    fn finish<S: Sink>(&self, px: &mut S, w: usize, i0: usize, lv: [F8; 3]) {
+        finish_last(px, self.span, w, i0, lv, self.last)
     }
 }
 

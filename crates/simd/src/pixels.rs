@@ -261,6 +261,29 @@ pub(crate) fn for_chunks_from<S: Sink, C: Chunks>(px: &mut S, from: usize, n: us
     }
 }
 
+/// The chunk from `i0` holding the last pixel of a span of `w` pixels:
+/// that pixel takes `end`, its endpoint's own levels (as in the
+/// reference), the others `lv`; then the store, full or tail.
+#[inline(always)]
+pub(crate) fn finish_last<S: Sink>(
+    px: &mut S,
+    span: &Span,
+    w: usize,
+    i0: usize,
+    mut lv: [F8; 3],
+    end: [f32; 3],
+) {
+    let at_last = <F8 as Lanes>::iota().eq(F8::splat((w - 1 - i0) as u32 as f32));
+    for (v, e) in lv.iter_mut().zip(end) {
+        *v = at_last.select(F8::splat(e), *v);
+    }
+    let (z, c) = (depth(span, i0), Color::Levels(lv));
+    match w - i0 {
+        8 => px.put(i0, z, c),
+        rem => px.put_tail(i0, rem, z, c),
+    }
+}
+
 /// Depths of pixels `i0 .. i0 + 8` of `span`: [`Span::depth_at`] lane by
 /// lane (`z + dz·i`, an unfused multiply and add), so that visibility is
 /// identical across backends (tested equal below).
