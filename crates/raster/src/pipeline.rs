@@ -559,7 +559,7 @@ fn band_rows(width: u32, height: u32, intensity: bool, threads: usize) -> u32 {
 
 /// A frame's memory traffic as the pipeline makes it, without triangles:
 /// `frame` sized for `width × height` (not cleared as a whole), then each
-/// band of the pipeline's height ([`band_rows`]) cleared and handed to
+/// band of the pipeline's height (`band_rows`) cleared and handed to
 /// `draw` while its rows are in the cache, the bands shared by
 /// `options.threads` threads. The floor under every frame
 /// ([`render_into`] clears its bands the same way, and draws triangles
