@@ -113,7 +113,6 @@ impl Edge {
 /// with no remainder: `d` is never reached), for its test `r ≤ 0`.
 #[derive(Clone, Copy, Debug)]
 struct EdgeStep {
-    dy: i64,
     q: i64,
     m: i64,
     tq: i64,
@@ -128,7 +127,6 @@ impl Edge {
         let dr = ONE * self.dx;
         if self.dy == 0 {
             return EdgeStep {
-                dy: 0,
                 q: r,
                 m: 0,
                 tq: dr,
@@ -142,7 +140,6 @@ impl Edge {
         let (d, inv_d) = self.divisor();
         let (q, tq) = (floor_div(a, d, inv_d), floor_div(t, d, inv_d));
         EdgeStep {
-            dy: self.dy,
             q,
             m: a - q * d,
             tq,
@@ -153,17 +150,6 @@ impl Edge {
 }
 
 impl EdgeStep {
-    /// This row's range, as [`Edge::row_range`] gives it.
-    #[inline]
-    fn range(&self) -> (i64, i64) {
-        match self.dy {
-            0 if self.q <= 0 => (i64::MIN, i64::MAX),
-            0 => (1, 0),
-            dy if dy > 0 => (-self.q, i64::MAX),
-            _ => (i64::MIN, self.q),
-        }
-    }
-
     /// On to the next row.
     #[inline]
     fn advance(&mut self) {
@@ -203,17 +189,88 @@ struct Plane {
     vy: f64,
 }
 
+/// The roles of a triangle's three edges, which bound each row's pixels:
+/// an edge running down the screen (`dy > 0`) is a left edge, bounding `x`
+/// below; one running up is a right edge, bounding it above; a horizontal
+/// edge admits or rejects whole rows. A triangle of non-zero area has two
+/// left edges and a right one, or one and two, or one of each and a
+/// horizontal edge — [`TriangleSetup`] keeps its edges in that order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Shape {
+    /// Left, left, right.
+    TwoLeft,
+    /// Left, right, right.
+    TwoRight,
+    /// Left, right, horizontal.
+    Flat,
+}
+
+impl Shape {
+    /// The shape of `edges` and the edges in its order; `None` for edges no
+    /// triangle of non-zero area has.
+    fn of(edges: [Edge; 3]) -> Option<(Shape, [Edge; 3])> {
+        let [a, b, c] = edges;
+        let sign = |e: &Edge| e.dy.signum();
+        let key = [sign(&a), sign(&b), sign(&c)];
+        Some(match key {
+            [1, 1, -1] => (Shape::TwoLeft, [a, b, c]),
+            [1, -1, 1] => (Shape::TwoLeft, [a, c, b]),
+            [-1, 1, 1] => (Shape::TwoLeft, [b, c, a]),
+            [1, -1, -1] => (Shape::TwoRight, [a, b, c]),
+            [-1, 1, -1] => (Shape::TwoRight, [b, a, c]),
+            [-1, -1, 1] => (Shape::TwoRight, [c, a, b]),
+            [1, -1, 0] => (Shape::Flat, [a, b, c]),
+            [-1, 1, 0] => (Shape::Flat, [b, a, c]),
+            [1, 0, -1] => (Shape::Flat, [a, c, b]),
+            [-1, 0, 1] => (Shape::Flat, [c, a, b]),
+            [0, 1, -1] => (Shape::Flat, [b, c, a]),
+            [0, -1, 1] => (Shape::Flat, [c, b, a]),
+            _ => return None,
+        })
+    }
+}
+
+/// Four [`Plane`]s side by side — the depth and the normal's three
+/// components — so that a row evaluates them in one vector of `f64`s with
+/// the same unfused operations, in the same order, as one plane at a time.
+#[derive(Clone, Copy, Debug)]
+struct Planes4 {
+    v0: [f64; 4],
+    vx: [f64; 4],
+    vy: [f64; 4],
+}
+
+impl Planes4 {
+    fn of(p: [Plane; 4]) -> Planes4 {
+        Planes4 {
+            v0: p.map(|p| p.v0),
+            vx: p.map(|p| p.vx),
+            vy: p.map(|p| p.vy),
+        }
+    }
+
+    /// The four planes at `(x, y)` from the reference point, each
+    /// `(v0 + vx·x) + vy·y` rounded to `f32`.
+    #[inline(always)]
+    fn at(&self, x: f64, y: f64) -> [f32; 4] {
+        std::array::from_fn(|i| (self.v0[i] + self.vx[i] * x + self.vy[i] * y) as f32)
+    }
+}
+
 /// A triangle ready to be scan-converted: edges, the rows it may cover, and
 /// attribute planes.
 #[derive(Clone, Debug)]
 pub struct TriangleSetup {
+    /// The edges in the order of their roles ([`Shape`]).
     edges: [Edge; 3],
+    shape: Shape,
     rows: (u32, u32),
     width: u32,
     x_ref: f64,
     y_ref: f64,
-    z: Plane,
-    n: [Plane; 3],
+    /// The depth plane and the normal's three, side by side
+    /// (`Span::z`, `Span::n`).
+    zn: Planes4,
     c: Option<[Plane; 3]>,
     /// The normal plane's row gradient, anchor pixel and value there
     /// (`Span::dndy`, `Span::anchor`, `Span::n_anchor`), and the depth
@@ -374,11 +431,13 @@ pub(crate) fn setup_snapped<const DEPTH_PLANE: bool>(
         return Err(Skip::Empty);
     }
 
-    let edges = [
+    let Some((shape, edges)) = Shape::of([
         Edge::new(p[0], p[1]),
         Edge::new(p[1], p[2]),
         Edge::new(p[2], p[0]),
-    ];
+    ]) else {
+        return Err(Skip::Degenerate);
+    };
 
     // Attribute planes through the snapped vertices, in f64.
     let q = p.map(|q| [q[0] as f64 / ONE as f64, q[1] as f64 / ONE as f64]);
@@ -421,17 +480,17 @@ pub(crate) fn setup_snapped<const DEPTH_PLANE: bool>(
     };
     Ok(TriangleSetup {
         edges,
+        shape,
         rows: (r0 as u32, r1 as u32),
         width,
         x_ref: q[0][0],
         y_ref: q[0][1],
         dzdy,
         z_anchor,
-        z,
+        zn: Planes4::of([z, n[0], n[1], n[2]]),
         dndy: DVec3::new(n[0].vy, n[1].vy, n[2].vy).as_vec3(),
         anchor,
         n_anchor: Vec3::new(at(&n[0]), at(&n[1]), at(&n[2])),
-        n,
         c: intensity.map(|c| {
             let c = order.map(|i| c[i].as_dvec3());
             [
@@ -471,58 +530,96 @@ impl TriangleSetup {
     /// `out`: the same spans as [`TriangleSetup::span`] row by row, with the
     /// coverage stepped exactly from row to row (`EdgeStep`) instead of
     /// three divisions a row.
+    ///
+    /// The edges' roles are found once per triangle, in its setup
+    /// ([`Shape`]), not once a row: each shape is a loop of its own
+    /// ([`TriangleSetup::rows_with`]), and the span's per-triangle fields
+    /// are made once a call ([`TriangleSetup::template`]).
     pub fn spans_in(&self, rows: std::ops::Range<u32>, out: &mut Vec<Span>) {
         let (y0, y1) = (rows.start.max(self.rows.0), rows.end.min(self.rows.1));
         if y0 >= y1 {
             return;
         }
         let py = y0 as i64 * ONE + HALF;
-        let mut steps = self.edges.map(|e| e.step_from(py));
-        let right = self.width as i64 - 1;
-        for y in y0..y1 {
-            let (mut lo, mut hi) = (0i64, right);
-            for s in &mut steps {
-                let (a, b) = s.range();
-                lo = lo.max(a);
-                hi = hi.min(b);
-                s.advance();
+        let [a, b, c] = self.edges.map(|e| e.step_from(py));
+        out.reserve((y1 - y0) as usize);
+        let t = self.template();
+        match self.shape {
+            Shape::TwoLeft => self.rows_with::<2, 1, false>(y0..y1, [a, b], [c], c, &t, out),
+            Shape::TwoRight => self.rows_with::<1, 2, false>(y0..y1, [a], [b, c], c, &t, out),
+            Shape::Flat => self.rows_with::<1, 1, true>(y0..y1, [a], [b], c, &t, out),
+        }
+    }
+
+    /// [`TriangleSetup::spans_in`]'s loop for `NL` left and `NR` right edges
+    /// and, with `H`, the horizontal edge `flat` (ignored without).
+    #[inline(always)]
+    fn rows_with<const NL: usize, const NR: usize, const H: bool>(
+        &self,
+        rows: std::ops::Range<u32>,
+        mut left: [EdgeStep; NL],
+        mut right: [EdgeStep; NR],
+        mut flat: EdgeStep,
+        template: &Span,
+        out: &mut Vec<Span>,
+    ) {
+        let last = self.width as i64 - 1;
+        for y in rows {
+            let lo = left.iter().fold(0, |lo, s| lo.max(-s.q));
+            let hi = right.iter().fold(last, |hi, s| hi.min(s.q));
+            let admitted = !H || flat.q <= 0;
+            left.iter_mut().for_each(EdgeStep::advance);
+            right.iter_mut().for_each(EdgeStep::advance);
+            if H {
+                flat.q += flat.tq;
             }
-            if lo <= hi {
-                out.push(self.span_at(y, lo as u32, hi as u32 + 1));
+            if admitted && lo <= hi {
+                out.push(self.span_from(template, y, lo as u32, hi as u32 + 1));
             }
         }
     }
 
-    /// The span of pixels `x0..x1` of row `y`: its attributes from the planes.
-    // Always inlined into the row loop: called, it returns its 108 bytes
-    // through memory (0.49 M more instructions in the null frame of the
-    // sphere at n = 1000, 1024², 23 k spans).
+    /// A span of this triangle with its per-triangle fields (the
+    /// increments, the anchor and the planes there) and zero elsewhere.
     #[inline(always)]
-    fn span_at(&self, y: u32, x0: u32, x1: u32) -> Span {
-        let (x, yc) = (x0 as f64 + 0.5 - self.x_ref, y as f64 + 0.5 - self.y_ref);
-        let at = |p: &Plane| (p.v0 + p.vx * x + p.vy * yc) as f32;
-        let v3 = |p: &[Plane; 3]| Vec3::new(at(&p[0]), at(&p[1]), at(&p[2]));
+    fn template(&self) -> Span {
         let d3 = |p: &[Plane; 3]| DVec3::new(p[0].vx, p[1].vx, p[2].vx).as_vec3();
-        let (c, dc) = match &self.c {
-            Some(c) => (v3(c), d3(c)),
-            None => (Vec3::ZERO, Vec3::ZERO),
-        };
+        let d = self.zn.vx.map(|v| v as f32);
         Span {
-            y,
-            x0,
-            x1,
-            z: at(&self.z),
-            dz: self.z.vx as f32,
-            n: v3(&self.n),
-            dn: d3(&self.n),
-            c,
-            dc,
+            dz: d[0],
+            dn: Vec3::new(d[1], d[2], d[3]),
+            dc: self.c.as_ref().map_or(Vec3::ZERO, d3),
             dndy: self.dndy,
             anchor: self.anchor,
             n_anchor: self.n_anchor,
             z_anchor: self.z_anchor,
             dzdy: self.dzdy,
+            ..Span::default()
         }
+    }
+
+    /// `template`'s span of pixels `x0..x1` of row `y`: the row's values
+    /// from the planes.
+    #[inline(always)]
+    fn span_from(&self, template: &Span, y: u32, x0: u32, x1: u32) -> Span {
+        let (x, yc) = (x0 as f64 + 0.5 - self.x_ref, y as f64 + 0.5 - self.y_ref);
+        let at = |p: &Plane| (p.v0 + p.vx * x + p.vy * yc) as f32;
+        let v3 = |p: &[Plane; 3]| Vec3::new(at(&p[0]), at(&p[1]), at(&p[2]));
+        let zn = self.zn.at(x, yc);
+        Span {
+            y,
+            x0,
+            x1,
+            z: zn[0],
+            n: Vec3::new(zn[1], zn[2], zn[3]),
+            c: self.c.as_ref().map_or(Vec3::ZERO, v3),
+            ..*template
+        }
+    }
+
+    /// The span of pixels `x0..x1` of row `y`: its attributes from the planes.
+    fn span_at(&self, y: u32, x0: u32, x1: u32) -> Span {
+        self.span_from(&self.template(), y, x0, x1)
     }
 }
 

@@ -35,7 +35,11 @@ pub struct ScreenVertex {
 /// accumulates `ΔN·L` by repeated addition, which equals `n + dn·(k·L)` in
 /// exact arithmetic; the product form avoids the addition's rounding drift
 /// along long spans at the same cost.
+// `repr(C)`, the row's own fields first and the triangle's after them, so
+// that the span generator writes a row's values and copies the rest from
+// one per-triangle template in a few wide moves.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C)]
 pub struct Span {
     /// Row (0 at the top).
     pub y: u32,
@@ -45,15 +49,15 @@ pub struct Span {
     pub x1: u32,
     /// Depth at `x0` (NDC depth mapped to `[0, 1]`; smaller is nearer).
     pub z: f32,
-    /// Depth increment per pixel.
-    pub dz: f32,
     /// Interpolated (not normalised) vertex normal at `x0`.
     pub n: Vec3,
-    /// Normal increment per pixel (the paper's `ΔN`).
-    pub dn: Vec3,
     /// Gouraud intensity (RGB) at `x0`; zero unless the shader asked for it
     /// ([`SpanShader::needs_vertex_intensity`](crate::SpanShader::needs_vertex_intensity)).
     pub c: Vec3,
+    /// Depth increment per pixel.
+    pub dz: f32,
+    /// Normal increment per pixel (the paper's `ΔN`).
+    pub dn: Vec3,
     /// Gouraud intensity increment per pixel.
     pub dc: Vec3,
     /// Normal increment per row (the triangle's plane gradient in `y`),
