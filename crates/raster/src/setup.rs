@@ -744,18 +744,65 @@ mod tests {
             if k % 11 == 0 {
                 t[2].x = t[1].x; // a vertical edge
             }
-            let Ok(s) = setup(&t, 200, 160, Cull::None, None) else {
-                continue;
-            };
-            let r = s.rows();
-            for start in [0, r.start, r.start + 1, (r.start + r.end) / 2, r.end] {
-                let mut got = Vec::new();
-                s.spans_in(start..start + 37, &mut got);
-                let want: Vec<Span> = (start..start + 37)
-                    .filter(|y| r.contains(y))
-                    .filter_map(|y| s.span(y))
-                    .collect();
-                assert_eq!(got, want, "triangle {k} from row {start}");
+            // Every rotation of the corners, so that each edge role (the
+            // horizontal edge too) turns up at each of the three places
+            // the setup sorts edges from (`Shape::of`).
+            for turn in 0..3 {
+                t.rotate_left(usize::from(turn > 0));
+                let Ok(s) = setup(&t, 200, 160, Cull::None, None) else {
+                    continue;
+                };
+                let r = s.rows();
+                for start in [0, r.start, r.start + 1, (r.start + r.end) / 2, r.end] {
+                    let mut got = Vec::new();
+                    s.spans_in(start..start + 37, &mut got);
+                    let want: Vec<Span> = (start..start + 37)
+                        .filter(|y| r.contains(y))
+                        .filter_map(|y| s.span(y))
+                        .collect();
+                    assert_eq!(got, want, "triangle {k}, turn {turn}, from row {start}");
+                }
+            }
+        }
+    }
+
+    /// Every combination of edge directions: the ones a triangle of
+    /// non-zero area can have come back in their roles' order, each edge
+    /// once; the others are refused.
+    #[test]
+    fn shapes_order_edges_by_role() {
+        let signs = [-1i64, 0, 1];
+        for a in signs {
+            for b in signs {
+                for c in signs {
+                    let dys = [a, b, c];
+                    let edges = [0, 1, 2].map(|i| Edge {
+                        dx: 1,
+                        dy: dys[i],
+                        c: i as i64,
+                    });
+                    let count = |s: i64| dys.iter().filter(|&&d| d == s).count();
+                    let possible = match count(0) {
+                        0 => count(1) > 0 && count(-1) > 0,
+                        1 => count(1) == 1,
+                        _ => false,
+                    };
+                    match Shape::of(edges) {
+                        None => assert!(!possible, "{dys:?} refused"),
+                        Some((shape, sorted)) => {
+                            assert!(possible, "{dys:?} accepted");
+                            let want = match shape {
+                                Shape::TwoLeft => [1, 1, -1],
+                                Shape::TwoRight => [1, -1, -1],
+                                Shape::Flat => [1, -1, 0],
+                            };
+                            assert_eq!(sorted.map(|e| e.dy), want, "{dys:?}");
+                            let mut ids = sorted.map(|e| e.c);
+                            ids.sort();
+                            assert_eq!(ids, [0, 1, 2], "{dys:?}");
+                        }
+                    }
+                }
             }
         }
     }
