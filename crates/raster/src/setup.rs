@@ -531,10 +531,10 @@ impl TriangleSetup {
     /// coverage stepped exactly from row to row (`EdgeStep`) instead of
     /// three divisions a row.
     ///
-    /// The edges' roles are found once per triangle, in its setup
-    /// ([`Shape`]), not once a row: each shape is a loop of its own
-    /// ([`TriangleSetup::rows_with`]), and the span's per-triangle fields
-    /// are made once a call ([`TriangleSetup::template`]).
+    /// The edges' roles (two left edges and a right one, one and two, or
+    /// one of each and a horizontal edge) are found once per triangle, in
+    /// its setup, not once a row: each is a loop of its own, and the span's
+    /// per-triangle fields are made once a call and copied.
     pub fn spans_in(&self, rows: std::ops::Range<u32>, out: &mut Vec<Span>) {
         let (y0, y1) = (rows.start.max(self.rows.0), rows.end.min(self.rows.1));
         if y0 >= y1 {
