@@ -189,6 +189,16 @@ struct Plane {
     vy: f64,
 }
 
+impl Plane {
+    /// The plane at `(x, y)` from the reference point: `(v0 + vx·x) +
+    /// vy·y`, unfused, rounded to `f32` — the one evaluation every span
+    /// value and anchor value comes from.
+    #[inline(always)]
+    fn at(&self, x: f64, y: f64) -> f32 {
+        (self.v0 + self.vx * x + self.vy * y) as f32
+    }
+}
+
 /// The roles of a triangle's three edges, which bound each row's pixels:
 /// an edge running down the screen (`dy > 0`) is a left edge, bounding `x`
 /// below; one running up is a right edge, bounding it above; a horizontal
@@ -249,11 +259,14 @@ impl Planes4 {
         }
     }
 
-    /// The four planes at `(x, y)` from the reference point, each
-    /// `(v0 + vx·x) + vy·y` rounded to `f32`.
+    /// The four planes at `(x, y)` from the reference point, each by
+    /// [`Plane::at`].
     #[inline(always)]
     fn at(&self, x: f64, y: f64) -> [f32; 4] {
-        std::array::from_fn(|i| (self.v0[i] + self.vx[i] * x + self.vy[i] * y) as f32)
+        std::array::from_fn(|i| {
+            let (v0, vx, vy) = (self.v0[i], self.vx[i], self.vy[i]);
+            Plane { v0, vx, vy }.at(x, y)
+        })
     }
 }
 
@@ -472,7 +485,7 @@ pub(crate) fn setup_snapped<const DEPTH_PLANE: bool>(
         anchor[0] as f64 + 0.5 - q[0][0],
         anchor[1] as f64 + 0.5 - q[0][1],
     );
-    let at = |p: &Plane| (p.v0 + p.vx * ax + p.vy * ay) as f32;
+    let at = |p: &Plane| p.at(ax, ay);
     let z = plane(vv.map(|s| s.z as f64));
     let (dzdy, z_anchor) = match DEPTH_PLANE {
         true => (z.vy as f32, at(&z)),
@@ -603,8 +616,7 @@ impl TriangleSetup {
     #[inline(always)]
     fn span_from(&self, template: &Span, y: u32, x0: u32, x1: u32) -> Span {
         let (x, yc) = (x0 as f64 + 0.5 - self.x_ref, y as f64 + 0.5 - self.y_ref);
-        let at = |p: &Plane| (p.v0 + p.vx * x + p.vy * yc) as f32;
-        let v3 = |p: &[Plane; 3]| Vec3::new(at(&p[0]), at(&p[1]), at(&p[2]));
+        let v3 = |p: &[Plane; 3]| Vec3::new(p[0].at(x, yc), p[1].at(x, yc), p[2].at(x, yc));
         let zn = self.zn.at(x, yc);
         Span {
             y,
