@@ -266,25 +266,13 @@ fn setup_chunk_with<const DEPTH_PLANE: bool>(
         |t: &[u32; 3]| t.map(|i| snaps.get(i as usize).copied().unwrap_or(Snapped::INVALID));
     let lit_of =
         |t: &[u32; 3]| lit.map(|c| t.map(|i| c.get(i as usize).copied().unwrap_or(Vec3::ZERO)));
-    let is_near = |tri: &[u32; 3]| {
-        tri.iter()
-            .any(|&i| t.behind.get(i as usize).copied().unwrap_or(false))
-    };
     chunk.setups.clear();
     let mut stats = RenderStats::default();
     for tri in tris {
-        if is_near(tri) {
-            stats.near += 1;
-            continue;
-        }
-        match setup_snapped::<DEPTH_PLANE>(
-            &fetch(tri),
-            &snapped(tri),
-            t.width,
-            t.height,
-            t.cull,
-            lit_of(tri),
-        ) {
+        // The vertices and their intensities are fetched only for a
+        // triangle that gets past its snapped positions' tests.
+        let attributes = || (fetch(tri), lit_of(tri));
+        match setup_snapped::<DEPTH_PLANE>(&snapped(tri), t.width, t.height, t.cull, attributes) {
             Ok(s) => {
                 stats.drawn += 1;
                 chunk.setups.push(s);
@@ -296,6 +284,7 @@ fn setup_chunk_with<const DEPTH_PLANE: bool>(
             Err(Skip::Degenerate) => stats.degenerate += 1,
             Err(Skip::Offscreen) => stats.offscreen += 1,
             Err(Skip::Guard) => stats.guard += 1,
+            Err(Skip::Near) => stats.near += 1,
         }
     }
     chunk.stats = stats;
@@ -384,20 +373,23 @@ fn draw_inner<S: SpanShader>(
     });
 
     // Every vertex snapped to the sub-pixel grid once, not once per
-    // triangle it belongs to.
+    // triangle it belongs to, and marked if it lies behind the near plane.
     {
         let sn = &mut work.snapped;
         sn.clear();
+        let behind = |i: usize| t.behind.get(i).copied().unwrap_or(false);
+        let of = |(i, v): (usize, &ScreenVertex)| Snapped::of_marked(v, behind(i));
         if threads > 1 && t.verts.len() >= PARALLEL_VERTICES {
             in_pool(threads, || {
                 t.verts
                     .par_iter()
+                    .enumerate()
                     .with_min_len(PARALLEL_VERTICES / 4)
-                    .map(Snapped::of)
+                    .map(of)
                     .collect_into_vec(sn)
             });
         } else {
-            sn.extend(t.verts.iter().map(Snapped::of));
+            sn.extend(t.verts.iter().enumerate().map(of));
         }
     }
     let snaps = &work.snapped[..];

@@ -35,11 +35,17 @@ pub enum Skip {
     Offscreen,
     /// A vertex beyond [`GUARD_BAND`].
     Guard,
-    /// Front-facing (or turned around) and in the image, but its bounding
-    /// box holds no pixel centre, so it covers none: there is nothing to
-    /// scan-convert, and the pipeline counts it as drawn. Told apart before
-    /// the attribute planes are made, the larger part of a setup — most
-    /// triangles of a mesh far finer than the pixel grid end here.
+    /// A vertex on or behind the camera's near plane, as the pipeline marks
+    /// its vertices after their transform ([`setup`] of screen-space
+    /// vertices never returns it).
+    Near,
+    /// Front-facing (or turned around) and in the image, but it covers no
+    /// pixel centre: its bounding box holds none, or it spans at most
+    /// two rows (`SMALL_ROWS`) and none of their pixel centres is inside. There
+    /// is nothing to scan-convert, and the pipeline counts it as drawn.
+    /// Told apart before the attribute planes are made, the larger part of a
+    /// setup — most triangles of a mesh far finer than the pixel grid end
+    /// here.
     Empty,
 }
 
@@ -278,6 +284,10 @@ pub struct TriangleSetup {
     edges: [Edge; 3],
     shape: Shape,
     rows: (u32, u32),
+    /// For a triangle of at most [`SMALL_ROWS`] rows, each row's covered
+    /// pixels `x0..x1` (`x0 == x1`: none), found in its setup; unused for a
+    /// taller one.
+    cover: [[u32; 2]; SMALL_ROWS],
     width: u32,
     x_ref: f64,
     y_ref: f64,
@@ -294,6 +304,15 @@ pub struct TriangleSetup {
     dzdy: f32,
     z_anchor: f32,
 }
+
+/// Triangles of at most this many rows have their rows' coverage found in
+/// their setup, before their attribute planes: a triangle that covers no
+/// pixel centre is then skipped ([`Skip::Empty`]) without them, and its
+/// spans are read, not stepped. Most triangles of a mesh finer than the
+/// pixel grid are this small, and many of them cover nothing (on a
+/// 10^6-triangle sphere at 1024², one in six of those with a pixel centre
+/// in their bounding box; on the teapot two in five).
+const SMALL_ROWS: usize = 2;
 
 /// `round(256·v)`, halves away from zero, for a finite `v` within the guard
 /// band: as `f64::round`, but as `⌊|x| + ½⌋` with the sign put back —
@@ -325,14 +344,9 @@ pub fn setup(
     cull: Cull,
     intensity: Option<[Vec3; 3]>,
 ) -> Result<TriangleSetup, Skip> {
-    setup_snapped::<true>(
-        v,
-        &v.map(|q| Snapped::of(&q)),
-        width,
-        height,
-        cull,
-        intensity,
-    )
+    setup_snapped::<true>(&v.map(|q| Snapped::of(&q)), width, height, cull, || {
+        (*v, intensity)
+    })
 }
 
 /// A vertex snapped to the sub-pixel grid, or why it cannot be drawn: the
@@ -354,6 +368,8 @@ enum VertexClass {
     Guard,
     /// A NaN or infinite coordinate.
     Invalid,
+    /// On or behind the near plane (marked by the pipeline).
+    Near,
 }
 
 impl Snapped {
@@ -381,22 +397,43 @@ impl Snapped {
         };
         Snapped { x: 0, y: 0, class }
     }
+
+    /// [`Snapped::of`] a vertex that lies on or behind the near plane if
+    /// `behind`: its triangles are skipped as [`Skip::Near`], before any
+    /// other test.
+    #[inline]
+    pub(crate) fn of_marked(v: &ScreenVertex, behind: bool) -> Snapped {
+        match behind {
+            true => Snapped {
+                x: 0,
+                y: 0,
+                class: VertexClass::Near,
+            },
+            false => Snapped::of(v),
+        }
+    }
 }
 
-/// [`setup`] of a triangle whose vertices `v` are already snapped (`s[i]`
-/// is [`Snapped::of`] `v[i]`), its spans carrying the depth plane only
-/// with `DEPTH_PLANE` (zero otherwise; a constant, so that the frames that
-/// do not need it pay nothing for it, not even a branch).
+/// [`setup`] of a triangle whose vertices are already snapped (`s[i]` is
+/// [`Snapped::of`] or [`Snapped::of_marked`] of vertex `i`), its spans
+/// carrying the depth plane only with `DEPTH_PLANE` (zero otherwise; a
+/// constant, so that the frames that do not need it pay nothing for it, not
+/// even a branch). `attributes` gives the vertices themselves and their
+/// Gouraud intensities; it is called only for a triangle that reaches its
+/// attribute planes, so that the triangles skipped on their snapped
+/// positions alone (culled, empty, ...: most of a mesh far finer than the
+/// pixel grid) never fetch them.
 pub(crate) fn setup_snapped<const DEPTH_PLANE: bool>(
-    v: &[ScreenVertex; 3],
     s: &[Snapped; 3],
     width: u32,
     height: u32,
     cull: Cull,
-    intensity: Option<[Vec3; 3]>,
+    attributes: impl FnOnce() -> ([ScreenVertex; 3], Option<[Vec3; 3]>),
 ) -> Result<TriangleSetup, Skip> {
-    // Reject what cannot be drawn: non-finite positions, then the guard band.
+    // Reject what cannot be drawn: a vertex behind the near plane, then
+    // non-finite positions, then the guard band.
     match s[0].class.max(s[1].class).max(s[2].class) {
+        VertexClass::Near => return Err(Skip::Near),
         VertexClass::Invalid => return Err(Skip::Invalid),
         VertexClass::Guard => return Err(Skip::Guard),
         VertexClass::Drawable => {}
@@ -451,8 +488,24 @@ pub(crate) fn setup_snapped<const DEPTH_PLANE: bool>(
     ]) else {
         return Err(Skip::Degenerate);
     };
+    // A small triangle's coverage, row by row: none, and it is empty.
+    let (r0, r1) = (r0 as u32, r1 as u32);
+    let mut cover = [[0u32; 2]; SMALL_ROWS];
+    if (r1 - r0) as usize <= SMALL_ROWS {
+        let mut covered = false;
+        for (y, c) in (r0..r1).zip(&mut cover) {
+            if let Some((x0, x1)) = coverage(&edges, width, y) {
+                *c = [x0, x1];
+                covered = true;
+            }
+        }
+        if !covered {
+            return Err(Skip::Empty);
+        }
+    }
 
     // Attribute planes through the snapped vertices, in f64.
+    let (v, intensity) = attributes();
     let q = p.map(|q| [q[0] as f64 / ONE as f64, q[1] as f64 / ONE as f64]);
     let vv = order.map(|i| &v[i]);
     let (x1, y1) = (q[1][0] - q[0][0], q[1][1] - q[0][1]);
@@ -494,7 +547,8 @@ pub(crate) fn setup_snapped<const DEPTH_PLANE: bool>(
     Ok(TriangleSetup {
         edges,
         shape,
-        rows: (r0 as u32, r1 as u32),
+        rows: (r0, r1),
+        cover,
         width,
         x_ref: q[0][0],
         y_ref: q[0][1],
@@ -515,6 +569,20 @@ pub(crate) fn setup_snapped<const DEPTH_PLANE: bool>(
     })
 }
 
+/// [`TriangleSetup::coverage`] of the triangle with `edges` in an image
+/// `width` pixels wide: each edge's bound on the row, from its division.
+#[inline]
+fn coverage(edges: &[Edge; 3], width: u32, y: u32) -> Option<(u32, u32)> {
+    let py = y as i64 * ONE + HALF;
+    let (mut lo, mut hi) = (0i64, width as i64 - 1);
+    for e in edges {
+        let (a, b) = e.row_range(py);
+        lo = lo.max(a);
+        hi = hi.min(b);
+    }
+    (lo <= hi).then(|| (lo as u32, hi as u32 + 1))
+}
+
 impl TriangleSetup {
     /// The rows that may hold pixels of the triangle (some may be empty).
     pub fn rows(&self) -> std::ops::Range<u32> {
@@ -523,14 +591,7 @@ impl TriangleSetup {
 
     /// The pixels `x0..x1` of row `y` covered under the top-left rule, clipped to the image.
     pub fn coverage(&self, y: u32) -> Option<(u32, u32)> {
-        let py = y as i64 * ONE + HALF;
-        let (mut lo, mut hi) = (0i64, self.width as i64 - 1);
-        for e in &self.edges {
-            let (a, b) = e.row_range(py);
-            lo = lo.max(a);
-            hi = hi.min(b);
-        }
-        (lo <= hi).then(|| (lo as u32, hi as u32 + 1))
+        coverage(&self.edges, self.width, y)
     }
 
     /// The span of row `y`, or `None` if the row covers no pixel.
@@ -541,22 +602,28 @@ impl TriangleSetup {
 
     /// Appends the spans of `rows` (clipped to the triangle's own rows) to
     /// `out`: the same spans as [`TriangleSetup::span`] row by row, with the
-    /// coverage stepped exactly from row to row (`EdgeStep`) instead of
-    /// three divisions a row.
-    ///
-    /// The edges' roles (two left edges and a right one, one and two, or
-    /// one of each and a horizontal edge) are found once per triangle, in
-    /// its setup, not once a row: each is a loop of its own, and the span's
-    /// per-triangle fields are made once a call and copied.
+    /// coverage stepped exactly from row to row instead of three divisions
+    /// a row — or, for a triangle of at most a few rows, read from what its
+    /// setup found — and the span's per-triangle fields made once a call
+    /// and copied.
     pub fn spans_in(&self, rows: std::ops::Range<u32>, out: &mut Vec<Span>) {
         let (y0, y1) = (rows.start.max(self.rows.0), rows.end.min(self.rows.1));
         if y0 >= y1 {
             return;
         }
-        let py = y0 as i64 * ONE + HALF;
-        let [a, b, c] = self.edges.map(|e| e.step_from(py));
         out.reserve((y1 - y0) as usize);
         let t = self.template();
+        if (self.rows.1 - self.rows.0) as usize <= SMALL_ROWS {
+            for y in y0..y1 {
+                let [x0, x1] = self.cover[(y - self.rows.0) as usize];
+                if x0 < x1 {
+                    out.push(self.span_from(&t, y, x0, x1));
+                }
+            }
+            return;
+        }
+        let py = y0 as i64 * ONE + HALF;
+        let [a, b, c] = self.edges.map(|e| e.step_from(py));
         match self.shape {
             Shape::TwoLeft => self.rows_with::<2, 1, false>(y0..y1, [a, b], [c], c, &t, out),
             Shape::TwoRight => self.rows_with::<1, 2, false>(y0..y1, [a], [b, c], c, &t, out),
@@ -720,10 +787,21 @@ mod tests {
             setup(&flat, 8, 8, Cull::None, None).err(),
             Some(Skip::Empty)
         );
-        // A bounding box holding a centre that the triangle misses is set up.
+        // A bounding box holding a centre that the triangle misses: told
+        // apart before the planes if it spans at most `SMALL_ROWS` rows, set
+        // up (with no spans) if taller.
         let miss = [vert(1.0, 1.0), vert(1.9, 1.0), vert(1.0, 1.9)];
-        let s = setup(&miss, 8, 8, Cull::None, None).unwrap();
+        assert_eq!(
+            setup(&miss, 8, 8, Cull::None, None).err(),
+            Some(Skip::Empty)
+        );
+        let sliver = [vert(0.0, 0.2), vert(4.0, 4.3), vert(4.0, 4.2)];
+        let s = setup(&sliver, 8, 8, Cull::None, None).unwrap();
+        assert!(s.rows().len() > SMALL_ROWS);
         assert!(s.rows().all(|y| s.coverage(y).is_none()));
+        let mut spans = Vec::new();
+        s.spans_in(0..8, &mut spans);
+        assert!(spans.is_empty());
         let far = [vert(-1e7, 0.0), vert(5.0, 0.0), vert(0.0, 3.0)];
         assert_eq!(setup(&far, 8, 8, Cull::None, None).err(), Some(Skip::Guard));
     }
