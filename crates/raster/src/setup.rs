@@ -314,6 +314,13 @@ pub struct TriangleSetup {
 /// in their bounding box; on the teapot two in five).
 const SMALL_ROWS: usize = 2;
 
+/// Whether a triangle of rows `r0..r1` is small ([`SMALL_ROWS`]): its
+/// setup finds its rows' coverage, and its spans are read from it.
+#[inline(always)]
+fn is_small(r0: u32, r1: u32) -> bool {
+    (r1 - r0) as usize <= SMALL_ROWS
+}
+
 /// `round(256·v)`, halves away from zero, for a finite `v` within the guard
 /// band: as `f64::round`, but as `⌊|x| + ½⌋` with the sign put back —
 /// exact, since `|x| < 2^28` leaves `|x| + ½` exact in `f64` — which
@@ -491,7 +498,7 @@ pub(crate) fn setup_snapped<const DEPTH_PLANE: bool>(
     // A small triangle's coverage, row by row: none, and it is empty.
     let (r0, r1) = (r0 as u32, r1 as u32);
     let mut cover = [[0u32; 2]; SMALL_ROWS];
-    if (r1 - r0) as usize <= SMALL_ROWS {
+    if is_small(r0, r1) {
         let mut covered = false;
         for (y, c) in (r0..r1).zip(&mut cover) {
             if let Some((x0, x1)) = coverage(&edges, width, y) {
@@ -613,7 +620,7 @@ impl TriangleSetup {
         }
         out.reserve((y1 - y0) as usize);
         let t = self.template();
-        if (self.rows.1 - self.rows.0) as usize <= SMALL_ROWS {
+        if is_small(self.rows.0, self.rows.1) {
             for y in y0..y1 {
                 let [x0, x1] = self.cover[(y - self.rows.0) as usize];
                 if x0 < x1 {
