@@ -500,6 +500,12 @@ impl Rgba8 {
         Rgba8(self.0.shuffle(idx))
     }
 
+    /// The 8 colours, lane `j` at index `j`.
+    #[inline(always)]
+    pub(crate) fn to_array(self) -> [u32; 8] {
+        self.0.to_array()
+    }
+
     /// Eight copies of one packed colour.
     #[inline(always)]
     pub(crate) fn splat(c: u32) -> Rgba8 {

@@ -7,8 +7,10 @@
 //! stores whole vectors. Full chunks are loaded and stored in place. The one
 //! tail of `rem < 8` pixels is, in a span of at least 8, rotated into the
 //! span's last 8 pixels and masked to its own lanes (the others are rewritten
-//! with what the previous chunk stored); in a shorter span it goes through
-//! stack arrays. Nothing outside the span's slices is ever read or written.
+//! with what the previous chunk stored, kept in registers, from a window
+//! loaded before the span's first store: no load waits on a store that
+//! overlaps it, see [`Frame`]); in a shorter span it is tested pixel by
+//! pixel. Nothing outside the span's slices is ever read or written.
 
 use glam::Vec3;
 use segshade_raster::{Span, SpanTarget};
@@ -61,28 +63,28 @@ pub(crate) trait Sink {
 /// mask of kept lanes.
 #[inline(always)]
 fn blend(color: &mut [u32], depth: &mut [f32], z: F8, c: Rgba8, lanes: Option<F8>) -> F8 {
+    blend_kept(color, depth, z, c, lanes).0
+}
+
+/// [`blend`], also returning the depths and colours it stored.
+#[inline(always)]
+fn blend_kept(
+    color: &mut [u32],
+    depth: &mut [f32],
+    z: F8,
+    c: Rgba8,
+    lanes: Option<F8>,
+) -> (F8, F8, Rgba8) {
     let d = F8::load(depth);
     let keep = match lanes {
         None => z.lt(d),
         Some(m) => m & z.lt(d),
     };
-    keep.select(z, d).store(depth);
-    Rgba8::select(keep, c, Rgba8::load(color)).store(color);
-    keep
-}
-
-/// Copies `src` (fewer than 8 values) into the front of `dst` with at most
-/// three fixed-size moves, instead of a `memcpy` call.
-#[inline(always)]
-fn copy_short<T: Copy>(dst: &mut [T], src: &[T]) {
-    let n = src.len().min(dst.len()).min(7);
-    let mut o = 0;
-    for k in [4, 2, 1] {
-        if n & k != 0 {
-            dst[o..o + k].copy_from_slice(&src[o..o + k]);
-            o += k;
-        }
-    }
+    let d = keep.select(z, d);
+    d.store(depth);
+    let c = Rgba8::select(keep, c, Rgba8::load(color));
+    c.store(color);
+    (keep, d, c)
 }
 
 /// Where the `rem < 8` pixels `i0 .. i0 + rem` that end a span go.
@@ -113,12 +115,57 @@ fn tail(n: usize, rem: usize) -> Tail {
 }
 
 /// The frame's pixels of one span.
+///
+/// A tail's window overlaps the chunk stored just before it, and a load
+/// that partly overlaps a store still in flight cannot take its data from
+/// the store: it waits for the store to reach the cache (a store-forwarding
+/// stall, once per span and buffer). So the window's depths and colours are
+/// loaded when the span starts, before any of its stores, and the last full
+/// chunk's stored values are kept; the tail then blends its own lanes
+/// against the loaded window and takes the others from that chunk, with no
+/// load after a store. Where the chunks did not come in order (the last
+/// full chunk not just before the tail, or a chunk written over the
+/// tail's pixels), the tail loads the window as it is then.
 pub(crate) struct Frame<'a> {
     color: &'a mut [u32],
     depth: &'a mut [f32],
+    /// The window `n − 8 .. n` as the span found it, for a span with a tail
+    /// and at least 8 pixels.
+    window: Option<(F8, Rgba8)>,
+    /// The last full chunk stored: its first pixel (`usize::MAX` before
+    /// any), depths and colours.
+    last: (usize, F8, Rgba8),
+    /// One past the last pixel any full chunk wrote.
+    end: usize,
 }
 
-impl Frame<'_> {
+impl<'a> Frame<'a> {
+    /// The sink for a span's slices of the frame.
+    #[inline(always)]
+    fn new(color: &'a mut [u32], depth: &'a mut [f32]) -> Frame<'a> {
+        let n = color.len().min(depth.len());
+        let window = (n >= 8 && !n.is_multiple_of(8))
+            .then(|| (F8::load(&depth[n - 8..n]), Rgba8::load(&color[n - 8..n])));
+        Frame {
+            color,
+            depth,
+            window,
+            last: (usize::MAX, F8::splat(0.0), Rgba8::splat(0)),
+            end: 0,
+        }
+    }
+
+    /// [`Sink::put`], returning the mask of kept lanes and remembering
+    /// what it stored for the tail.
+    #[inline(always)]
+    fn put_kept(&mut self, i0: usize, z: F8, c: Color) -> F8 {
+        let (cs, ds) = (&mut self.color[i0..i0 + 8], &mut self.depth[i0..i0 + 8]);
+        let (keep, d, c) = blend_kept(cs, ds, z, c.packed(), None);
+        self.last = (i0, d, c);
+        self.end = self.end.max(i0 + 8);
+        keep
+    }
+
     /// The tail's depth test; returns which lanes of the chunk were kept.
     #[inline(always)]
     fn tail(&mut self, i0: usize, rem: usize, z: F8, c: Rgba8) -> u32 {
@@ -128,16 +175,35 @@ impl Frame<'_> {
                 let lanes = <F8 as Lanes>::iota().gt(F8::splat(shift as f32 - 0.5));
                 let (z, c) = (rotate(z, rem), c.rotate(rem));
                 let (cs, ds) = (&mut self.color[base..n], &mut self.depth[base..n]);
-                mask_bits(blend(cs, ds, z, c, Some(lanes))) >> shift
+                let (at, d_last, c_last) = self.last;
+                match self.window {
+                    Some((d, old)) if at.wrapping_add(8) == i0 && self.end <= i0 => {
+                        let keep = lanes & z.lt(d);
+                        let ours = keep.select(z, d);
+                        lanes.select(ours, rotate(d_last, rem)).store(ds);
+                        let ours = Rgba8::select(keep, c, old);
+                        Rgba8::select(lanes, ours, c_last.rotate(rem)).store(cs);
+                        mask_bits(keep) >> shift
+                    }
+                    _ => mask_bits(blend(cs, ds, z, c, Some(lanes))) >> shift,
+                }
             }
             Tail::Short => {
-                let (mut cc, mut dd) = ([0u32; 8], [f32::INFINITY; 8]);
-                copy_short(&mut cc, &self.color[i0..n]);
-                copy_short(&mut dd, &self.depth[i0..n]);
-                let keep = mask_bits(blend(&mut cc, &mut dd, z, c, None));
-                copy_short(&mut self.color[i0..n], &cc[..n - i0]);
-                copy_short(&mut self.depth[i0..n], &dd[..n - i0]);
-                keep & ((1 << rem) - 1)
+                // Pixel by pixel from the chunk's lanes, spilled once: a
+                // pixel load contained in one earlier store takes its data
+                // from it, whereas a vector assembled on the stack from the
+                // pixels' smaller stores would wait for them to reach the
+                // cache (a store-forwarding stall per buffer).
+                let (z, c) = (z.to_array(), c.to_array());
+                let mut bits = 0;
+                let (cs, ds) = (&mut self.color[i0..n], &mut self.depth[i0..n]);
+                for (j, (cp, dp)) in cs.iter_mut().zip(ds.iter_mut()).enumerate().take(rem) {
+                    let keep = z[j] < *dp;
+                    *dp = if keep { z[j] } else { *dp };
+                    *cp = if keep { c[j] } else { *cp };
+                    bits |= (keep as u32) << j;
+                }
+                bits
             }
         }
     }
@@ -151,13 +217,7 @@ impl Sink for Frame<'_> {
 
     #[inline(always)]
     fn put(&mut self, i0: usize, z: F8, c: Color) {
-        blend(
-            &mut self.color[i0..i0 + 8],
-            &mut self.depth[i0..i0 + 8],
-            z,
-            c.packed(),
-            None,
-        );
+        self.put_kept(i0, z, c);
     }
 
     #[inline(always)]
@@ -193,14 +253,7 @@ impl Sink for Captured<'_> {
 
     #[inline(always)]
     fn put(&mut self, i0: usize, z: F8, c: Color) {
-        let f = &mut self.frame;
-        let keep = blend(
-            &mut f.color[i0..i0 + 8],
-            &mut f.depth[i0..i0 + 8],
-            z,
-            c.packed(),
-            None,
-        );
+        let keep = self.frame.put_kept(i0, z, c);
         self.keep(i0, 8, mask_bits(keep), &c);
     }
 
@@ -220,10 +273,7 @@ pub(crate) trait Kernel {
 /// Runs `k` on the target, monomorphised for the sink the target needs.
 #[inline(always)]
 pub(crate) fn with_sink<K: Kernel>(target: SpanTarget<'_>, k: &K) {
-    let frame = Frame {
-        color: target.color,
-        depth: target.depth,
-    };
+    let frame = Frame::new(target.color, target.depth);
     match target.intensity {
         None => k.run(&mut { frame }),
         Some(intensity) => k.run(&mut Captured { frame, intensity }),
@@ -324,6 +374,70 @@ pub(crate) fn intensities(span: &Span, i0: usize) -> [F8; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A span's pixels end as a pixel-by-pixel depth test of the same
+    /// chunks, in the same order, leaves them, for every length up to 27
+    /// (short spans, tails in a window, spans of whole chunks) and the
+    /// kept lanes are reported: with the chunks in order (the window
+    /// loaded first), in reverse and with a chunk written over the tail's
+    /// pixels before the tail (the window loaded when the tail comes).
+    #[test]
+    fn sinks_store_what_a_pixel_loop_would() {
+        let z = |i: usize, off: f32| 0.5 + off + if i.is_multiple_of(5) { 0.375 } else { 0.0 };
+        let level = |i: usize, off: f32| (i * 7 % 200) as f32 + if off != 0.0 { 40.0 } else { 0.0 };
+        for n in 1..=27usize {
+            let (full, rem) = (n / 8, n % 8);
+            let in_order: Vec<(usize, f32)> = (0..full).map(|k| (8 * k, 0.0)).collect();
+            let mut orders = vec![in_order.clone(), in_order.iter().rev().copied().collect()];
+            if n > 8 && rem > 0 {
+                let mut over = in_order.clone();
+                over.push((n - 8, -0.25));
+                orders.push(over.clone());
+                // The last full chunk again just before the tail, after
+                // the chunk over the tail's pixels.
+                over.push(in_order[full - 1]);
+                orders.push(over);
+            }
+            for chunks in orders {
+                let d0: Vec<f32> = (0..n)
+                    .map(|i| if i.is_multiple_of(3) { 0.25 } else { 0.75 })
+                    .collect();
+                let c0: Vec<u32> = (0..n).map(|i| 0x1000 + i as u32).collect();
+                let (mut d, mut c) = (d0.clone(), c0.clone());
+                let (mut want_d, mut want_c) = (d0.clone(), c0.clone());
+                let mut model = |i0: usize, len: usize, off: f32| {
+                    let mut bits = 0;
+                    for j in 0..len {
+                        let i = i0 + j;
+                        if z(i, off) < want_d[i] {
+                            want_d[i] = z(i, off);
+                            want_c[i] = 0xff00_0000 | level(i, off) as u32;
+                            bits |= 1 << j;
+                        }
+                    }
+                    bits
+                };
+                let chunk = |i0: usize, off: f32| {
+                    let zs = F8::new(std::array::from_fn(|j| z(i0 + j, off)));
+                    let r = F8::new(std::array::from_fn(|j| level(i0 + j, off)));
+                    (zs, Color::Levels([r, F8::splat(0.0), F8::splat(0.0)]))
+                };
+                let mut sink = Frame::new(&mut c, &mut d);
+                for &(i0, off) in &chunks {
+                    let (zs, col) = chunk(i0, off);
+                    let kept = mask_bits(sink.put_kept(i0, zs, col));
+                    assert_eq!(kept, model(i0, 8, off), "n {n}, chunk {i0}");
+                }
+                if rem > 0 {
+                    let (zs, col) = chunk(8 * full, 0.0);
+                    let kept = sink.tail(8 * full, rem, zs, col.packed());
+                    assert_eq!(kept, model(8 * full, rem, 0.0), "n {n}, tail");
+                }
+                assert_eq!(d, want_d, "n {n}, {chunks:?}");
+                assert_eq!(c, want_c, "n {n}, {chunks:?}");
+            }
+        }
+    }
 
     /// The lanes step exactly as the rasterizer's rule, bit for bit.
     #[test]
