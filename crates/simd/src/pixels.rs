@@ -56,6 +56,10 @@ pub(crate) trait Sink {
     fn put(&mut self, i0: usize, z: F8, c: Color);
     /// The same for the `n < 8` pixels `i0 .. i0 + n` that end the span.
     fn put_tail(&mut self, i0: usize, n: usize, z: F8, c: Color);
+    /// [`Sink::put`] of the full chunk `i0 .. i0 + 8` and then
+    /// [`Sink::put_tail`] of the `rem` pixels after it that end the span
+    /// (`0 < rem < 8`), with every load before the first store.
+    fn put_with_tail(&mut self, i0: usize, z: F8, c: Color, rem: usize, zt: F8, ct: Color);
 }
 
 /// Depth test and blend of the 8 pixels of `color`/`depth` (slices of at
@@ -63,28 +67,14 @@ pub(crate) trait Sink {
 /// mask of kept lanes.
 #[inline(always)]
 fn blend(color: &mut [u32], depth: &mut [f32], z: F8, c: Rgba8, lanes: Option<F8>) -> F8 {
-    blend_kept(color, depth, z, c, lanes).0
-}
-
-/// [`blend`], also returning the depths and colours it stored.
-#[inline(always)]
-fn blend_kept(
-    color: &mut [u32],
-    depth: &mut [f32],
-    z: F8,
-    c: Rgba8,
-    lanes: Option<F8>,
-) -> (F8, F8, Rgba8) {
     let d = F8::load(depth);
     let keep = match lanes {
         None => z.lt(d),
         Some(m) => m & z.lt(d),
     };
-    let d = keep.select(z, d);
-    d.store(depth);
-    let c = Rgba8::select(keep, c, Rgba8::load(color));
-    c.store(color);
-    (keep, d, c)
+    keep.select(z, d).store(depth);
+    Rgba8::select(keep, c, Rgba8::load(color)).store(color);
+    keep
 }
 
 /// Where the `rem < 8` pixels `i0 .. i0 + rem` that end a span go.
@@ -115,55 +105,64 @@ fn tail(n: usize, rem: usize) -> Tail {
 }
 
 /// The frame's pixels of one span.
-///
-/// A tail's window overlaps the chunk stored just before it, and a load
-/// that partly overlaps a store still in flight cannot take its data from
-/// the store: it waits for the store to reach the cache (a store-forwarding
-/// stall, once per span and buffer). So the window's depths and colours are
-/// loaded when the span starts, before any of its stores, and the last full
-/// chunk's stored values are kept; the tail then blends its own lanes
-/// against the loaded window and takes the others from that chunk, with no
-/// load after a store. Where the chunks did not come in order (the last
-/// full chunk not just before the tail, or a chunk written over the
-/// tail's pixels), the tail loads the window as it is then.
 pub(crate) struct Frame<'a> {
     color: &'a mut [u32],
     depth: &'a mut [f32],
-    /// The window `n − 8 .. n` as the span found it, for a span with a tail
-    /// and at least 8 pixels.
-    window: Option<(F8, Rgba8)>,
-    /// The last full chunk stored: its first pixel (`usize::MAX` before
-    /// any), depths and colours.
-    last: (usize, F8, Rgba8),
-    /// One past the last pixel any full chunk wrote.
-    end: usize,
 }
 
 impl<'a> Frame<'a> {
-    /// The sink for a span's slices of the frame.
-    #[inline(always)]
-    fn new(color: &'a mut [u32], depth: &'a mut [f32]) -> Frame<'a> {
-        let n = color.len().min(depth.len());
-        let window = (n >= 8 && !n.is_multiple_of(8))
-            .then(|| (F8::load(&depth[n - 8..n]), Rgba8::load(&color[n - 8..n])));
-        Frame {
-            color,
-            depth,
-            window,
-            last: (usize::MAX, F8::splat(0.0), Rgba8::splat(0)),
-            end: 0,
-        }
-    }
-
-    /// [`Sink::put`], returning the mask of kept lanes and remembering
-    /// what it stored for the tail.
+    /// [`Sink::put`], returning the mask of kept lanes.
     #[inline(always)]
     fn put_kept(&mut self, i0: usize, z: F8, c: Color) -> F8 {
         let (cs, ds) = (&mut self.color[i0..i0 + 8], &mut self.depth[i0..i0 + 8]);
-        let (keep, d, c) = blend_kept(cs, ds, z, c.packed(), None);
-        self.last = (i0, d, c);
-        self.end = self.end.max(i0 + 8);
-        keep
+        blend(cs, ds, z, c.packed(), None)
+    }
+
+    /// [`Sink::put_with_tail`]; returns the kept lanes of the chunk and of
+    /// the tail.
+    ///
+    /// The tail's window `n − 8 .. n` overlaps the chunk, and a load that
+    /// partly overlaps a store still in flight cannot take its data from
+    /// the store: it waits for the store to reach the cache (a
+    /// store-forwarding stall, once per span and buffer). So both are
+    /// loaded before either is stored, and the window's lanes that are the
+    /// chunk's pixels take what the chunk stores.
+    #[inline(always)]
+    fn pair(&mut self, i0: usize, z: F8, c: Rgba8, rem: usize, zt: F8, ct: Rgba8) -> (u32, u32) {
+        let n = self.len();
+        if i0 + 8 + rem != n || rem == 0 || rem >= 8 {
+            let kept = blend(
+                &mut self.color[i0..i0 + 8],
+                &mut self.depth[i0..i0 + 8],
+                z,
+                c,
+                None,
+            );
+            return (mask_bits(kept), self.tail(i0 + 8, rem, zt, ct));
+        }
+        let (base, shift) = (n - 8, 8 - rem);
+        let (d_old, c_old) = (
+            F8::load(&self.depth[i0..i0 + 8]),
+            Rgba8::load(&self.color[i0..i0 + 8]),
+        );
+        let (dw, cw) = (
+            F8::load(&self.depth[base..n]),
+            Rgba8::load(&self.color[base..n]),
+        );
+        let keep = z.lt(d_old);
+        let (d, c) = (keep.select(z, d_old), Rgba8::select(keep, c, c_old));
+        d.store(&mut self.depth[i0..i0 + 8]);
+        c.store(&mut self.color[i0..i0 + 8]);
+        let lanes = <F8 as Lanes>::iota().gt(F8::splat(shift as f32 - 0.5));
+        let (zt, ct) = (rotate(zt, rem), ct.rotate(rem));
+        let kt = lanes & zt.lt(dw);
+        let ours = kt.select(zt, dw);
+        lanes
+            .select(ours, rotate(d, rem))
+            .store(&mut self.depth[base..n]);
+        let ours = Rgba8::select(kt, ct, cw);
+        Rgba8::select(lanes, ours, c.rotate(rem)).store(&mut self.color[base..n]);
+        (mask_bits(keep), mask_bits(kt) >> shift)
     }
 
     /// The tail's depth test; returns which lanes of the chunk were kept.
@@ -175,18 +174,7 @@ impl<'a> Frame<'a> {
                 let lanes = <F8 as Lanes>::iota().gt(F8::splat(shift as f32 - 0.5));
                 let (z, c) = (rotate(z, rem), c.rotate(rem));
                 let (cs, ds) = (&mut self.color[base..n], &mut self.depth[base..n]);
-                let (at, d_last, c_last) = self.last;
-                match self.window {
-                    Some((d, old)) if at.wrapping_add(8) == i0 && self.end <= i0 => {
-                        let keep = lanes & z.lt(d);
-                        let ours = keep.select(z, d);
-                        lanes.select(ours, rotate(d_last, rem)).store(ds);
-                        let ours = Rgba8::select(keep, c, old);
-                        Rgba8::select(lanes, ours, c_last.rotate(rem)).store(cs);
-                        mask_bits(keep) >> shift
-                    }
-                    _ => mask_bits(blend(cs, ds, z, c, Some(lanes))) >> shift,
-                }
+                mask_bits(blend(cs, ds, z, c, Some(lanes))) >> shift
             }
             Tail::Short => {
                 // Pixel by pixel from the chunk's lanes, spilled once: a
@@ -223,6 +211,11 @@ impl Sink for Frame<'_> {
     #[inline(always)]
     fn put_tail(&mut self, i0: usize, rem: usize, z: F8, c: Color) {
         self.tail(i0, rem, z, c.packed());
+    }
+
+    #[inline(always)]
+    fn put_with_tail(&mut self, i0: usize, z: F8, c: Color, rem: usize, zt: F8, ct: Color) {
+        self.pair(i0, z, c.packed(), rem, zt, ct.packed());
     }
 }
 
@@ -262,6 +255,13 @@ impl Sink for Captured<'_> {
         let bits = self.frame.tail(i0, rem, z, c.packed());
         self.keep(i0, rem, bits, &c);
     }
+
+    #[inline(always)]
+    fn put_with_tail(&mut self, i0: usize, z: F8, c: Color, rem: usize, zt: F8, ct: Color) {
+        let (bits, tail) = self.frame.pair(i0, z, c.packed(), rem, zt, ct.packed());
+        self.keep(i0, 8, bits, &c);
+        self.keep(i0 + 8, rem, tail, &ct);
+    }
 }
 
 /// Something that shades one span into any [`Sink`].
@@ -273,7 +273,10 @@ pub(crate) trait Kernel {
 /// Runs `k` on the target, monomorphised for the sink the target needs.
 #[inline(always)]
 pub(crate) fn with_sink<K: Kernel>(target: SpanTarget<'_>, k: &K) {
-    let frame = Frame::new(target.color, target.depth);
+    let frame = Frame {
+        color: target.color,
+        depth: target.depth,
+    };
     match target.intensity {
         None => k.run(&mut { frame }),
         Some(intensity) => k.run(&mut Captured { frame, intensity }),
@@ -299,13 +302,21 @@ pub(crate) fn for_chunks<S: Sink, C: Chunks>(px: &mut S, n: usize, src: &mut C) 
 #[inline(always)]
 pub(crate) fn for_chunks_from<S: Sink, C: Chunks>(px: &mut S, from: usize, n: usize, src: &mut C) {
     let n = n.min(px.len());
+    let rem = n.saturating_sub(from) % 8;
+    // With a tail, the last full chunk goes with it (`put_with_tail`).
+    let paired = rem > 0 && n >= from + 8 + rem;
+    let plain = if paired { n - rem - 8 } else { n - rem };
     let mut i0 = from;
-    while i0 + 8 <= n {
+    while i0 + 8 <= plain {
         let (z, c) = src.chunk(i0);
         px.put(i0, z, c);
         i0 += 8;
     }
-    if i0 < n {
+    if paired {
+        let (z, c) = src.chunk(i0);
+        let (zt, ct) = src.chunk(i0 + 8);
+        px.put_with_tail(i0, z, c, rem, zt, ct);
+    } else if i0 < n {
         let (z, c) = src.chunk(i0);
         px.put_tail(i0, n - i0, z, c);
     }
@@ -385,6 +396,11 @@ mod tests {
     fn sinks_store_what_a_pixel_loop_would() {
         let z = |i: usize, off: f32| 0.5 + off + if i.is_multiple_of(5) { 0.375 } else { 0.0 };
         let level = |i: usize, off: f32| (i * 7 % 200) as f32 + if off != 0.0 { 40.0 } else { 0.0 };
+        let chunk = |i0: usize, off: f32| {
+            let zs = F8::new(std::array::from_fn(|j| z(i0 + j, off)));
+            let r = F8::new(std::array::from_fn(|j| level(i0 + j, off)));
+            (zs, Color::Levels([r, F8::splat(0.0), F8::splat(0.0)]))
+        };
         for n in 1..=27usize {
             let (full, rem) = (n / 8, n % 8);
             let in_order: Vec<(usize, f32)> = (0..full).map(|k| (8 * k, 0.0)).collect();
@@ -417,12 +433,10 @@ mod tests {
                     }
                     bits
                 };
-                let chunk = |i0: usize, off: f32| {
-                    let zs = F8::new(std::array::from_fn(|j| z(i0 + j, off)));
-                    let r = F8::new(std::array::from_fn(|j| level(i0 + j, off)));
-                    (zs, Color::Levels([r, F8::splat(0.0), F8::splat(0.0)]))
+                let mut sink = Frame {
+                    color: &mut c,
+                    depth: &mut d,
                 };
-                let mut sink = Frame::new(&mut c, &mut d);
                 for &(i0, off) in &chunks {
                     let (zs, col) = chunk(i0, off);
                     let kept = mask_bits(sink.put_kept(i0, zs, col));
@@ -436,6 +450,32 @@ mod tests {
                 assert_eq!(d, want_d, "n {n}, {chunks:?}");
                 assert_eq!(c, want_c, "n {n}, {chunks:?}");
             }
+            // The chunks as `for_chunks` walks them: the last full one
+            // with the tail, both loaded before either is stored.
+            struct Src<F>(F);
+            impl<F: FnMut(usize) -> (F8, Color)> Chunks for Src<F> {
+                fn chunk(&mut self, i0: usize) -> (F8, Color) {
+                    (self.0)(i0)
+                }
+            }
+            let d0: Vec<f32> = (0..n)
+                .map(|i| if i.is_multiple_of(3) { 0.25 } else { 0.75 })
+                .collect();
+            let c0: Vec<u32> = (0..n).map(|i| 0x1000 + i as u32).collect();
+            let (mut d, mut c) = (d0.clone(), c0.clone());
+            let (mut want_d, mut want_c) = (d0, c0);
+            for i in 0..n {
+                if z(i, 0.0) < want_d[i] {
+                    want_d[i] = z(i, 0.0);
+                    want_c[i] = 0xff00_0000 | level(i, 0.0) as u32;
+                }
+            }
+            let mut sink = Frame {
+                color: &mut c,
+                depth: &mut d,
+            };
+            for_chunks(&mut sink, n, &mut Src(|i0| chunk(i0, 0.0)));
+            assert_eq!((d, c), (want_d, want_c), "n {n}, for_chunks");
         }
     }
 
