@@ -602,8 +602,8 @@ fn pool(threads: usize) -> Option<Arc<rayon::ThreadPool>> {
 }
 
 /// The largest band, in bytes of frame buffers: a band is cleared and then
-/// drawn while its rows stay in a core's L2 cache (2 MiB a core on the
-/// machine of `results/env.txt`), as tile renderers clear a tile on its
+/// drawn while its rows stay in a core's L2 cache (512 KiB a core on the
+/// Zen 2 machine of `results/env.txt`), as tile renderers clear a tile on its
 /// first touch (Mesa's llvmpipe records a clear as a per-tile command on
 /// its 64×64 tiles) rather than the whole frame up front. 512 KiB (64 rows
 /// of 1024 pixels) drew SIMD flat on the sphere (n = 1000, 1024²) in
