@@ -7,10 +7,11 @@
 //! stores whole vectors. Full chunks are loaded and stored in place. The one
 //! tail of `rem < 8` pixels is, in a span of at least 8, rotated into the
 //! span's last 8 pixels and masked to its own lanes (the others are rewritten
-//! with what the previous chunk stored, kept in registers, from a window
-//! loaded before the span's first store: no load waits on a store that
-//! overlaps it, see [`Frame`]); in a shorter span it is tested pixel by
-//! pixel. Nothing outside the span's slices is ever read or written.
+//! with what the previous chunk stored); where the chunks come from
+//! [`for_chunks`], that previous chunk and the window are loaded together
+//! before either is stored ([`Sink::put_with_tail`]), so that no load waits
+//! on a store that overlaps it. In a shorter span the tail is tested pixel
+//! by pixel. Nothing outside the span's slices is ever read or written.
 
 use glam::Vec3;
 use segshade_raster::{Span, SpanTarget};
@@ -110,7 +111,7 @@ pub(crate) struct Frame<'a> {
     depth: &'a mut [f32],
 }
 
-impl<'a> Frame<'a> {
+impl Frame<'_> {
     /// [`Sink::put`], returning the mask of kept lanes.
     #[inline(always)]
     fn put_kept(&mut self, i0: usize, z: F8, c: Color) -> F8 {
