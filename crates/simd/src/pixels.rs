@@ -93,6 +93,12 @@ enum Tail {
     Short,
 }
 
+/// The window's lanes from `shift` on: those of the tail's own pixels.
+#[inline(always)]
+fn window_lanes(shift: usize) -> F8 {
+    <F8 as Lanes>::iota().gt(F8::splat(shift as f32 - 0.5))
+}
+
 #[inline(always)]
 fn tail(n: usize, rem: usize) -> Tail {
     if n >= 8 {
@@ -154,7 +160,7 @@ impl Frame<'_> {
         let (d, c) = (keep.select(z, d_old), Rgba8::select(keep, c, c_old));
         d.store(&mut self.depth[i0..i0 + 8]);
         c.store(&mut self.color[i0..i0 + 8]);
-        let lanes = <F8 as Lanes>::iota().gt(F8::splat(shift as f32 - 0.5));
+        let lanes = window_lanes(shift);
         let (zt, ct) = (rotate(zt, rem), ct.rotate(rem));
         let kt = lanes & zt.lt(dw);
         let ours = kt.select(zt, dw);
@@ -172,7 +178,7 @@ impl Frame<'_> {
         let n = self.len();
         match tail(n, rem) {
             Tail::Window { base, shift } => {
-                let lanes = <F8 as Lanes>::iota().gt(F8::splat(shift as f32 - 0.5));
+                let lanes = window_lanes(shift);
                 let (z, c) = (rotate(z, rem), c.rotate(rem));
                 let (cs, ds) = (&mut self.color[base..n], &mut self.depth[base..n]);
                 mask_bits(blend(cs, ds, z, c, Some(lanes))) >> shift
@@ -390,9 +396,10 @@ mod tests {
     /// A span's pixels end as a pixel-by-pixel depth test of the same
     /// chunks, in the same order, leaves them, for every length up to 27
     /// (short spans, tails in a window, spans of whole chunks) and the
-    /// kept lanes are reported: with the chunks in order (the window
-    /// loaded first), in reverse and with a chunk written over the tail's
-    /// pixels before the tail (the window loaded when the tail comes).
+    /// kept lanes are reported: with the chunks put one by one (in order,
+    /// in reverse, with a chunk written over the tail's pixels before the
+    /// tail) and as `for_chunks` walks them (the last full chunk paired
+    /// with the tail).
     #[test]
     fn sinks_store_what_a_pixel_loop_would() {
         let z = |i: usize, off: f32| 0.5 + off + if i.is_multiple_of(5) { 0.375 } else { 0.0 };
@@ -415,14 +422,14 @@ mod tests {
                 over.push(in_order[full - 1]);
                 orders.push(over);
             }
-            for chunks in orders {
-                let d0: Vec<f32> = (0..n)
-                    .map(|i| if i.is_multiple_of(3) { 0.25 } else { 0.75 })
-                    .collect();
-                let c0: Vec<u32> = (0..n).map(|i| 0x1000 + i as u32).collect();
-                let (mut d, mut c) = (d0.clone(), c0.clone());
-                let (mut want_d, mut want_c) = (d0.clone(), c0.clone());
-                let mut model = |i0: usize, len: usize, off: f32| {
+            let d0: Vec<f32> = (0..n)
+                .map(|i| if i.is_multiple_of(3) { 0.25 } else { 0.75 })
+                .collect();
+            let c0: Vec<u32> = (0..n).map(|i| 0x1000 + i as u32).collect();
+            // The pixel-by-pixel depth test of `len` pixels from `i0`,
+            // returning the kept ones.
+            let model =
+                |want_d: &mut [f32], want_c: &mut [u32], i0: usize, len: usize, off: f32| {
                     let mut bits = 0;
                     for j in 0..len {
                         let i = i0 + j;
@@ -434,6 +441,9 @@ mod tests {
                     }
                     bits
                 };
+            for chunks in orders {
+                let (mut d, mut c) = (d0.clone(), c0.clone());
+                let (mut want_d, mut want_c) = (d0.clone(), c0.clone());
                 let mut sink = Frame {
                     color: &mut c,
                     depth: &mut d,
@@ -441,12 +451,14 @@ mod tests {
                 for &(i0, off) in &chunks {
                     let (zs, col) = chunk(i0, off);
                     let kept = mask_bits(sink.put_kept(i0, zs, col));
-                    assert_eq!(kept, model(i0, 8, off), "n {n}, chunk {i0}");
+                    let want = model(&mut want_d, &mut want_c, i0, 8, off);
+                    assert_eq!(kept, want, "n {n}, chunk {i0}");
                 }
                 if rem > 0 {
                     let (zs, col) = chunk(8 * full, 0.0);
                     let kept = sink.tail(8 * full, rem, zs, col.packed());
-                    assert_eq!(kept, model(8 * full, rem, 0.0), "n {n}, tail");
+                    let want = model(&mut want_d, &mut want_c, 8 * full, rem, 0.0);
+                    assert_eq!(kept, want, "n {n}, tail");
                 }
                 assert_eq!(d, want_d, "n {n}, {chunks:?}");
                 assert_eq!(c, want_c, "n {n}, {chunks:?}");
@@ -459,18 +471,9 @@ mod tests {
                     (self.0)(i0)
                 }
             }
-            let d0: Vec<f32> = (0..n)
-                .map(|i| if i.is_multiple_of(3) { 0.25 } else { 0.75 })
-                .collect();
-            let c0: Vec<u32> = (0..n).map(|i| 0x1000 + i as u32).collect();
             let (mut d, mut c) = (d0.clone(), c0.clone());
             let (mut want_d, mut want_c) = (d0, c0);
-            for i in 0..n {
-                if z(i, 0.0) < want_d[i] {
-                    want_d[i] = z(i, 0.0);
-                    want_c[i] = 0xff00_0000 | level(i, 0.0) as u32;
-                }
-            }
+            model(&mut want_d, &mut want_c, 0, n, 0.0);
             let mut sink = Frame {
                 color: &mut c,
                 depth: &mut d,
