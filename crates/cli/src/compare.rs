@@ -30,7 +30,8 @@ pub struct CompareArgs {
     /// batch width to phong, hybrid and adaptive, the strategy to hybrid and
     /// adaptive; a token for a choice the method does not make is an error.
     /// `null` shades nothing: the frame's fixed cost; `floor` is its memory
-    /// traffic alone (clearing plus a depth-tested write of the covered pixels).
+    /// traffic alone (clearing plus a depth-tested write of the covered pixels),
+    /// `floor@spans` the same pixels written as the pipeline's spans.
     #[arg(long, value_delimiter = ',', value_parser = parse_variant,
           default_value = "exact,phong,gouraud,hybrid:2,hybrid:4,hybrid:8,hybrid:16")]
     methods: Vec<Variant>,

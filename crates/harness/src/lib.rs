@@ -677,7 +677,11 @@ pub fn backend_tolerance(
                 return None;
             }
             match method {
-                Method::Flat | Method::Gouraud | Method::Null | Method::Floor => Some(0.0),
+                Method::Flat
+                | Method::Gouraud
+                | Method::Null
+                | Method::Floor
+                | Method::FloorSpans => Some(0.0),
                 // No twin tolerance is derived for these yet: each backend
                 // is checked against its own bounds and the range rules.
                 Method::Exact

@@ -120,7 +120,7 @@ impl fmt::Display for Variant {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if self.is_default() {
             write!(f, "{}", self.method)
-        } else if matches!(self.method, Method::CoarseReplicate(_)) {
+        } else if matches!(self.method, Method::CoarseReplicate(_) | Method::FloorSpans) {
             write!(f, "{}+{}", self.method, self.simd)
         } else {
             write!(f, "{}@{}", self.method, self.simd)
@@ -130,21 +130,27 @@ impl fmt::Display for Variant {
 
 impl FromStr for Variant {
     type Err = ParseMethodError;
-    /// `METHOD[@VARIANT]`; `coarse:L@replicate` is a method of its own, so
-    /// its `replicate` token stays with the method (`coarse:4@replicate+b4`
-    /// is the method `coarse:4@replicate` in the variant `b4`).
+    /// `METHOD[@VARIANT]`; `coarse:L@replicate` and `floor@spans` are
+    /// methods of their own, so their `replicate` and `spans` tokens stay
+    /// with the method (`coarse:4@replicate+b4` is the method
+    /// `coarse:4@replicate` in the variant `b4`).
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let (m, v) = s.split_once('@').unwrap_or((s, ""));
         let tokens: Vec<&str> = v.split('+').collect();
-        let (m, v) = match tokens.iter().position(|&t| t == "replicate") {
-            Some(i) if m.starts_with("coarse:") => {
+        let own = match m {
+            "floor" => "spans",
+            _ if m.starts_with("coarse:") => "replicate",
+            _ => "",
+        };
+        let (m, v) = match tokens.iter().position(|&t| !own.is_empty() && t == own) {
+            Some(i) => {
                 let rest: Vec<&str> = tokens
                     .iter()
                     .enumerate()
                     .filter(|&(j, _)| j != i)
                     .map(|(_, t)| *t)
                     .collect();
-                (format!("{m}@replicate"), rest.join("+"))
+                (format!("{m}@{own}"), rest.join("+"))
             }
             _ => (m.to_string(), v.to_string()),
         };
@@ -235,5 +241,14 @@ mod tests {
         assert_eq!(v.simd.rsqrt, crate::Rsqrt::Estimate);
         assert_eq!(v.to_string().parse::<Variant>(), Ok(v));
         assert!("hybrid:4@replicate".parse::<Variant>().is_err());
+        let v: Variant = "floor@spans".parse().unwrap();
+        assert_eq!(v.method, Method::FloorSpans);
+        assert_eq!(v.to_string(), "floor@spans");
+        let v: Variant = "hybrid:8".parse().unwrap();
+        assert_eq!((v.method, v.is_default()), (Method::Hybrid(8), true));
+        let e = "floor@spans+estimate".parse::<Variant>().unwrap_err().0;
+        assert!(e.contains("no reciprocal square root"), "{e}");
+        assert!("null@spans".parse::<Variant>().is_err());
+        assert!("floor@replicate".parse::<Variant>().is_err());
     }
 }

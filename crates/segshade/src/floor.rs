@@ -11,9 +11,19 @@
 //! the render's threads as the pipeline shares them. No transform, no
 //! setup, no spans, no shading: what is left of a frame's time above the
 //! floor is what the pipeline and the shader add.
+//!
+//! [`Method::FloorSpans`] writes the same pixels as the pipeline's own
+//! spans instead ([`Coverage::spans_of_scene`]): one run a span, in the
+//! rasterizer's triangle order within each strip of [`STRIP`] rows. The
+//! pixels and the frame are the floor's; what differs is how many runs
+//! carry them and in what order, so the two floors' distance is what a
+//! frame of spans costs the memory traffic alone.
 
 use crate::{Backend, Frame, Method, RenderOptions, Scene};
-use segshade_raster::{RenderStats, clear_and_draw_bands};
+use segshade_raster::{
+    Band, RenderStats, STRIP, Span, SpanShader, SpanTarget, clear_and_draw_bands,
+};
+use std::sync::Mutex;
 
 /// The floor's colour (opaque mid grey).
 pub const FLOOR_COLOR: u32 = 0xff80_8080;
@@ -21,7 +31,9 @@ pub const FLOOR_COLOR: u32 = 0xff80_8080;
 pub const FLOOR_DEPTH: f32 = 0.5;
 
 /// A scene's covered pixels as runs `(y, x0, x1)` (pixels `x0..x1` of row
-/// `y`), in row-major order, with the frame's size.
+/// `y`), ordered by strip of [`STRIP`] rows (every band of the pipeline is
+/// whole strips), with the frame's size: row-major runs of covered pixels
+/// ([`Coverage::of`]) or the pipeline's spans ([`Coverage::spans_of_scene`]).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Coverage {
     width: u32,
@@ -70,17 +82,56 @@ impl Coverage {
         Ok(Coverage::of(&flat))
     }
 
+    /// The coverage of `scene` as the pipeline's spans: one run a non-empty
+    /// span, as a flat render on the scalar backend makes them (the same
+    /// spans for every method), in the rasterizer's triangle order within
+    /// each strip of [`STRIP`] rows. The runs cover exactly the pixels of
+    /// [`Coverage::of_scene`]; a pixel that two triangles cover is in two
+    /// spans and written twice, as the pipeline writes it (the second
+    /// write fails the depth test: the floor's depth is one constant).
+    pub fn spans_of_scene(scene: &Scene) -> Result<Coverage, crate::RenderError> {
+        let (w, h) = (scene.width, scene.height);
+        if !(1..=crate::MAX_SIZE).contains(&w) || !(1..=crate::MAX_SIZE).contains(&h) {
+            return Err(crate::RenderError::Size(w, h));
+        }
+        let recorder = Recorder(Mutex::new(Vec::new()));
+        let frame = segshade_raster::render(scene, &recorder, &RenderOptions::default());
+        let mut runs = recorder.0.into_inner().unwrap_or_else(|e| e.into_inner());
+        // Bands are drawn in order, one thread; stable, so that the order
+        // within a strip is the rasterizer's.
+        runs.sort_by_key(|r| r.0 / STRIP);
+        Ok(Coverage {
+            width: w,
+            height: h,
+            runs,
+            stats: frame.stats,
+        })
+    }
+
+    /// The coverage [`Method::Floor`] or [`Method::FloorSpans`] draws
+    /// (`None` for any other method).
+    pub fn for_method(
+        scene: &Scene,
+        method: Method,
+    ) -> Result<Option<Coverage>, crate::RenderError> {
+        match method {
+            Method::Floor => Coverage::of_scene(scene).map(Some),
+            Method::FloorSpans => Coverage::spans_of_scene(scene).map(Some),
+            _ => Ok(None),
+        }
+    }
+
     /// The frame's width and height.
     pub fn size(&self) -> (u32, u32) {
         (self.width, self.height)
     }
 
-    /// Covered pixels.
+    /// Pixels written (covered pixels, counted once a run).
     pub fn pixels(&self) -> usize {
         self.runs.iter().map(|r| (r.2 - r.1) as usize).sum()
     }
 
-    /// Runs of covered pixels.
+    /// Runs of pixels.
     pub fn runs(&self) -> usize {
         self.runs.len()
     }
@@ -110,6 +161,29 @@ impl Coverage {
             }
         });
         frame.stats = self.stats;
+    }
+}
+
+/// Records every non-empty span's row and pixels, writing nothing.
+struct Recorder(Mutex<Vec<(u32, u32, u32)>>);
+
+impl SpanShader for Recorder {
+    type Scratch = Vec<(u32, u32, u32)>;
+
+    fn shade_span(&self, s: &Span, _: SpanTarget<'_>, local: &mut Self::Scratch) {
+        if s.x1 > s.x0 {
+            local.push((s.y, s.x0, s.x1));
+        }
+    }
+
+    /// A triangle's spans at a time, into the one list.
+    fn shade_spans(&self, spans: &[Span], band: &mut Band<'_>, local: &mut Self::Scratch) {
+        local.clear();
+        for s in spans {
+            self.shade_span(s, band.span_target(s), local);
+        }
+        let mut all = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        all.extend_from_slice(local);
     }
 }
 
@@ -159,5 +233,64 @@ mod tests {
         assert_eq!(two.stats, floor.stats);
         let it = two.intensity.expect("captured");
         assert!(it.len() == 96 * 96 && it.iter().all(|&v| v == glam::Vec3::ZERO));
+    }
+
+    #[test]
+    fn the_floor_of_spans_writes_the_floors_frame_span_by_span() {
+        // The teapot: its spout and handle overlap the body, so some
+        // pixels are in two front-facing triangles' spans.
+        let scene = Scene::new(&Figure::Teapot.mesh(300), 96, 32.0).unwrap();
+        let runs = Coverage::of_scene(&scene).unwrap();
+        let spans = Coverage::spans_of_scene(&scene).unwrap();
+        assert_eq!(spans.size(), (96, 96));
+        assert_eq!(spans.stats, runs.stats);
+        assert!(
+            spans.runs() > 3 * runs.runs(),
+            "{} {}",
+            spans.runs(),
+            runs.runs()
+        );
+        assert!(
+            spans.pixels() > runs.pixels(),
+            "overdraw: {} {}",
+            spans.pixels(),
+            runs.pixels()
+        );
+        assert_eq!(spans.pixels() as u64, spans.stats.pixels);
+        assert!(spans.runs() as u64 <= spans.stats.spans);
+        // Ordered by strip (a band of whole strips finds its runs together).
+        assert!(
+            spans
+                .runs
+                .windows(2)
+                .all(|w| w[0].0 / STRIP <= w[1].0 / STRIP)
+        );
+        let mut a = Frame::new(0, 0);
+        runs.draw(&mut a, &RenderOptions::default());
+        // Recorded in one band of 96 rows, drawn in bands of 8 by two
+        // threads, with the intensities: the same frame.
+        for options in [
+            RenderOptions::default(),
+            RenderOptions {
+                threads: 2,
+                intensity: true,
+            },
+        ] {
+            let mut b = Frame::new(0, 0);
+            spans.draw(&mut b, &options);
+            assert_eq!((&b.color, &b.depth), (&a.color, &a.depth));
+        }
+        let via = crate::render(
+            &scene,
+            Method::FloorSpans,
+            Backend::SIMD,
+            &RenderOptions::default(),
+        )
+        .unwrap();
+        assert_eq!(via.checksum(), a.checksum());
+        assert_eq!(Coverage::for_method(&scene, Method::Flat).unwrap(), None);
+        let tiny = Scene::new(&Figure::Teapot.mesh(300), 0, 32.0).unwrap();
+        let e = Coverage::spans_of_scene(&tiny).unwrap_err();
+        assert!(matches!(e, crate::RenderError::Size(0, 0)), "{e}");
     }
 }

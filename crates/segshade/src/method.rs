@@ -47,6 +47,14 @@ pub enum Method {
     /// threads (coverage found once, untimed; [`crate::floor`]).
     /// The floor every frame is set against; it has no error either.
     Floor,
+    /// [`Method::Floor`] written as the pipeline's own spans instead of runs
+    /// of covered pixels (`floor@spans`): the same pixels, colour and depth,
+    /// one depth-tested constant write a span as the rasterizer produces
+    /// them, in its triangle order within each strip of
+    /// [`STRIP`](segshade_raster::STRIP) rows. Its distance from
+    /// [`Method::Floor`] is what the spans' count and order cost the memory
+    /// traffic alone, with no transform, setup or shading.
+    FloorSpans,
 }
 
 impl Method {
@@ -64,9 +72,9 @@ impl Method {
     }
 
     /// Whether the method's frames are lit (and so have an error against
-    /// exact): every method but [`Method::Null`] and [`Method::Floor`].
+    /// exact): every method but [`Method::Null`] and the floors.
     pub fn is_lit(self) -> bool {
-        !matches!(self, Method::Null | Method::Floor)
+        !matches!(self, Method::Null | Method::Floor | Method::FloorSpans)
     }
 
     /// The segment length of a hybrid or Hermite method, the grid spacing
@@ -100,7 +108,8 @@ impl Method {
             | Method::Flat
             | Method::Taylor
             | Method::Null
-            | Method::Floor => [false, false, false],
+            | Method::Floor
+            | Method::FloorSpans => [false, false, false],
         }
     }
 
@@ -129,6 +138,7 @@ impl Method {
             Method::Taylor => "taylor",
             Method::Null => "null",
             Method::Floor => "floor",
+            Method::FloorSpans => "floor@spans",
         }
     }
 }
@@ -213,6 +223,7 @@ impl FromStr for Method {
             "taylor" => Ok(Method::Taylor),
             "null" => Ok(Method::Null),
             "floor" => Ok(Method::Floor),
+            "floor@spans" => Ok(Method::FloorSpans),
             "adaptive" => Ok(Method::Adaptive(DEFAULT_BUDGET)),
             _ if s.starts_with("adaptive:") => match parse_budget(&s["adaptive:".len()..]) {
                 Some(t) => Ok(Method::Adaptive(t)),
@@ -233,7 +244,7 @@ impl FromStr for Method {
                     ("coarse", true) => Method::CoarseReplicate,
                     _ => {
                         return err(format!(
-                            "unknown method '{s}' (expected exact, phong, gouraud, taylor, flat, null, floor, hybrid:L, adaptive, adaptive:T, hermite:L, coarse:L or coarse:L@replicate)"
+                            "unknown method '{s}' (expected exact, phong, gouraud, taylor, flat, null, floor, floor@spans, hybrid:L, adaptive, adaptive:T, hermite:L, coarse:L or coarse:L@replicate)"
                         ));
                     }
                 };
@@ -262,9 +273,14 @@ mod tests {
             Method::Coarse(4),
             Method::CoarseReplicate(4),
             Method::Hybrid(8),
+            Method::Floor,
+            Method::FloorSpans,
         ] {
             assert_eq!(m.to_string().parse::<Method>(), Ok(m), "{m}");
         }
+        assert!(!Method::FloorSpans.is_lit());
+        let e = "floor@runs".parse::<Method>().unwrap_err().0;
+        assert!(e.contains("floor@spans"), "{e}");
         assert_eq!("coarse:4@replicate".parse(), Ok(Method::CoarseReplicate(4)));
         let e = "hermite:0".parse::<Method>().unwrap_err().0;
         assert!(e.contains("outside"), "{e}");

@@ -110,8 +110,7 @@ pub fn render_into(
     if !(1..=MAX_SIZE).contains(&w) || !(1..=MAX_SIZE).contains(&h) {
         return Err(RenderError::Size(w, h));
     }
-    if method == Method::Floor {
-        let coverage = Coverage::of_scene(scene)?;
+    if let Some(coverage) = Coverage::for_method(scene, method)? {
         return draw_floor(&coverage, options, frame);
     }
     /// Renders the scene with whichever shader the pair names.
@@ -186,8 +185,8 @@ pub struct RenderSubject<'a> {
     backend: Backend,
     options: RenderOptions,
     frame: SharedFrame,
-    /// [`Method::Floor`]'s coverage, found once (untimed) when the subject
-    /// is made.
+    /// The coverage of [`Method::Floor`] or [`Method::FloorSpans`], found
+    /// once (untimed) when the subject is made.
     coverage: Option<Coverage>,
 }
 
@@ -213,7 +212,7 @@ impl<'a> RenderSubject<'a> {
 
     /// The subject rendering into `frame`, which other subjects may share
     /// (each frame is checksummed before the next subject renders). A
-    /// [`Method::Floor`] subject finds its coverage here, untimed.
+    /// floor's subject finds its coverage here, untimed.
     pub fn sharing(
         scene: &'a Scene,
         variant: Variant,
@@ -232,10 +231,7 @@ impl<'a> RenderSubject<'a> {
                 intensity: false,
             },
             frame: frame.clone(),
-            coverage: match variant.method {
-                Method::Floor => Some(Coverage::of_scene(scene)?),
-                _ => None,
-            },
+            coverage: Coverage::for_method(scene, variant.method)?,
         })
     }
 

@@ -72,7 +72,9 @@ pub fn with_shader<V: ShaderVisitor>(
         // Shades nothing, so both backends share it.
         (_, Method::Null) => visitor.visit(&Null),
         // Not a shader: the floor's frame has no pipeline (crate::floor).
-        (_, Method::Floor) => return Err(RenderError::Unsupported(method, backend)),
+        (_, Method::Floor | Method::FloorSpans) => {
+            return Err(RenderError::Unsupported(method, backend));
+        }
         (Backend::Scalar, Method::Exact) => visitor.visit(&reference::Exact::new(lit)),
         (Backend::Scalar, Method::Phong) => visitor.visit(&reference::Phong::new(lit)),
         (Backend::Scalar, Method::Gouraud) => visitor.visit(&reference::Gouraud::new(lit)),
