@@ -40,8 +40,8 @@ fn compare_rows(methods_and_more: &str) -> Vec<serde_json::Value> {
 /// ratio against it with its interval; the errors sit beside.
 #[test]
 fn compare_json_rows_carry_the_protocols_figures() {
-    let rows = compare_rows("phong,hybrid:8,null,floor --backend scalar,simd");
-    assert_eq!(rows.len(), 8);
+    let rows = compare_rows("phong,hybrid:8,null,floor,floor@spans --backend scalar,simd");
+    assert_eq!(rows.len(), 10);
     for (i, r) in rows.iter().enumerate() {
         for k in [
             "median_ms",
@@ -64,7 +64,7 @@ fn compare_json_rows_carry_the_protocols_figures() {
         assert!(t("min_ms") <= t("median_ms") && t("ci_lo_ms") <= t("median_ms"));
         assert!(t("median_ms") <= t("ci_hi_ms"));
         assert_eq!(r["rounds"], 6);
-        let first_of_backend = i % 4 == 0;
+        let first_of_backend = i % 5 == 0;
         assert_eq!(r.get("ratio").is_none(), first_of_backend, "{r}");
         if !first_of_backend {
             assert!(
@@ -76,15 +76,15 @@ fn compare_json_rows_carry_the_protocols_figures() {
                 format!("phong/{}", r["backend"].as_str().unwrap())
             );
         }
-        // null draws nothing and floor lights nothing, so neither has an
-        // error against exact; floor covers what every method covers.
-        let unlit = r["method"] == "null" || r["method"] == "floor";
+        // null draws nothing and the floors light nothing, so none has an
+        // error against exact; the floors cover what every method covers.
+        let unlit = ["null", "floor", "floor@spans"].contains(&r["method"].as_str().unwrap());
         assert_eq!(unlit, r["max_err"].is_null(), "{r}");
         assert_eq!(unlit, r["flip_mean"].is_null(), "{r}");
         if let Some(f) = r["flip_mean"].as_f64() {
             assert!((0.0..1.0).contains(&f), "{r}");
         }
-        if r["method"] == "floor" {
+        if r["method"] == "floor" || r["method"] == "floor@spans" {
             assert!(r["pixels"].as_u64().unwrap() > 1000, "{r}");
         }
     }

@@ -155,9 +155,19 @@ impl FromStr for Variant {
             _ => (m.to_string(), v.to_string()),
         };
         let method: Method = m.parse()?;
-        let simd: SimdOptions = v
-            .parse()
-            .map_err(|e: ParseOptionsError| ParseMethodError(e.0))?;
+        if method == Method::Floor && !v.is_empty() {
+            return Err(ParseMethodError(format!(
+                "`{s}`: floor takes no SIMD variant (floor@spans is the floor written as the pipeline's spans)"
+            )));
+        }
+        let simd: SimdOptions = v.parse().map_err(|e: ParseOptionsError| {
+            let own = if tokens.contains(&"spans") {
+                " (spans belongs to floor@spans alone)"
+            } else {
+                ""
+            };
+            ParseMethodError(format!("`{s}`: {}{own}", e.0))
+        })?;
         let d = SimdOptions::default();
         let [rsqrt, batch, strategy] = method.variant_choices();
         let unused = [
@@ -248,7 +258,14 @@ mod tests {
         assert_eq!((v.method, v.is_default()), (Method::Hybrid(8), true));
         let e = "floor@spans+estimate".parse::<Variant>().unwrap_err().0;
         assert!(e.contains("no reciprocal square root"), "{e}");
-        assert!("null@spans".parse::<Variant>().is_err());
-        assert!("floor@replicate".parse::<Variant>().is_err());
+        let e = "null@spans".parse::<Variant>().unwrap_err().0;
+        assert!(
+            e.contains("`null@spans`") && e.contains("floor@spans alone"),
+            "{e}"
+        );
+        for bad in ["floor@replicate", "floor@span", "floor@x", "floor@estimate"] {
+            let e = bad.parse::<Variant>().unwrap_err().0;
+            assert!(e.contains("floor takes no SIMD variant"), "{bad}: {e}");
+        }
     }
 }

@@ -83,22 +83,41 @@ impl Coverage {
     }
 
     /// The coverage of `scene` as the pipeline's spans: one run a non-empty
-    /// span, as a flat render on the scalar backend makes them (the same
-    /// spans for every method), in the rasterizer's triangle order within
-    /// each strip of [`STRIP`] rows. The runs cover exactly the pixels of
-    /// [`Coverage::of_scene`]; a pixel that two triangles cover is in two
-    /// spans and written twice, as the pipeline writes it (the second
-    /// write fails the depth test: the floor's depth is one constant).
+    /// span, as the rasterizer makes them (the same spans for every
+    /// method), in its triangle order within each strip of [`STRIP`] rows.
+    /// The runs cover exactly the pixels of [`Coverage::of_scene`]; a pixel
+    /// that two triangles cover is in two spans and written twice, as the
+    /// pipeline writes it (the second write fails the depth test: the
+    /// floor's depth is one constant). The order is the pipeline's within
+    /// a strip, not across one: where the pipeline draws a triangle's rows
+    /// of a band one after the other, [`Coverage::draw`] writes the band
+    /// strip by strip, and it always draws in bands of the pipeline's
+    /// height for many triangles, where one thread draws the frame as one
+    /// band (`segshade_raster::clear_and_draw_bands`).
+    ///
+    /// Errors: an image side outside `1..=MAX_SIZE`, buffers that cannot
+    /// be allocated.
     pub fn spans_of_scene(scene: &Scene) -> Result<Coverage, crate::RenderError> {
         let (w, h) = (scene.width, scene.height);
         if !(1..=crate::MAX_SIZE).contains(&w) || !(1..=crate::MAX_SIZE).contains(&h) {
             return Err(crate::RenderError::Size(w, h));
         }
+        // Allocated fallibly, so that the rasterizer's reset allocates
+        // nothing and a size the machine cannot hold is an error.
+        let mut frame = Frame::new(0, 0);
+        frame
+            .try_reserve_for(w, h, false)
+            .map_err(|_| crate::RenderError::Memory {
+                width: w,
+                height: h,
+                bytes: Frame::bytes_for(w as u64 * h as u64, false),
+            })?;
         let recorder = Recorder(Mutex::new(Vec::new()));
-        let frame = segshade_raster::render(scene, &recorder, &RenderOptions::default());
+        segshade_raster::render_into(scene, &recorder, &RenderOptions::default(), &mut frame);
         let mut runs = recorder.0.into_inner().unwrap_or_else(|e| e.into_inner());
-        // Bands are drawn in order, one thread; stable, so that the order
-        // within a strip is the rasterizer's.
+        // Grouped by strip for the draw's bands; stable, so that within a
+        // strip the order stays the rasterizer's (one band at a time in
+        // row order, its triangles in mesh order).
         runs.sort_by_key(|r| r.0 / STRIP);
         Ok(Coverage {
             width: w,
@@ -126,12 +145,14 @@ impl Coverage {
         (self.width, self.height)
     }
 
-    /// Pixels written (covered pixels, counted once a run).
+    /// Pixels written: the runs' pixels summed (for
+    /// [`Coverage::spans_of_scene`], a pixel counted once per span that
+    /// holds it).
     pub fn pixels(&self) -> usize {
         self.runs.iter().map(|r| (r.2 - r.1) as usize).sum()
     }
 
-    /// Runs of pixels.
+    /// The number of runs (of spans, for [`Coverage::spans_of_scene`]).
     pub fn runs(&self) -> usize {
         self.runs.len()
     }
@@ -167,21 +188,26 @@ impl Coverage {
 /// Records every non-empty span's row and pixels, writing nothing.
 struct Recorder(Mutex<Vec<(u32, u32, u32)>>);
 
+impl Recorder {
+    fn run(s: &Span) -> Option<(u32, u32, u32)> {
+        (s.x1 > s.x0).then_some((s.y, s.x0, s.x1))
+    }
+}
+
 impl SpanShader for Recorder {
     type Scratch = Vec<(u32, u32, u32)>;
 
-    fn shade_span(&self, s: &Span, _: SpanTarget<'_>, local: &mut Self::Scratch) {
-        if s.x1 > s.x0 {
-            local.push((s.y, s.x0, s.x1));
+    /// One span, straight into the list.
+    fn shade_span(&self, s: &Span, _: SpanTarget<'_>, _: &mut Self::Scratch) {
+        if let Some(r) = Recorder::run(s) {
+            self.0.lock().unwrap_or_else(|e| e.into_inner()).push(r);
         }
     }
 
-    /// A triangle's spans at a time, into the one list.
-    fn shade_spans(&self, spans: &[Span], band: &mut Band<'_>, local: &mut Self::Scratch) {
+    /// A triangle's spans at a time, into the list under one lock.
+    fn shade_spans(&self, spans: &[Span], _: &mut Band<'_>, local: &mut Self::Scratch) {
         local.clear();
-        for s in spans {
-            self.shade_span(s, band.span_target(s), local);
-        }
+        local.extend(spans.iter().filter_map(Recorder::run));
         let mut all = self.0.lock().unwrap_or_else(|e| e.into_inner());
         all.extend_from_slice(local);
     }
@@ -288,9 +314,57 @@ mod tests {
         )
         .unwrap();
         assert_eq!(via.checksum(), a.checksum());
-        assert_eq!(Coverage::for_method(&scene, Method::Flat).unwrap(), None);
         let tiny = Scene::new(&Figure::Teapot.mesh(300), 0, 32.0).unwrap();
         let e = Coverage::spans_of_scene(&tiny).unwrap_err();
         assert!(matches!(e, crate::RenderError::Size(0, 0)), "{e}");
+    }
+
+    /// Every shape of frame and scene: the floor of spans draws the floor's
+    /// frame, recorded in whatever bands the pipeline chose and drawn in
+    /// whatever bands the draw's options give.
+    #[test]
+    fn the_floor_of_spans_matches_the_floor_on_odd_and_empty_scenes() {
+        use glam::Vec3;
+        let one = |winding: [u32; 3]| {
+            let p = vec![Vec3::ZERO, Vec3::X, Vec3::Y];
+            crate::Mesh::from_triangles(p, vec![winding]).unwrap()
+        };
+        let mut scenes = Vec::new();
+        for (mesh, size) in [
+            (Figure::Sphere.mesh(200), 1),
+            (Figure::Robot.mesh(300), 97),
+            // Many bands when recorded and drawn: few triangles on 1024².
+            (Figure::Sphere.mesh(100), 1024),
+            (one([0, 1, 2]), 64),
+            // Back-facing, culled: nothing drawn.
+            (one([0, 2, 1]), 64),
+        ] {
+            scenes.push(Scene::new(&mesh, size, 32.0).unwrap());
+        }
+        let mut odd = Scene::new(&Figure::Teapot.mesh(300), 97, 32.0).unwrap();
+        odd.height = 37;
+        scenes.push(odd);
+        for scene in &scenes {
+            let (runs, spans) = (
+                Coverage::of_scene(scene).unwrap(),
+                Coverage::spans_of_scene(scene).unwrap(),
+            );
+            let label = (scene.width, scene.height, runs.pixels());
+            assert!(spans.pixels() >= runs.pixels(), "{label:?}");
+            for options in [
+                RenderOptions::default(),
+                RenderOptions {
+                    threads: 3,
+                    intensity: true,
+                },
+            ] {
+                let (mut a, mut b) = (Frame::new(0, 0), Frame::new(0, 0));
+                runs.draw(&mut a, &options);
+                spans.draw(&mut b, &options);
+                assert_eq!((&a.color, &a.depth), (&b.color, &b.depth), "{label:?}");
+            }
+        }
+        assert_eq!(Coverage::spans_of_scene(&scenes[4]).unwrap().runs(), 0);
+        assert!(Coverage::spans_of_scene(&scenes[3]).unwrap().runs() > 10);
     }
 }

@@ -36,7 +36,7 @@ impl fmt::Display for RenderError {
                 f,
                 "method {m} assumes a directional light and an infinite viewer (its \
                  derivation holds for a constant L and H); a point light or a local \
-                 viewer is shaded by exact, phong, gouraud, hybrid:L, coarse:L, flat, null and floor"
+                 viewer is shaded by exact, phong, gouraud, hybrid:L, coarse:L, flat, null, floor and floor@spans"
             ),
             RenderError::Size(w, h) => {
                 write!(
