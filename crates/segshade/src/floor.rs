@@ -91,9 +91,10 @@ impl Coverage {
     /// floor's depth is one constant). The order is the pipeline's within
     /// a strip, not across one: where the pipeline draws a triangle's rows
     /// of a band one after the other, [`Coverage::draw`] writes the band
-    /// strip by strip, and it always draws in bands of the pipeline's
-    /// height for many triangles, where one thread draws the frame as one
-    /// band (`segshade_raster::clear_and_draw_bands`).
+    /// strip by strip. And [`Coverage::draw`] always uses bands of the
+    /// pipeline's band height (`segshade_raster::clear_and_draw_bands`),
+    /// also where the pipeline, on one thread with many small triangles,
+    /// draws the whole frame as one band.
     ///
     /// Errors: an image side outside `1..=MAX_SIZE`, buffers that cannot
     /// be allocated.
