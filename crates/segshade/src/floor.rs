@@ -100,19 +100,11 @@ impl Coverage {
     /// be allocated.
     pub fn spans_of_scene(scene: &Scene) -> Result<Coverage, crate::RenderError> {
         let (w, h) = (scene.width, scene.height);
-        if !(1..=crate::MAX_SIZE).contains(&w) || !(1..=crate::MAX_SIZE).contains(&h) {
-            return Err(crate::RenderError::Size(w, h));
-        }
+        crate::render::check_size(w, h)?;
         // Allocated fallibly, so that the rasterizer's reset allocates
         // nothing and a size the machine cannot hold is an error.
         let mut frame = Frame::new(0, 0);
-        frame
-            .try_reserve_for(w, h, false)
-            .map_err(|_| crate::RenderError::Memory {
-                width: w,
-                height: h,
-                bytes: Frame::bytes_for(w as u64 * h as u64, false),
-            })?;
+        crate::render::reserve(&mut frame, w, h, false)?;
         let recorder = Recorder(Mutex::new(Vec::new()));
         segshade_raster::render_into(scene, &recorder, &RenderOptions::default(), &mut frame);
         let mut runs = recorder.0.into_inner().unwrap_or_else(|e| e.into_inner());

@@ -107,9 +107,7 @@ pub fn render_into(
     frame: &mut Frame,
 ) -> Result<(), RenderError> {
     let (w, h) = (scene.width, scene.height);
-    if !(1..=MAX_SIZE).contains(&w) || !(1..=MAX_SIZE).contains(&h) {
-        return Err(RenderError::Size(w, h));
-    }
+    check_size(w, h)?;
     if let Some(coverage) = Coverage::for_method(scene, method)? {
         return draw_floor(&coverage, options, frame);
     }
@@ -126,13 +124,7 @@ pub fn render_into(
             // Allocate fallibly here, so that the rasterizer's reset of the
             // frame allocates nothing and a size the machine cannot hold is
             // an error.
-            self.frame
-                .try_reserve_for(w, h, intensity)
-                .map_err(|_| RenderError::Memory {
-                    width: w,
-                    height: h,
-                    bytes: Frame::bytes_for(w as u64 * h as u64, intensity),
-                })?;
+            reserve(self.frame, w, h, intensity)?;
             raster_into(self.scene, shader, self.options, self.frame);
             Ok(())
         }
@@ -158,15 +150,35 @@ fn draw_floor(
     frame: &mut Frame,
 ) -> Result<(), RenderError> {
     let (w, h) = coverage.size();
+    reserve(frame, w, h, options.intensity)?;
+    coverage.draw(frame, options);
+    Ok(())
+}
+
+/// [`RenderError::Size`] unless both sides are in `1..=MAX_SIZE`.
+pub(crate) fn check_size(w: u32, h: u32) -> Result<(), RenderError> {
+    match (1..=MAX_SIZE).contains(&w) && (1..=MAX_SIZE).contains(&h) {
+        true => Ok(()),
+        false => Err(RenderError::Size(w, h)),
+    }
+}
+
+/// `frame`'s buffers reserved, fallibly, for a `w × h` frame (with the
+/// intensities if `intensity`): a size the machine cannot hold is
+/// [`RenderError::Memory`], not an abort.
+pub(crate) fn reserve(
+    frame: &mut Frame,
+    w: u32,
+    h: u32,
+    intensity: bool,
+) -> Result<(), RenderError> {
     frame
-        .try_reserve_for(w, h, options.intensity)
+        .try_reserve_for(w, h, intensity)
         .map_err(|_| RenderError::Memory {
             width: w,
             height: h,
-            bytes: Frame::bytes_for(w as u64 * h as u64, options.intensity),
-        })?;
-    coverage.draw(frame, options);
-    Ok(())
+            bytes: Frame::bytes_for(w as u64 * h as u64, intensity),
+        })
 }
 
 /// A frame several [`RenderSubject`]s render into in turn: the
