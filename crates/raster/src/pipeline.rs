@@ -19,7 +19,7 @@ use rayon::prelude::*;
 pub use segshade_scene::Cull;
 use segshade_scene::Scene;
 
-use crate::setup::{Skip, Snapped, TriangleSetup, setup_snapped};
+use crate::setup::{Skip, Snapped, TriangleSetup, screen, setup_screened};
 use crate::{Band, Frame, RenderStats, ScreenVertex, Span, SpanShader};
 
 /// How to render a frame.
@@ -220,6 +220,21 @@ fn add_counts(stats: &mut RenderStats, s: &RenderStats) {
     stats.guard += s.guard;
 }
 
+/// Counts a triangle skipped for `skip` (one that covers no pixel centre
+/// as drawn).
+#[inline(always)]
+fn count_skip(stats: &mut RenderStats, skip: Skip) {
+    match skip {
+        Skip::Empty => stats.drawn += 1,
+        Skip::Culled => stats.culled += 1,
+        Skip::Invalid => stats.invalid += 1,
+        Skip::Degenerate => stats.degenerate += 1,
+        Skip::Offscreen => stats.offscreen += 1,
+        Skip::Guard => stats.guard += 1,
+        Skip::Near => stats.near += 1,
+    }
+}
+
 /// Fewer vertices than this are transformed on the calling thread.
 const PARALLEL_VERTICES: usize = 16 * 1024;
 
@@ -269,22 +284,21 @@ fn setup_chunk_with<const DEPTH_PLANE: bool>(
     chunk.setups.clear();
     let mut stats = RenderStats::default();
     for tri in tris {
-        // The vertices and their intensities are fetched only for a
-        // triangle that gets past its snapped positions' tests.
+        // Most triangles of a mesh finer than the pixel grid end at their
+        // snapped positions' tests; only the others are set up, and only
+        // they fetch their vertices and intensities.
+        let sc = screen(&snapped(tri), t.width, t.height, t.cull);
+        if let Some(skip) = sc.skip {
+            count_skip(&mut stats, skip);
+            continue;
+        }
         let attributes = || (fetch(tri), lit_of(tri));
-        match setup_snapped::<DEPTH_PLANE>(&snapped(tri), t.width, t.height, t.cull, attributes) {
+        match setup_screened::<DEPTH_PLANE>(&sc, t.width, attributes) {
             Ok(s) => {
                 stats.drawn += 1;
                 chunk.setups.push(s);
             }
-            // Drawn, covering no pixel centre: nothing to keep.
-            Err(Skip::Empty) => stats.drawn += 1,
-            Err(Skip::Culled) => stats.culled += 1,
-            Err(Skip::Invalid) => stats.invalid += 1,
-            Err(Skip::Degenerate) => stats.degenerate += 1,
-            Err(Skip::Offscreen) => stats.offscreen += 1,
-            Err(Skip::Guard) => stats.guard += 1,
-            Err(Skip::Near) => stats.near += 1,
+            Err(skip) => count_skip(&mut stats, skip),
         }
     }
     chunk.stats = stats;

@@ -280,29 +280,30 @@ impl Planes4 {
 /// attribute planes.
 #[derive(Clone, Debug)]
 pub struct TriangleSetup {
-    /// The edges in the order of their roles ([`Shape`]).
+    /// The edges: in the order of their roles ([`Shape`]) for a triangle
+    /// whose spans are stepped, as snapped for one whose spans are read.
     edges: [Edge; 3],
-    shape: Shape,
-    rows: (u32, u32),
-    /// For a triangle of at most [`SMALL_ROWS`] rows, each row's covered
-    /// pixels `x0..x1` (`x0 == x1`: none), found in its setup; unused for a
-    /// taller one.
-    cover: [[u32; 2]; SMALL_ROWS],
-    width: u32,
     x_ref: f64,
     y_ref: f64,
     /// The depth plane and the normal's three, side by side
     /// (`Span::z`, `Span::n`).
     zn: Planes4,
     c: Option<[Plane; 3]>,
-    /// The normal plane's row gradient, anchor pixel and value there
-    /// (`Span::dndy`, `Span::anchor`, `Span::n_anchor`), and the depth
-    /// plane's (`Span::dzdy`, `Span::z_anchor`).
+    rows: (u32, u32),
+    /// For a small triangle ([`Walk::Read`]), each row's covered pixels
+    /// `x0..x1` (`x0 == x1`: none); zero for a taller one.
+    cover: [[u32; 2]; SMALL_ROWS],
+    width: u32,
+    /// The depth plane's row gradient and value at the anchor pixel
+    /// (`Span::dzdy`, `Span::z_anchor`), and the normal plane's row
+    /// gradient, anchor pixel and value there (`Span::dndy`,
+    /// `Span::anchor`, `Span::n_anchor`).
+    dzdy: f32,
+    z_anchor: f32,
     dndy: Vec3,
     anchor: [i32; 2],
     n_anchor: Vec3,
-    dzdy: f32,
-    z_anchor: f32,
+    walk: Walk,
 }
 
 /// Triangles of at most this many rows have their rows' coverage found in
@@ -319,6 +320,18 @@ const SMALL_ROWS: usize = 2;
 #[inline(always)]
 fn is_small(r0: u32, r1: u32) -> bool {
     (r1 - r0) as usize <= SMALL_ROWS
+}
+
+/// How a triangle's spans are found row by row.
+#[derive(Clone, Copy, Debug)]
+enum Walk {
+    /// A small triangle ([`SMALL_ROWS`]): each row's covered pixels are
+    /// found in its setup ([`TriangleSetup`]'s `cover`) and read back. Its
+    /// edges need no roles, and it is never given a [`Shape`].
+    Read,
+    /// A taller one: its coverage stepped from row to row along edges in
+    /// this shape's order.
+    Step(Shape),
 }
 
 /// `round(256·v)`, halves away from zero, for a finite `v` within the guard
@@ -421,15 +434,94 @@ impl Snapped {
     }
 }
 
+/// What a triangle's snapped positions alone decide, before its edges and
+/// planes: whether it is skipped and why, and if not, its vertices in
+/// counter-clockwise order and its rows ([`screen`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Screened {
+    /// Why the triangle is skipped, or `None` if it is to be set up.
+    pub(crate) skip: Option<Skip>,
+    /// The snapped vertices, counter-clockwise (a clockwise triangle that
+    /// is not culled is turned around), and which of the given vertices
+    /// each is.
+    p: [[i64; 2]; 3],
+    order: [usize; 3],
+    /// The rows whose pixel centres the bounding box holds, in the image.
+    rows: (u32, u32),
+}
+
+/// The tests on a triangle's snapped vertices (`s[i]` is [`Snapped::of`]
+/// or [`Snapped::of_marked`] of vertex `i`), in the order [`setup`] takes
+/// them: a vertex behind the near plane, then a non-finite one, then one
+/// beyond the guard band; zero area; culling; the bounding box off the
+/// image, then holding no pixel centre. Each test returns as soon as it
+/// fails, so that a culled triangle (half of a closed mesh) costs the
+/// area's two products and little more.
+#[inline(always)]
+pub(crate) fn screen(s: &[Snapped; 3], width: u32, height: u32, cull: Cull) -> Screened {
+    let skipped = |skip| Screened {
+        skip: Some(skip),
+        p: [[0; 2]; 3],
+        order: [0, 1, 2],
+        rows: (0, 0),
+    };
+    match s[0].class.max(s[1].class).max(s[2].class) {
+        VertexClass::Near => return skipped(Skip::Near),
+        VertexClass::Invalid => return skipped(Skip::Invalid),
+        VertexClass::Guard => return skipped(Skip::Guard),
+        VertexClass::Drawable => {}
+    }
+    // The winding from the integer area.
+    let mut p = s.map(|q| [q.x as i64, q.y as i64]);
+    let mut order = [0usize, 1, 2];
+    let e = |a: [i64; 2], b: [i64; 2], c: [i64; 2]| {
+        (c[0] - a[0]) * (b[1] - a[1]) - (c[1] - a[1]) * (b[0] - a[0])
+    };
+    let area = e(p[0], p[1], p[2]);
+    if area == 0 {
+        return skipped(Skip::Degenerate);
+    }
+    if area < 0 {
+        if cull == Cull::Back {
+            return skipped(Skip::Culled);
+        }
+        p.swap(1, 2);
+        order.swap(1, 2);
+    }
+    // Rows (and columns) with a pixel centre between the lowest and highest
+    // vertex, in the image. A triangle between two rows (or columns) of
+    // pixel centres is drawn and covers nothing: no pixel centre outside
+    // the bounding box is inside.
+    let (ylo, yhi) = (
+        p[0][1].min(p[1][1]).min(p[2][1]),
+        p[0][1].max(p[1][1]).max(p[2][1]),
+    );
+    let (xlo, xhi) = (
+        p[0][0].min(p[1][0]).min(p[2][0]),
+        p[0][0].max(p[1][0]).max(p[2][0]),
+    );
+    let (w, h) = (width as i64, height as i64);
+    if xhi < 0 || yhi < 0 || xlo > w * ONE || ylo > h * ONE {
+        return skipped(Skip::Offscreen);
+    }
+    let (r0, r1) = centre_rows(ylo, yhi);
+    let (r0, r1) = (r0.clamp(0, h), r1.clamp(0, h).max(r0.clamp(0, h)));
+    let (c0, c1) = centre_rows(xlo, xhi);
+    if r0 >= r1 || c0.max(0) >= c1.min(w) {
+        return skipped(Skip::Empty);
+    }
+    Screened {
+        skip: None,
+        p,
+        order,
+        rows: (r0 as u32, r1 as u32),
+    }
+}
+
 /// [`setup`] of a triangle whose vertices are already snapped (`s[i]` is
-/// [`Snapped::of`] or [`Snapped::of_marked`] of vertex `i`), its spans
-/// carrying the depth plane only with `DEPTH_PLANE` (zero otherwise; a
-/// constant, so that the frames that do not need it pay nothing for it, not
-/// even a branch). `attributes` gives the vertices themselves and their
-/// Gouraud intensities; it is called only for a triangle that reaches its
-/// attribute planes, so that the triangles skipped on their snapped
-/// positions alone (culled, empty, ...: most of a mesh far finer than the
-/// pixel grid) never fetch them.
+/// [`Snapped::of`] or [`Snapped::of_marked`] of vertex `i`): [`screen`],
+/// then [`setup_screened`].
+#[inline]
 pub(crate) fn setup_snapped<const DEPTH_PLANE: bool>(
     s: &[Snapped; 3],
     width: u32,
@@ -437,68 +529,39 @@ pub(crate) fn setup_snapped<const DEPTH_PLANE: bool>(
     cull: Cull,
     attributes: impl FnOnce() -> ([ScreenVertex; 3], Option<[Vec3; 3]>),
 ) -> Result<TriangleSetup, Skip> {
-    // Reject what cannot be drawn: a vertex behind the near plane, then
-    // non-finite positions, then the guard band.
-    match s[0].class.max(s[1].class).max(s[2].class) {
-        VertexClass::Near => return Err(Skip::Near),
-        VertexClass::Invalid => return Err(Skip::Invalid),
-        VertexClass::Guard => return Err(Skip::Guard),
-        VertexClass::Drawable => {}
+    let sc = screen(s, width, height, cull);
+    match sc.skip {
+        Some(skip) => Err(skip),
+        None => setup_screened::<DEPTH_PLANE>(&sc, width, attributes),
     }
+}
 
-    // Snap to the sub-pixel grid and find the winding from the integer area.
-    let mut order = [0usize, 1, 2];
-    let mut p = s.map(|q| [q.x as i64, q.y as i64]);
-    let e = |a: [i64; 2], b: [i64; 2], c: [i64; 2]| {
-        (c[0] - a[0]) * (b[1] - a[1]) - (c[1] - a[1]) * (b[0] - a[0])
-    };
-    let area = e(p[0], p[1], p[2]);
-    if area == 0 {
-        return Err(Skip::Degenerate);
-    }
-    if area < 0 {
-        if cull == Cull::Back {
-            return Err(Skip::Culled);
-        }
-        p.swap(1, 2);
-        order.swap(1, 2);
-    }
-
-    // Rows with a pixel centre between the lowest and highest vertex, in the image.
-    let (ylo, yhi) = (
-        p.iter().map(|q| q[1]).min().unwrap(),
-        p.iter().map(|q| q[1]).max().unwrap(),
-    );
-    let (xlo, xhi) = (
-        p.iter().map(|q| q[0]).min().unwrap(),
-        p.iter().map(|q| q[0]).max().unwrap(),
-    );
-    if xhi < 0 || yhi < 0 || xlo > width as i64 * ONE || ylo > height as i64 * ONE {
-        return Err(Skip::Offscreen);
-    }
-    // A triangle between two rows (or columns) of pixel centres is drawn and
-    // covers nothing: no pixel centre outside the bounding box is inside.
-    let (r0, r1) = centre_rows(ylo, yhi);
-    let (r0, r1) = (
-        r0.clamp(0, height as i64),
-        r1.clamp(0, height as i64).max(r0.clamp(0, height as i64)),
-    );
-    let (c0, c1) = centre_rows(xlo, xhi);
-    if r0 >= r1 || c0.max(0) >= c1.min(width as i64) {
-        return Err(Skip::Empty);
-    }
-
-    let Some((shape, edges)) = Shape::of([
+/// The rest of [`setup`] for a triangle [`screen`] let through (`sc.skip`
+/// is `None`) in an image `width` pixels wide, its spans carrying the depth
+/// plane only with `DEPTH_PLANE` (zero otherwise; a constant, so that the
+/// frames that do not need it pay nothing for it, not even a branch):
+/// its edges, a small triangle's coverage, and the attribute planes.
+/// `attributes` gives the vertices themselves and their Gouraud
+/// intensities; it is called only for a triangle that reaches its
+/// attribute planes, so that the triangles skipped on their snapped
+/// positions alone (culled, empty, ...: most of a mesh far finer than the
+/// pixel grid) never fetch them.
+pub(crate) fn setup_screened<const DEPTH_PLANE: bool>(
+    sc: &Screened,
+    width: u32,
+    attributes: impl FnOnce() -> ([ScreenVertex; 3], Option<[Vec3; 3]>),
+) -> Result<TriangleSetup, Skip> {
+    debug_assert!(sc.skip.is_none());
+    let (p, order, (r0, r1)) = (sc.p, sc.order, sc.rows);
+    let edges = [
         Edge::new(p[0], p[1]),
         Edge::new(p[1], p[2]),
         Edge::new(p[2], p[0]),
-    ]) else {
-        return Err(Skip::Degenerate);
-    };
-    // A small triangle's coverage, row by row: none, and it is empty.
-    let (r0, r1) = (r0 as u32, r1 as u32);
+    ];
+    // A small triangle's coverage, row by row (none: it is empty), from its
+    // edges in any order; a taller one's edges in the order of their roles.
     let mut cover = [[0u32; 2]; SMALL_ROWS];
-    if is_small(r0, r1) {
+    let (walk, edges) = if is_small(r0, r1) {
         let mut covered = false;
         for (y, c) in (r0..r1).zip(&mut cover) {
             if let Some((x0, x1)) = coverage(&edges, width, y) {
@@ -509,7 +572,13 @@ pub(crate) fn setup_snapped<const DEPTH_PLANE: bool>(
         if !covered {
             return Err(Skip::Empty);
         }
-    }
+        (Walk::Read, edges)
+    } else {
+        let Some((shape, edges)) = Shape::of(edges) else {
+            return Err(Skip::Degenerate);
+        };
+        (Walk::Step(shape), edges)
+    };
 
     // Attribute planes through the snapped vertices, in f64.
     let (v, intensity) = attributes();
@@ -553,7 +622,7 @@ pub(crate) fn setup_snapped<const DEPTH_PLANE: bool>(
     };
     Ok(TriangleSetup {
         edges,
-        shape,
+        walk,
         rows: (r0, r1),
         cover,
         width,
@@ -620,21 +689,31 @@ impl TriangleSetup {
         }
         out.reserve((y1 - y0) as usize);
         let t = self.template();
-        if is_small(self.rows.0, self.rows.1) {
-            for y in y0..y1 {
-                let [x0, x1] = self.cover[(y - self.rows.0) as usize];
-                if x0 < x1 {
-                    out.push(self.span_from(&t, y, x0, x1));
+        let step = |y0: u32| {
+            let py = y0 as i64 * ONE + HALF;
+            self.edges.map(|e| e.step_from(py))
+        };
+        match self.walk {
+            Walk::Read => {
+                for y in y0..y1 {
+                    let [x0, x1] = self.cover[(y - self.rows.0) as usize];
+                    if x0 < x1 {
+                        out.push(self.span_from(&t, y, x0, x1));
+                    }
                 }
             }
-            return;
-        }
-        let py = y0 as i64 * ONE + HALF;
-        let [a, b, c] = self.edges.map(|e| e.step_from(py));
-        match self.shape {
-            Shape::TwoLeft => self.rows_with::<2, 1, false>(y0..y1, [a, b], [c], c, &t, out),
-            Shape::TwoRight => self.rows_with::<1, 2, false>(y0..y1, [a], [b, c], c, &t, out),
-            Shape::Flat => self.rows_with::<1, 1, true>(y0..y1, [a], [b], c, &t, out),
+            Walk::Step(Shape::TwoLeft) => {
+                let [a, b, c] = step(y0);
+                self.rows_with::<2, 1, false>(y0..y1, [a, b], [c], c, &t, out)
+            }
+            Walk::Step(Shape::TwoRight) => {
+                let [a, b, c] = step(y0);
+                self.rows_with::<1, 2, false>(y0..y1, [a], [b, c], c, &t, out)
+            }
+            Walk::Step(Shape::Flat) => {
+                let [a, b, c] = step(y0);
+                self.rows_with::<1, 1, true>(y0..y1, [a], [b], c, &t, out)
+            }
         }
     }
 
