@@ -19,7 +19,7 @@ use rayon::prelude::*;
 pub use segshade_scene::Cull;
 use segshade_scene::Scene;
 
-use crate::setup::{Skip, Snapped, TriangleSetup, screen, setup_screened};
+use crate::setup::{Skip, Snapped, TriangleSetup, outline, screen, setup_outlined, setup_screened};
 use crate::{Band, Frame, RenderStats, ScreenVertex, Span, SpanShader};
 
 /// How to render a frame.
@@ -191,7 +191,12 @@ struct Chunk {
 }
 
 /// One thread's memory for drawing bands: the spans of a triangle and the
-/// shader's scratch.
+/// shader's scratch. Aligned to 128 bytes (two cache lines, as adjacent
+/// lines are fetched in pairs), so that two workers side by side in their
+/// vector share no line: each writes its spans' length and its counts once
+/// a triangle, and a shared line would be handed between the cores as
+/// often.
+#[repr(align(128))]
 struct Worker<T> {
     spans: Vec<Span>,
     scratch: T,
@@ -277,8 +282,6 @@ fn setup_chunk_with<const DEPTH_PLANE: bool>(
 ) {
     let verts = t.verts;
     let fetch = |t: &[u32; 3]| t.map(|i| verts.get(i as usize).copied().unwrap_or(NAN_VERTEX));
-    let snapped =
-        |t: &[u32; 3]| t.map(|i| snaps.get(i as usize).copied().unwrap_or(Snapped::INVALID));
     let lit_of =
         |t: &[u32; 3]| lit.map(|c| t.map(|i| c.get(i as usize).copied().unwrap_or(Vec3::ZERO)));
     chunk.setups.clear();
@@ -287,7 +290,7 @@ fn setup_chunk_with<const DEPTH_PLANE: bool>(
         // Most triangles of a mesh finer than the pixel grid end at their
         // snapped positions' tests; only the others are set up, and only
         // they fetch their vertices and intensities.
-        let sc = screen(&snapped(tri), t.width, t.height, t.cull);
+        let sc = screen(&snapped_of(snaps, tri), t.width, t.height, t.cull);
         if let Some(skip) = sc.skip {
             count_skip(&mut stats, skip);
             continue;
@@ -315,6 +318,93 @@ fn setup_chunk_with<const DEPTH_PLANE: bool>(
         let r = s.rows();
         for b in (r.start / rows)..=((r.end - 1) / rows) {
             chunk.bins[b as usize].push(i as u32);
+        }
+    }
+}
+
+/// Classifies the triangles of `tris` into `chunk` as [`setup_chunk`] does
+/// (the same counts), but keeps no setup: each drawable triangle's index
+/// in `tris` is binned into the bands of `rows` rows it touches, and is
+/// set up again by each band that draws it ([`draw_band_outlined`]).
+fn outline_chunk(
+    chunk: &mut Chunk,
+    t: &Triangles<'_>,
+    snaps: &[Snapped],
+    tris: &[[u32; 3]],
+    rows: u32,
+    nbands: usize,
+) {
+    chunk.setups.clear();
+    chunk.bins.resize_with(nbands, Vec::new);
+    chunk.bins.truncate(nbands);
+    for b in &mut chunk.bins {
+        b.clear();
+    }
+    let mut stats = RenderStats::default();
+    for (i, tri) in tris.iter().enumerate() {
+        let sc = screen(&snapped_of(snaps, tri), t.width, t.height, t.cull);
+        if let Some(skip) = sc.skip {
+            count_skip(&mut stats, skip);
+            continue;
+        }
+        match outline(&sc, t.width) {
+            Ok(_) => {
+                stats.drawn += 1;
+                let (r0, r1) = sc.rows();
+                for b in (r0 / rows)..=((r1 - 1) / rows) {
+                    chunk.bins[b as usize].push(i as u32);
+                }
+            }
+            Err(skip) => count_skip(&mut stats, skip),
+        }
+    }
+    chunk.stats = stats;
+}
+
+/// A triangle's snapped vertices (an index out of range: invalid).
+#[inline(always)]
+fn snapped_of(snaps: &[Snapped], t: &[u32; 3]) -> [Snapped; 3] {
+    t.map(|i| snaps.get(i as usize).copied().unwrap_or(Snapped::INVALID))
+}
+
+/// Draws into `band` (band `b`), in mesh order, the triangles that
+/// [`outline_chunk`] binned to it, the chunks being `chunk_len`
+/// consecutive triangles of `t` each: every one is set up here, from its
+/// snapped vertices, exactly as [`setup_chunk`] would.
+#[allow(clippy::too_many_arguments)]
+fn draw_band_outlined<S: SpanShader, const DEPTH_PLANE: bool>(
+    shader: &S,
+    t: &Triangles<'_>,
+    snaps: &[Snapped],
+    lit: Option<&[Vec3]>,
+    chunks: &[Chunk],
+    chunk_len: usize,
+    band: &mut Band<'_>,
+    b: usize,
+    w: &mut Worker<S::Scratch>,
+) {
+    let (y0, y1) = (band.y0(), band.y1());
+    let verts = t.verts;
+    let fetch = |t: &[u32; 3]| t.map(|i| verts.get(i as usize).copied().unwrap_or(NAN_VERTEX));
+    let lit_of =
+        |t: &[u32; 3]| lit.map(|c| t.map(|i| c.get(i as usize).copied().unwrap_or(Vec3::ZERO)));
+    for (c, tris) in chunks.iter().zip(t.tris.chunks(chunk_len)) {
+        for &i in &c.bins[b] {
+            let tri = &tris[i as usize];
+            let sc = screen(&snapped_of(snaps, tri), t.width, t.height, t.cull);
+            // Binned, so neither test fails (the same inputs as binning's).
+            if sc.skip.is_some() {
+                continue;
+            }
+            let Ok(o) = outline(&sc, t.width) else {
+                continue;
+            };
+            let s = setup_outlined::<DEPTH_PLANE>(&sc, o, t.width, || (fetch(tri), lit_of(tri)));
+            w.spans.clear();
+            s.spans_in(y0..y1, &mut w.spans);
+            w.stats.spans += w.spans.len() as u64;
+            w.stats.pixels += w.spans.iter().map(|s| s.len() as u64).sum::<u64>();
+            shader.shade_spans(&w.spans, band, &mut w.scratch);
         }
     }
 }
@@ -452,6 +542,49 @@ fn draw_inner<S: SpanShader>(
             .expect("just stored")
     };
 
+    // Many small triangles on several threads: the drawable ones are
+    // found and binned (chunks of the mesh in parallel, the same counts as
+    // below), but their setups are not kept; each band sets up again the
+    // few hundred bytes of each of its triangles while it draws them, as
+    // the one-thread path sets up and draws a few thousand at a time.
+    // Keeping every setup instead writes and reads back over 100 MB a
+    // frame at 10^6 triangles, and the two threads then wait on memory.
+    if threads > 1 && small && nb > 1 {
+        let chunk_len = t.tris.len().div_ceil(4 * threads).clamp(MIN_CHUNK, CHUNK);
+        let nchunks = t.tris.len().div_ceil(chunk_len).max(1);
+        work.chunks.resize_with(nchunks, Chunk::default);
+        work.chunks.truncate(nchunks);
+        let chunks = &mut work.chunks;
+        if t.tris.is_empty() {
+            outline_chunk(&mut chunks[0], t, snaps, &[], rows, nb);
+        } else {
+            in_pool(threads, || {
+                chunks
+                    .par_iter_mut()
+                    .zip(t.tris.par_chunks(chunk_len))
+                    .for_each(|(c, tris)| outline_chunk(c, t, snaps, tris, rows, nb))
+            });
+        }
+        for c in chunks.iter() {
+            add_counts(&mut stats, &c.stats);
+        }
+        let chunks = &work.chunks[..];
+        let draw = |band: &mut Band<'_>, b: usize, w: &mut Worker<S::Scratch>| match depth_plane {
+            true => {
+                draw_band_outlined::<S, true>(shader, t, snaps, lit, chunks, chunk_len, band, b, w)
+            }
+            false => {
+                draw_band_outlined::<S, false>(shader, t, snaps, lit, chunks, chunk_len, band, b, w)
+            }
+        };
+        share_bands(threads, bands, workers, draw);
+        for w in workers.iter() {
+            stats.add_spans(&w.stats);
+        }
+        frame.stats = stats;
+        return;
+    }
+
     // One band on one thread: the triangles are set up and drawn a few
     // thousand at a time, so that their setups are read back from the
     // cache they were written to, not from memory (10^6 triangles' setups
@@ -522,28 +655,40 @@ fn draw_inner<S: SpanShader>(
             draw_band(shader, chunks, band, Some(b), &mut workers[0]);
         }
     } else {
-        // Each worker takes the next band not yet taken until none is left:
-        // one atomic increment and one uncontended lock per band, none in
-        // the pixel path.
-        let bands: Vec<Mutex<Band<'_>>> = bands.drain(..).map(Mutex::new).collect();
-        let next = AtomicUsize::new(0);
-        in_pool(threads, || {
-            workers.par_iter_mut().for_each(|w| {
-                loop {
-                    let b = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(band) = bands.get(b) else { break };
-                    let mut band = band.lock().unwrap_or_else(|e| e.into_inner());
-                    band.clear();
-                    draw_band(shader, chunks, &mut band, Some(b), w);
-                }
-            })
-        });
+        let draw = |band: &mut Band<'_>, b: usize, w: &mut Worker<S::Scratch>| {
+            draw_band(shader, chunks, band, Some(b), w)
+        };
+        share_bands(threads, bands, workers, draw);
     }
     for w in workers.iter() {
         stats.add_spans(&w.stats);
     }
-    drop(bands);
     frame.stats = stats;
+}
+
+/// Clears and draws `bands` on `threads` threads, one worker each: each
+/// worker takes the next band not yet taken until none is left (one
+/// atomic increment and one uncontended lock per band, none in the pixel
+/// path), clears it and hands it to `draw` with its index.
+fn share_bands<T: Send>(
+    threads: usize,
+    bands: Vec<Band<'_>>,
+    workers: &mut [Worker<T>],
+    draw: impl Fn(&mut Band<'_>, usize, &mut Worker<T>) + Sync,
+) {
+    let bands: Vec<Mutex<Band<'_>>> = bands.into_iter().map(Mutex::new).collect();
+    let next = AtomicUsize::new(0);
+    in_pool(threads, || {
+        workers.par_iter_mut().for_each(|w| {
+            loop {
+                let b = next.fetch_add(1, Ordering::Relaxed);
+                let Some(band) = bands.get(b) else { break };
+                let mut band = band.lock().unwrap_or_else(|e| e.into_inner());
+                band.clear();
+                draw(&mut band, b, w);
+            }
+        })
+    });
 }
 
 /// The height of the pipeline's bands of a `width × height` frame drawn

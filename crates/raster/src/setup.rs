@@ -364,9 +364,11 @@ pub fn setup(
     cull: Cull,
     intensity: Option<[Vec3; 3]>,
 ) -> Result<TriangleSetup, Skip> {
-    setup_snapped::<true>(&v.map(|q| Snapped::of(&q)), width, height, cull, || {
-        (*v, intensity)
-    })
+    let sc = screen(&v.map(|q| Snapped::of(&q)), width, height, cull);
+    match sc.skip {
+        Some(skip) => Err(skip),
+        None => setup_screened::<true>(&sc, width, || (*v, intensity)),
+    }
 }
 
 /// A vertex snapped to the sub-pixel grid, or why it cannot be drawn: the
@@ -450,6 +452,14 @@ pub(crate) struct Screened {
     rows: (u32, u32),
 }
 
+impl Screened {
+    /// The rows whose pixel centres the bounding box holds (`r0..r1`, in
+    /// the image; for a triangle that is not skipped).
+    pub(crate) fn rows(&self) -> (u32, u32) {
+        self.rows
+    }
+}
+
 /// The tests on a triangle's snapped vertices (`s[i]` is [`Snapped::of`]
 /// or [`Snapped::of_marked`] of vertex `i`), in the order [`setup`] takes
 /// them: a vertex behind the near plane, then a non-finite one, then one
@@ -518,24 +528,6 @@ pub(crate) fn screen(s: &[Snapped; 3], width: u32, height: u32, cull: Cull) -> S
     }
 }
 
-/// [`setup`] of a triangle whose vertices are already snapped (`s[i]` is
-/// [`Snapped::of`] or [`Snapped::of_marked`] of vertex `i`): [`screen`],
-/// then [`setup_screened`].
-#[inline]
-pub(crate) fn setup_snapped<const DEPTH_PLANE: bool>(
-    s: &[Snapped; 3],
-    width: u32,
-    height: u32,
-    cull: Cull,
-    attributes: impl FnOnce() -> ([ScreenVertex; 3], Option<[Vec3; 3]>),
-) -> Result<TriangleSetup, Skip> {
-    let sc = screen(s, width, height, cull);
-    match sc.skip {
-        Some(skip) => Err(skip),
-        None => setup_screened::<DEPTH_PLANE>(&sc, width, attributes),
-    }
-}
-
 /// The rest of [`setup`] for a triangle [`screen`] let through (`sc.skip`
 /// is `None`) in an image `width` pixels wide, its spans carrying the depth
 /// plane only with `DEPTH_PLANE` (zero otherwise; a constant, so that the
@@ -551,8 +543,27 @@ pub(crate) fn setup_screened<const DEPTH_PLANE: bool>(
     width: u32,
     attributes: impl FnOnce() -> ([ScreenVertex; 3], Option<[Vec3; 3]>),
 ) -> Result<TriangleSetup, Skip> {
+    let o = outline(sc, width)?;
+    Ok(setup_outlined::<DEPTH_PLANE>(sc, o, width, attributes))
+}
+
+/// A screened triangle's edges and how its spans are found ([`outline`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Outline {
+    edges: [Edge; 3],
+    walk: Walk,
+    cover: [[u32; 2]; SMALL_ROWS],
+}
+
+/// The first part of [`setup_screened`]: the edges, and a small
+/// triangle's coverage row by row, from which it is skipped as empty
+/// ([`Skip::Empty`]), or a taller one's edges sorted by role (skipped as
+/// [`Skip::Degenerate`] if they have none). All that decides whether the
+/// triangle is drawn, without its attribute planes.
+#[inline(always)]
+pub(crate) fn outline(sc: &Screened, width: u32) -> Result<Outline, Skip> {
     debug_assert!(sc.skip.is_none());
-    let (p, order, (r0, r1)) = (sc.p, sc.order, sc.rows);
+    let (p, (r0, r1)) = (sc.p, sc.rows);
     let edges = [
         Edge::new(p[0], p[1]),
         Edge::new(p[1], p[2]),
@@ -579,7 +590,20 @@ pub(crate) fn setup_screened<const DEPTH_PLANE: bool>(
         };
         (Walk::Step(shape), edges)
     };
+    Ok(Outline { edges, walk, cover })
+}
 
+/// The rest of [`setup_screened`] for a triangle [`outline`] let through:
+/// the attribute planes (`attributes` is called here).
+#[inline(always)]
+pub(crate) fn setup_outlined<const DEPTH_PLANE: bool>(
+    sc: &Screened,
+    o: Outline,
+    width: u32,
+    attributes: impl FnOnce() -> ([ScreenVertex; 3], Option<[Vec3; 3]>),
+) -> TriangleSetup {
+    let (p, order, (r0, r1)) = (sc.p, sc.order, sc.rows);
+    let Outline { edges, walk, cover } = o;
     // Attribute planes through the snapped vertices, in f64.
     let (v, intensity) = attributes();
     let q = p.map(|q| [q[0] as f64 / ONE as f64, q[1] as f64 / ONE as f64]);
@@ -620,7 +644,7 @@ pub(crate) fn setup_screened<const DEPTH_PLANE: bool>(
         true => (z.vy as f32, at(&z)),
         false => (0.0, 0.0),
     };
-    Ok(TriangleSetup {
+    TriangleSetup {
         edges,
         walk,
         rows: (r0, r1),
@@ -642,7 +666,7 @@ pub(crate) fn setup_screened<const DEPTH_PLANE: bool>(
                 plane(c.map(|c| c.z)),
             ]
         }),
-    })
+    }
 }
 
 /// [`TriangleSetup::coverage`] of the triangle with `edges` in an image

@@ -174,9 +174,11 @@ fn every_thread_count_gives_the_same_frame() {
         seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
         (seed >> 40) as f32 / (1u64 << 24) as f32
     };
-    // 200 triangles (bands of the image), and 40,000 small ones: several
-    // chunks of the mesh set up in parallel, one band on one thread.
-    for (count, size) in [(200u32, 140.0), (40_000, 12.0)] {
+    // 100 triangles, kept set up for the bands of the image; 200 and
+    // 40,000 small ones (over one per 128 pixels), which each band sets up
+    // again, and which one thread draws as one band; several chunks of the
+    // mesh classified in parallel.
+    for (count, size) in [(100u32, 140.0), (200, 140.0), (40_000, 12.0)] {
         let verts: Vec<ScreenVertex> = (0..3 * count)
             .map(|_| ScreenVertex {
                 x: rnd() * size - 6.0,

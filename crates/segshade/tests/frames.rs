@@ -55,7 +55,15 @@ fn hybrid_of_one_equals_phong_on_every_figure() {
 
 #[test]
 fn frames_are_bit_identical_for_every_thread_count() {
-    let s = scene(Figure::Teapot, 1000, 160);
+    // Both of the pipeline's ways with several threads: at 160² the
+    // triangles are small (over one per 128 pixels) and each band sets up
+    // its own; at 400² they are kept set up for the bands.
+    for size in [160, 400] {
+        bit_identical_for_every_thread_count(&scene(Figure::Teapot, 1000, size));
+    }
+}
+
+fn bit_identical_for_every_thread_count(s: &Scene) {
     for m in [
         Method::Exact,
         Method::Phong,
@@ -64,7 +72,7 @@ fn frames_are_bit_identical_for_every_thread_count() {
         Method::Flat,
     ] {
         let one = render(
-            &s,
+            s,
             m,
             Backend::Scalar,
             &RenderOptions {
@@ -75,7 +83,7 @@ fn frames_are_bit_identical_for_every_thread_count() {
         .unwrap();
         for t in [2, 3] {
             let many = render(
-                &s,
+                s,
                 m,
                 Backend::Scalar,
                 &RenderOptions {
