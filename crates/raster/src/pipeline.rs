@@ -393,10 +393,12 @@ fn draw_band_outlined<S: SpanShader, const DEPTH_PLANE: bool>(
             let tri = &tris[i as usize];
             let sc = screen(&snapped_of(snaps, tri), t.width, t.height, t.cull);
             // Binned, so neither test fails (the same inputs as binning's).
+            debug_assert!(sc.skip.is_none(), "a binned triangle screened out");
             if sc.skip.is_some() {
                 continue;
             }
             let Ok(o) = outline(&sc, t.width) else {
+                debug_assert!(false, "a binned triangle outlined as empty");
                 continue;
             };
             let s = setup_outlined::<DEPTH_PLANE>(&sc, o, t.width, || (fetch(tri), lit_of(tri)));
@@ -547,8 +549,10 @@ fn draw_inner<S: SpanShader>(
     // below), but their setups are not kept; each band sets up again the
     // few hundred bytes of each of its triangles while it draws them, as
     // the one-thread path sets up and draws a few thousand at a time.
-    // Keeping every setup instead writes and reads back over 100 MB a
-    // frame at 10^6 triangles, and the two threads then wait on memory.
+    // Keeping every setup instead writes and reads back over 50 MB a frame
+    // at 10^6 triangles (the sphere at two threads: 133 against 82 MB
+    // resident); the time this saves was within the measuring machine's
+    // noise (docs/method.md §4.5).
     if threads > 1 && small && nb > 1 {
         let chunk_len = t.tris.len().div_ceil(4 * threads).clamp(MIN_CHUNK, CHUNK);
         let nchunks = t.tris.len().div_ceil(chunk_len).max(1);
